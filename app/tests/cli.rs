@@ -1,0 +1,206 @@
+//! The `heroic` binary, driven as a new user would: the paper's law examples, scene files
+//! that round-trip, and bad input that fails with one line and exit code 2.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn heroic(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_heroic"))
+        .args(args)
+        .output()
+        .expect("run heroic")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// The R_max line of `heroic law`.
+fn r_max(brief: &str) -> String {
+    let o = heroic(&["law", brief]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    stdout(&o)
+        .lines()
+        .find(|l| l.starts_with("R_max"))
+        .unwrap()
+        .to_string()
+}
+
+fn blind_bit(brief: &str) -> char {
+    let o = heroic(&["law", brief]);
+    let out = stdout(&o);
+    let line = out.lines().find(|l| l.starts_with("blind bit")).unwrap();
+    line.chars().nth(13).unwrap()
+}
+
+#[test]
+fn law_prints_the_papers_numbers() {
+    assert!(r_max("find the church").contains("122.2 m"));
+    assert!(r_max("find the person standing in the field").contains("13.8 m"));
+    assert!(r_max("find the person, 55% visible in the rubble").contains("7.6 m"));
+    assert!(r_max("find the person, 30% visible").contains("4.2 m"));
+}
+
+#[test]
+fn blind_bit_follows_each_tiers_brief() {
+    use heroic_engine::scene::{Scene, Tier};
+    for tier in Tier::ALL {
+        for seed in 0..4 {
+            let scene = Scene::generate(tier, seed).unwrap();
+            let expected = match tier {
+                Tier::Standard | Tier::Forest => '0',
+                _ => '1',
+            };
+            assert_eq!(
+                blind_bit(&scene.mission),
+                expected,
+                "{tier} {seed}: {}",
+                scene.mission
+            );
+        }
+    }
+}
+
+#[test]
+fn law_json_is_machine_readable() {
+    let o = heroic(&["law", "--json", "find the hut in the forest"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["law"]["blind"], false);
+    assert_eq!(v["role"], "searcher");
+}
+
+#[test]
+fn scene_files_are_deterministic_and_round_trip() {
+    let a = tmp("farm3a.json");
+    let b = tmp("farm3b.json");
+    let png = tmp("farm3.png");
+    for out in [&a, &b] {
+        let o = heroic(&[
+            "scene",
+            "--tier",
+            "farm",
+            "--seed",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let o = heroic(&[
+        "scene",
+        "--in",
+        a.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let toml = tmp("farm3.toml");
+    let o = heroic(&[
+        "scene",
+        "--in",
+        a.to_str().unwrap(),
+        "--out",
+        toml.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let back = tmp("farm3c.json");
+    let o = heroic(&[
+        "scene",
+        "--in",
+        toml.to_str().unwrap(),
+        "--out",
+        back.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&back).unwrap());
+}
+
+/// Asserts a one-line error naming `needle` and exit code 2.
+fn fails_with(args: &[&str], needle: &str) {
+    let o = heroic(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    fails_with(&["scene", "--tier", "moon"], "unknown tier 'moon'");
+    fails_with(
+        &["scene", "--tier", "farm", "--seed", "-3"],
+        "non-negative integer, got '-3'",
+    );
+    fails_with(&["law", "find the thing over there"], "names no goal");
+    fails_with(
+        &["scene", "--in", "/nonexistent/scene.json"],
+        "/nonexistent/scene.json",
+    );
+
+    let good = tmp("disaster1.json");
+    let o = heroic(&[
+        "scene",
+        "--tier",
+        "disaster",
+        "--seed",
+        "1",
+        "--out",
+        good.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(&good).unwrap();
+
+    let truncated = tmp("truncated.json");
+    std::fs::write(&truncated, &text[..text.len() / 2]).unwrap();
+    fails_with(
+        &["scene", "--in", truncated.to_str().unwrap()],
+        "truncated.json",
+    );
+
+    let malformed = tmp("malformed.json");
+    std::fs::write(
+        &malformed,
+        text.replacen("\"tier\": \"disaster\"", "\"tier\": 7", 1),
+    )
+    .unwrap();
+    fails_with(
+        &["scene", "--in", malformed.to_str().unwrap()],
+        "malformed.json",
+    );
+
+    let negative = tmp("negative.json");
+    std::fs::write(
+        &negative,
+        text.replacen("\"radius_m\": 40.0", "\"radius_m\": -40.0", 1),
+    )
+    .unwrap();
+    fails_with(
+        &["scene", "--in", negative.to_str().unwrap()],
+        "search_disk.radius_m",
+    );
+}
+
+#[test]
+fn no_arguments_previews_the_default_mission() {
+    let out = tmp("preview");
+    let o = heroic(&["preview", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("disaster seed 7"), "{text}");
+    assert!(text.contains("blind bit    1"), "{text}");
+    assert!(out.join("disaster-7.png").exists());
+}

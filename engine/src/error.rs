@@ -1,0 +1,81 @@
+//! The engine's error type: every failure names what was wrong (file, field, value).
+
+use std::path::PathBuf;
+
+/// Errors raised by the engine. Each variant's message is one line that names the
+/// offending input, so the CLI can print it as is.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// A tier name that is not one of the six tiers.
+    #[error("unknown tier '{name}' (expected one of: {expected})")]
+    UnknownTier {
+        /// The name that was given.
+        name: String,
+        /// The accepted names, comma separated.
+        expected: String,
+    },
+    /// A mission brief in which no goal noun from the height table was found.
+    #[error(
+        "the brief \"{brief}\" names no goal the height table knows (known goals include: {known})"
+    )]
+    UnknownGoal {
+        /// The brief as given.
+        brief: String,
+        /// A few known goal nouns, for the message.
+        known: String,
+    },
+    /// A file that could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// A file whose contents could not be parsed.
+    #[error("{}: {message}", path.display())]
+    Parse {
+        /// The file (or a built-in asset's name).
+        path: PathBuf,
+        /// What the parser said, with line and column where known.
+        message: String,
+    },
+    /// A value outside its valid range.
+    #[error("{context}: field '{field}' = {value} is invalid: {reason}")]
+    InvalidValue {
+        /// Where the value came from (a file, a preset, a scene).
+        context: String,
+        /// The field's name.
+        field: String,
+        /// The offending value, formatted.
+        value: String,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// The physics world could not be built from a scene.
+    #[error("physics world: {0}")]
+    World(String),
+    /// A picture could not be drawn or encoded.
+    #[error("image: {0}")]
+    Image(String),
+}
+
+/// The engine's result type.
+pub type Result<T, E = EngineError> = std::result::Result<T, E>;
+
+impl EngineError {
+    /// Shorthand for [`EngineError::InvalidValue`].
+    pub fn invalid(
+        context: impl Into<String>,
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self::InvalidValue {
+            context: context.into(),
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! Terrain: a smooth analytic height field (a sum of a few long sine waves), so the
+//! ground height is a pure function of (x, y), the scene file stays small and hand-editable,
+//! and a flat ground is simply `waves = []`.
+
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{EngineError, Result};
+use crate::rng::Rng;
+
+/// One sine component of the terrain.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TerrainWave {
+    /// Direction of travel of the wave, radians from +x.
+    pub direction_rad: f32,
+    /// Wavelength, metres.
+    pub wavelength_m: f32,
+    /// Amplitude, metres.
+    pub amplitude_m: f32,
+    /// Phase, radians.
+    pub phase_rad: f32,
+}
+
+/// The ground surface over a square of side `2 * half_extent_m` centred on the origin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Terrain {
+    /// Half the side of the terrain square, metres.
+    pub half_extent_m: f32,
+    /// Sine components; empty for flat ground at z = 0.
+    pub waves: Vec<TerrainWave>,
+}
+
+impl Terrain {
+    /// Flat ground at z = 0.
+    pub fn flat(half_extent_m: f32) -> Self {
+        Self {
+            half_extent_m,
+            waves: Vec::new(),
+        }
+    }
+
+    /// Gentle random terrain: `count` waves of total amplitude `amplitude_m`.
+    pub fn random(
+        rng: &mut Rng,
+        half_extent_m: f32,
+        amplitude_m: f32,
+        wavelength_m: [f32; 2],
+        count: usize,
+    ) -> Self {
+        let per_wave = if count == 0 {
+            0.0
+        } else {
+            amplitude_m / count as f32
+        };
+        let waves = (0..count)
+            .map(|_| TerrainWave {
+                direction_rad: rng.angle(),
+                wavelength_m: rng.range(wavelength_m[0], wavelength_m[1]),
+                amplitude_m: per_wave * rng.range(0.6, 1.0),
+                phase_rad: rng.angle(),
+            })
+            .collect();
+        Self {
+            half_extent_m,
+            waves,
+        }
+    }
+
+    /// Ground height at a planar point, metres.
+    pub fn height_at(&self, p: Vec2) -> f32 {
+        self.waves
+            .iter()
+            .map(|w| {
+                let along = p.x * w.direction_rad.cos() + p.y * w.direction_rad.sin();
+                w.amplitude_m * (std::f32::consts::TAU * along / w.wavelength_m + w.phase_rad).sin()
+            })
+            .sum()
+    }
+
+    /// Ground gradient (dz/dx, dz/dy) at a planar point.
+    pub fn gradient_at(&self, p: Vec2) -> Vec2 {
+        self.waves
+            .iter()
+            .map(|w| {
+                let dir = Vec2::new(w.direction_rad.cos(), w.direction_rad.sin());
+                let k = std::f32::consts::TAU / w.wavelength_m;
+                dir * (w.amplitude_m * k * (k * p.dot(dir) + w.phase_rad).cos())
+            })
+            .sum()
+    }
+
+    /// Checks sizes and numbers.
+    pub fn validate(&self, context: &str) -> Result<()> {
+        if !(self.half_extent_m.is_finite() && self.half_extent_m > 0.0) {
+            return Err(EngineError::invalid(
+                context,
+                "terrain.half_extent_m",
+                self.half_extent_m,
+                "must be a positive number",
+            ));
+        }
+        for (i, w) in self.waves.iter().enumerate() {
+            let finite = w.direction_rad.is_finite()
+                && w.amplitude_m.is_finite()
+                && w.phase_rad.is_finite()
+                && w.wavelength_m.is_finite();
+            if !finite || w.wavelength_m <= 1.0 {
+                return Err(EngineError::invalid(
+                    context,
+                    format!("terrain.waves[{i}].wavelength_m"),
+                    w.wavelength_m,
+                    "waves need finite values and a wavelength above 1 m",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gradient_matches_finite_difference() {
+        let mut rng = Rng::new(3, "t");
+        let t = Terrain::random(&mut rng, 100.0, 0.8, [30.0, 60.0], 3);
+        let p = Vec2::new(12.3, -7.1);
+        let h = 1e-2;
+        let fd = Vec2::new(
+            (t.height_at(p + Vec2::X * h) - t.height_at(p - Vec2::X * h)) / (2.0 * h),
+            (t.height_at(p + Vec2::Y * h) - t.height_at(p - Vec2::Y * h)) / (2.0 * h),
+        );
+        assert!((fd - t.gradient_at(p)).length() < 1e-3);
+    }
+}

@@ -1,0 +1,265 @@
+//! Warehouse tier: 3-5 victims, 2-3 trapped in the bays of a 40x24 m collapsed warehouse
+//! (front door blocked; the entries are a 1.2 m crack and a collapsed corner) and 1-2 in
+//! rubble outside.
+
+use glam::{Vec2, Vec3};
+use serde::Deserialize;
+
+use super::{check, check_n, choose_spawn, count, occluded_victim, scatter, start};
+use crate::error::Result;
+use crate::scene::build::{slab, wall, Frame, Opening};
+use crate::scene::objects::{box_walls, place, rubble_pile};
+use crate::scene::{objects, EntityKind, Entry, GroundTruth, Material, Part, Preset, Scene, Tier};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Params {
+    size_m: [f32; 2],
+    wall_height_m: f32,
+    victims: [usize; 2],
+    victims_in_bays: [usize; 2],
+    bays: usize,
+    bay_depth_m: f32,
+    crack_width_m: f32,
+    /// Side of the square collapsed corner, metres.
+    corner_m: f32,
+    visible_fraction: [f32; 2],
+    outside_rubble: [usize; 2],
+    clutter: [usize; 2],
+    vehicles: [usize; 2],
+}
+
+fn warehouse_parts(f: &Frame, p: &Params, crack_y: f32) -> Vec<Part> {
+    let [length, width] = p.size_m;
+    let (hx, hy) = (0.5 * length, 0.5 * width);
+    let h = p.wall_height_m;
+    let full = h + 1.0;
+    let high_windows = |len: f32| -> Vec<Opening> {
+        let mut o = Vec::new();
+        let mut x = 6.0;
+        while x < len - 6.0 {
+            o.push(Opening::window(x, 2.0, 5.5, 6.6));
+            x += 8.0;
+        }
+        o
+    };
+    let c = p.corner_m;
+    let side0 = [Opening::door(crack_y, p.crack_width_m, full)];
+    let mut side1 = high_windows(length - c);
+    // The corner openings run past the walls' ends so no post is left standing.
+    side1.push(Opening::door(length - 0.5 * c + 0.5, c + 1.0, full));
+    let side2 = [Opening::door(0.5 * c - 0.5, c + 1.0, full)];
+    let mut side3 = high_windows(length);
+    side3.push(Opening::door(0.5 * length, 4.0, 4.5));
+    let mut parts = box_walls(
+        f,
+        length,
+        width,
+        h,
+        0.4,
+        [&side0, &side1, &side2, &side3],
+        Material::Concrete,
+    );
+    // The front door is blocked by fallen slabs.
+    parts.push(f.cuboid(
+        Vec3::new(0.0, -hy, 1.4),
+        Vec3::new(2.4, 0.7, 1.7),
+        Material::Concrete,
+    ));
+    // The roof, missing over the collapsed corner.
+    parts.push(slab(
+        f,
+        Vec2::new(-hx + c, -hy),
+        Vec2::new(hx, hy),
+        h + 0.15,
+        0.3,
+        Material::Metal,
+    ));
+    parts.push(slab(
+        f,
+        Vec2::new(-hx, -hy),
+        Vec2::new(-hx + c, hy - c),
+        h + 0.15,
+        0.3,
+        Material::Metal,
+    ));
+    // Bay partitions along the back wall, open to the aisle.
+    let bay_w = length / p.bays.max(1) as f32;
+    for k in 1..p.bays {
+        let x = -hx + k as f32 * bay_w;
+        parts.extend(wall(
+            f,
+            Vec2::new(x, hy),
+            Vec2::new(x, hy - p.bay_depth_m),
+            4.0,
+            0.3,
+            &[],
+            Material::Concrete,
+        ));
+    }
+    parts
+}
+
+pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
+    let p: Params = preset.tier_params()?;
+    check(
+        preset,
+        "size_m",
+        [p.size_m[0].min(p.size_m[1]), p.size_m[0].max(p.size_m[1])],
+        10.0,
+        200.0,
+    )?;
+    check(preset, "visible_fraction", p.visible_fraction, 0.05, 1.0)?;
+    check_n(preset, "victims", p.victims, 20)?;
+    check_n(preset, "victims_in_bays", p.victims_in_bays, p.bays.max(1))?;
+    check_n(preset, "outside_rubble", p.outside_rubble, 100)?;
+    check_n(preset, "clutter", p.clutter, 100)?;
+    check_n(preset, "vehicles", p.vehicles, 100)?;
+    let mut b = start(preset, seed);
+    let [length, width] = p.size_m;
+    let (hx, hy) = (0.5 * length, 0.5 * width);
+    let footprint = Vec2::new(hx, hy).length();
+
+    let centre = b.free_spot_in_disk(0.25, footprint).unwrap_or_default();
+    let yaw = b.rng.angle();
+    let frame = b.frame_low(centre, yaw, hx);
+    let crack_y = b.rng.range(5.0, width - 5.0);
+    let parts = warehouse_parts(&frame, &p, crack_y);
+    let warehouse = b.add(
+        "warehouse",
+        EntityKind::Structure,
+        &frame,
+        Vec3::new(length, width, p.wall_height_m),
+        None,
+        parts,
+    );
+    let to_world = |q: Vec2| centre + Vec2::from_angle(yaw).rotate(q);
+    // The blocked front door's rubble, outside.
+    rubble_pile(&mut b, to_world(Vec2::new(0.0, -hy - 2.0)), 2.0, 1.5, 18);
+    // Debris along the walls of the collapsed corner, leaving the diagonal passage clear.
+    let c = p.corner_m;
+    rubble_pile(
+        &mut b,
+        to_world(Vec2::new(-hx + 1.0, hy - c - 1.5)),
+        1.2,
+        1.0,
+        10,
+    );
+    rubble_pile(
+        &mut b,
+        to_world(Vec2::new(-hx + c + 1.5, hy - 1.0)),
+        1.2,
+        1.0,
+        10,
+    );
+
+    let n_total = count(&mut b, p.victims).max(1);
+    let mut n_in = count(&mut b, p.victims_in_bays)
+        .min(n_total.saturating_sub(1))
+        .max(1);
+    if n_total - n_in > 2 {
+        n_in = n_total - 2;
+    }
+    let n_out = n_total - n_in;
+
+    let bay_w = length / p.bays.max(1) as f32;
+    let mut bays: Vec<usize> = (0..p.bays).collect();
+    b.rng.shuffle(&mut bays);
+    let mut victims = Vec::new();
+    for &bay in bays.iter().take(n_in) {
+        let x_centre = -hx + (bay as f32 + 0.5) * bay_w;
+        let mut spot = None;
+        for _ in 0..50 {
+            let q = Vec2::new(
+                x_centre + b.rng.range(-0.3, 0.3) * bay_w,
+                hy - b.rng.range(1.8, p.bay_depth_m - 1.5),
+            );
+            let w = to_world(q);
+            if b.is_free(w, 1.5) {
+                spot = Some(w);
+                break;
+            }
+        }
+        let Some(at) = spot else { continue };
+        let nu = b.rng.range(p.visible_fraction[0], p.visible_fraction[1]);
+        victims.push(occluded_victim(&mut b, at, nu, "person"));
+        // Rubble beside the victim in the bay.
+        let beside = at + Vec2::from_angle(b.rng.angle()) * 2.4;
+        rubble_pile(&mut b, beside, 0.9, 1.0, 8);
+    }
+    // Crates and pallets in the aisle.
+    for _ in 0..b.rng.range_usize(4, 9) {
+        let q = Vec2::new(
+            b.rng.range(-hx + c + 1.0, hx - 2.0),
+            b.rng.range(-hy + 1.5, hy - p.bay_depth_m - 1.5),
+        );
+        let w = to_world(q);
+        if b.is_free(w, 1.2) {
+            let label = *b
+                .rng
+                .pick(&["crate", "pallet", "barrel"])
+                .unwrap_or(&"crate");
+            let t = match label {
+                "pallet" => objects::pallet,
+                "barrel" => objects::barrel,
+                _ => objects::crate_box,
+            };
+            let y = yaw + b.rng.range(-0.2, 0.2);
+            place(&mut b, label, EntityKind::Prop, w, y, 1.0, t);
+        }
+    }
+    b.occupy(centre, footprint + 1.0);
+
+    for _ in 0..n_out {
+        let Some(at) = b.free_spot_in_disk(0.9, 3.5) else {
+            continue;
+        };
+        let nu = b.rng.range(p.visible_fraction[0], p.visible_fraction[1]);
+        let pile_at = at + Vec2::from_angle(b.rng.angle()) * 1.8;
+        rubble_pile(&mut b, pile_at, 1.6, 1.4, 16);
+        victims.push(occluded_victim(&mut b, at, nu, "person"));
+    }
+    let spawn = choose_spawn(&mut b, preset, centre);
+    for _ in 0..count(&mut b, p.outside_rubble) {
+        if let Some(at) = b.free_spot_in_disk(0.95, 3.0) {
+            let r = b.rng.range(1.5, 3.0);
+            let n = b.rng.range_usize(10, 22);
+            rubble_pile(&mut b, at, r, 1.4, n);
+        }
+    }
+    let n = count(&mut b, p.vehicles);
+    scatter(
+        &mut b,
+        &["truck", "van", "shipping container"],
+        n,
+        EntityKind::Prop,
+        0.95,
+    );
+    let n = count(&mut b, p.clutter);
+    scatter(
+        &mut b,
+        &["mannequin", "barrel", "traffic cone", "signpost"],
+        n,
+        EntityKind::Clutter,
+        0.95,
+    );
+
+    let primary = victims.first().copied().unwrap_or(warehouse);
+    let found = victims.len();
+    let mission =
+        format!("Find the {found} workers trapped in and around the collapsed warehouse.");
+    let truth = GroundTruth {
+        target_ids: victims,
+        primary_id: primary,
+        description: format!(
+            "{n_in} victims in the warehouse bays (entity {warehouse}), {n_out} in rubble outside"
+        ),
+        cue: None,
+        entries: vec![
+            Entry::new("crack", to_world(Vec2::new(hx, -hy + crack_y))),
+            Entry::new("collapsed corner", to_world(Vec2::new(-hx, hy))),
+            Entry::new("blocked door", to_world(Vec2::new(0.0, -hy))),
+        ],
+    };
+    Ok(b.finish(Tier::Warehouse, seed, mission, spawn, truth))
+}

@@ -1,0 +1,180 @@
+//! The physics world: rapier/parry colliders for everything solid in a [`Scene`], ray
+//! casts and visibility queries, and the two robots' bodies ([`Ugv`], [`Uav`]).
+//!
+//! The world owns only static geometry. Each robot's state lives in its own struct and is
+//! passed with the world into its step, rapier style:
+//! `ugv.drive(&world, velocity_xy_mps, dt_s)`.
+
+mod uav;
+mod ugv;
+
+use std::f32::consts::FRAC_PI_2;
+
+use glam::{Quat, Vec2, Vec3};
+use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, QueryFilter, Ray};
+
+pub use uav::{FlyReport, Uav, UavParams};
+pub use ugv::{DriveReport, Ugv, UgvParams};
+
+use crate::error::{EngineError, Result};
+use crate::scene::{Scene, Shape, Terrain};
+
+/// Terrain triangles are laid on this grid, metres.
+pub const TERRAIN_CELL_M: f32 = 2.0;
+
+/// `user_data` of the terrain collider (entity ids start at 1).
+const TERRAIN_USER_DATA: u128 = 0;
+
+/// The first thing a ray meets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayHit {
+    /// Distance along the (unit) ray, metres.
+    pub distance_m: f32,
+    /// Hit point, world frame, metres.
+    pub point_m: Vec3,
+    /// Surface normal at the hit, world frame.
+    pub normal: Vec3,
+    /// The entity hit, or `None` for the terrain.
+    pub entity_id: Option<u32>,
+}
+
+/// Static colliders of a scene and the queries robots and sensors need.
+pub struct World {
+    physics: PhysicsWorld,
+    terrain: Terrain,
+    collider_count: usize,
+}
+
+impl World {
+    /// Builds colliders for the terrain and every solid part of every entity.
+    pub fn from_scene(scene: &Scene) -> Result<Self> {
+        let mut physics = PhysicsWorld::default();
+        physics.insert_collider(terrain_collider(&scene.terrain)?, None);
+        let mut collider_count = 1;
+        for entity in &scene.entities {
+            for part in entity.parts.iter().filter(|p| p.solid) {
+                let builder = match part.shape {
+                    Shape::Cuboid { half_extents_m: h } => ColliderBuilder::cuboid(h.x, h.y, h.z)
+                        .position(pose(part.centre_m, part.rotation)),
+                    Shape::Cylinder {
+                        radius_m,
+                        half_height_m,
+                    } => ColliderBuilder::cylinder(half_height_m, radius_m)
+                        .position(pose(part.centre_m, z_axis_from_y(part.rotation))),
+                    Shape::Cone {
+                        radius_m,
+                        half_height_m,
+                    } => ColliderBuilder::cone(half_height_m, radius_m)
+                        .position(pose(part.centre_m, z_axis_from_y(part.rotation))),
+                    Shape::Sphere { radius_m } => ColliderBuilder::ball(radius_m)
+                        .position(pose(part.centre_m, Quat::IDENTITY)),
+                };
+                physics.insert_collider(builder.user_data(u128::from(entity.id)), None);
+                collider_count += 1;
+            }
+        }
+        physics.detect_collisions(&(), &());
+        Ok(Self {
+            physics,
+            terrain: scene.terrain.clone(),
+            collider_count,
+        })
+    }
+
+    /// How many colliders the world holds (terrain included).
+    pub fn collider_count(&self) -> usize {
+        self.collider_count
+    }
+
+    /// The terrain height at a planar point, metres.
+    pub fn ground_height_m(&self, p: Vec2) -> f32 {
+        self.terrain.height_at(p)
+    }
+
+    /// Half the side of the terrain square, metres.
+    pub fn half_extent_m(&self) -> f32 {
+        self.terrain.half_extent_m
+    }
+
+    fn entity_of(&self, handle: ColliderHandle) -> Option<u32> {
+        let data = self.physics.colliders.get(handle)?.user_data;
+        if data == TERRAIN_USER_DATA {
+            None
+        } else {
+            u32::try_from(data).ok()
+        }
+    }
+
+    /// Casts a ray from `origin_m` along `direction` (normalized here) up to `max_m`.
+    pub fn cast_ray(&self, origin_m: Vec3, direction: Vec3, max_m: f32) -> Option<RayHit> {
+        let dir = direction.try_normalize()?;
+        if !origin_m.is_finite() || !max_m.is_finite() {
+            return None;
+        }
+        let ray = Ray::new(origin_m, dir);
+        let (handle, hit) = self
+            .physics
+            .query_pipeline()
+            .cast_ray_and_get_normal(&ray, max_m, true)?;
+        Some(RayHit {
+            distance_m: hit.time_of_impact,
+            point_m: origin_m + dir * hit.time_of_impact,
+            normal: hit.normal,
+            entity_id: self.entity_of(handle),
+        })
+    }
+
+    /// Whether `to_m` is visible from `from_m`: nothing solid in between, except the
+    /// entity `target` itself (whose own surface may be hit first).
+    pub fn line_of_sight(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> bool {
+        let d = to_m - from_m;
+        let length = d.length();
+        if length < 1e-4 {
+            return true;
+        }
+        match self.cast_ray(from_m, d / length, length - 1e-3) {
+            None => true,
+            Some(hit) => target.is_some() && hit.entity_id == target,
+        }
+    }
+
+    /// The rapier query pipeline over the static colliders (for shape casts).
+    pub(crate) fn queries(&self) -> rapier3d::prelude::QueryPipeline<'_> {
+        self.physics
+            .query_pipeline_with_filter(QueryFilter::default())
+    }
+}
+
+fn pose(translation: Vec3, rotation: Quat) -> Pose {
+    Pose::from_parts(translation, rotation)
+}
+
+/// Parry's cylinders and cones stand on local +y; ours on local +z.
+fn z_axis_from_y(rotation: Quat) -> Quat {
+    rotation * Quat::from_rotation_x(FRAC_PI_2)
+}
+
+/// The terrain as a triangle mesh on a [`TERRAIN_CELL_M`] grid.
+fn terrain_collider(terrain: &Terrain) -> Result<ColliderBuilder> {
+    let half = terrain.half_extent_m;
+    let n = ((2.0 * half / TERRAIN_CELL_M).ceil() as u32).max(1);
+    let step = 2.0 * half / n as f32;
+    let mut vertices = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
+    for j in 0..=n {
+        for i in 0..=n {
+            let p = Vec2::new(-half + i as f32 * step, -half + j as f32 * step);
+            vertices.push(p.extend(terrain.height_at(p)));
+        }
+    }
+    let mut indices = Vec::with_capacity((2 * n * n) as usize);
+    let at = |i: u32, j: u32| j * (n + 1) + i;
+    for j in 0..n {
+        for i in 0..n {
+            indices.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            indices.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    ColliderBuilder::trimesh(vertices, indices)
+        .map(|b| b.user_data(TERRAIN_USER_DATA))
+        .map_err(|e| EngineError::World(format!("terrain mesh: {e:?}")))
+}

@@ -1,0 +1,146 @@
+//! The UAV: a kinematic ball with speed and altitude limits and a gimballed camera. It
+//! slides along what it would otherwise fly into.
+//!
+//! Speeds are ours to choose: 5 m/s cruise and 2 m/s climb, typical of a small
+//! multirotor flying a survey.
+
+use glam::{Vec2, Vec3};
+use rapier3d::control::{CharacterLength, KinematicCharacterController};
+use rapier3d::prelude::{Pose, SharedShape};
+
+use super::ugv::wrap_angle;
+use super::World;
+
+/// The UAV's body and limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UavParams {
+    /// Collision radius, metres.
+    pub radius_m: f32,
+    /// Top horizontal speed, metres per second.
+    pub max_speed_mps: f32,
+    /// Top climb or descent rate, metres per second.
+    pub max_climb_mps: f32,
+    /// Top yaw rate, radians per second.
+    pub max_yaw_rate_rps: f32,
+    /// Lowest height above ground it flies at (while airborne), metres.
+    pub min_height_agl_m: f32,
+    /// Ceiling above the ground, metres.
+    pub max_altitude_m: f32,
+}
+
+impl Default for UavParams {
+    fn default() -> Self {
+        Self {
+            radius_m: 0.4,
+            max_speed_mps: 5.0,
+            max_climb_mps: 2.0,
+            max_yaw_rate_rps: 1.0,
+            min_height_agl_m: 1.0,
+            max_altitude_m: 40.0,
+        }
+    }
+}
+
+/// What one flight step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlyReport {
+    /// Distance commanded this step, metres.
+    pub commanded_m: f32,
+    /// Distance moved, metres.
+    pub moved_m: f32,
+}
+
+/// The aerial robot's state.
+#[derive(Clone, Debug)]
+pub struct Uav {
+    /// Parameters.
+    pub params: UavParams,
+    /// Body position, world frame, metres.
+    pub position_m: Vec3,
+    /// Heading about +z, radians.
+    pub yaw_rad: f32,
+    /// Gimbal pitch below the horizon, radians (pi/2 = nadir).
+    pub gimbal_decline_rad: f32,
+    controller: KinematicCharacterController,
+    shape: SharedShape,
+}
+
+impl Uav {
+    /// A UAV resting `min_height_agl_m` above the ground at `xy`.
+    pub fn new(world: &World, xy: Vec2, yaw_rad: f32, params: UavParams) -> Self {
+        let controller = KinematicCharacterController {
+            up: Vec3::Z,
+            offset: CharacterLength::Absolute(0.05),
+            slide: true,
+            autostep: None,
+            max_slope_climb_angle: std::f32::consts::FRAC_PI_2,
+            min_slope_slide_angle: std::f32::consts::FRAC_PI_2,
+            snap_to_ground: None,
+            ..KinematicCharacterController::default()
+        };
+        Self {
+            params,
+            position_m: xy.extend(world.ground_height_m(xy) + params.min_height_agl_m),
+            yaw_rad,
+            gimbal_decline_rad: std::f32::consts::FRAC_PI_2,
+            controller,
+            shape: SharedShape::ball(params.radius_m),
+        }
+    }
+
+    /// Height above the ground below it, metres.
+    pub fn height_agl_m(&self, world: &World) -> f32 {
+        self.position_m.z - world.ground_height_m(self.position_m.truncate())
+    }
+
+    /// Flies toward `target_m` for `dt_s` within the speed limits; the target's height is
+    /// clamped to [ground + min_height_agl_m, max_altitude_m above ground].
+    pub fn fly_toward(&mut self, world: &World, target_m: Vec3, dt_s: f32) -> FlyReport {
+        let dt = if dt_s.is_finite() {
+            dt_s.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if !target_m.is_finite() {
+            return FlyReport {
+                commanded_m: 0.0,
+                moved_m: 0.0,
+            };
+        }
+        let ground = world.ground_height_m(target_m.truncate());
+        let z = target_m.z.clamp(
+            ground + self.params.min_height_agl_m,
+            ground + self.params.max_altitude_m,
+        );
+        let to = target_m.with_z(z) - self.position_m;
+        let horizontal: Vec2 = to
+            .truncate()
+            .clamp_length_max(self.params.max_speed_mps * dt);
+        let vertical = to.z.clamp(
+            -self.params.max_climb_mps * dt,
+            self.params.max_climb_mps * dt,
+        );
+        if horizontal.length_squared() > 1e-6 {
+            let want = horizontal.y.atan2(horizontal.x);
+            let err = wrap_angle(want - self.yaw_rad);
+            let max = self.params.max_yaw_rate_rps * dt;
+            self.yaw_rad = wrap_angle(self.yaw_rad + err.clamp(-max, max));
+        }
+        let desired = horizontal.extend(vertical);
+        let movement = self.controller.move_shape(
+            dt,
+            &world.queries(),
+            &*self.shape,
+            &Pose::from_translation(self.position_m),
+            desired,
+            |_| {},
+        );
+        if movement.translation.is_finite() {
+            self.position_m += movement.translation;
+        }
+        FlyReport {
+            commanded_m: desired.length(),
+            moved_m: movement.translation.length(),
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! The legged UGV: a capsule under rapier's kinematic character controller, with a step
+//! height and slope limit, that stalls (and reports it) when driven into geometry.
+//!
+//! Speeds are ours to choose (the paper leaves them open): 1.2 m/s cruise, about a
+//! Spot-class legged robot's comfortable walking pace on rubble-free ground.
+
+use glam::{Vec2, Vec3};
+use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
+use rapier3d::prelude::{Pose, SharedShape};
+
+use super::World;
+
+/// The UGV's body and limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UgvParams {
+    /// Capsule radius, metres (0.3 m: a 0.6 m wide body fits the 1.2 m crack).
+    pub radius_m: f32,
+    /// Half length of the capsule's straight segment, metres.
+    pub half_segment_m: f32,
+    /// Top speed, metres per second.
+    pub max_speed_mps: f32,
+    /// Top turn rate, radians per second.
+    pub max_turn_rate_rps: f32,
+    /// Highest step the legs climb, metres.
+    pub step_height_m: f32,
+    /// Steepest slope it climbs, radians.
+    pub max_slope_rad: f32,
+    /// Camera height above the ground (a legged robot's head), metres.
+    pub camera_height_m: f32,
+    /// Progress below this share of the commanded motion counts toward a stall.
+    pub stall_progress_ratio: f32,
+    /// Time of poor progress after which the UGV reports a stall, seconds.
+    pub stall_after_s: f32,
+}
+
+impl Default for UgvParams {
+    fn default() -> Self {
+        Self {
+            radius_m: 0.3,
+            half_segment_m: 0.15,
+            max_speed_mps: 1.2,
+            max_turn_rate_rps: 1.5,
+            step_height_m: 0.3,
+            max_slope_rad: 35f32.to_radians(),
+            camera_height_m: 0.7,
+            stall_progress_ratio: 0.25,
+            stall_after_s: 1.5,
+        }
+    }
+}
+
+/// What one drive step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveReport {
+    /// Planar distance commanded this step, metres.
+    pub commanded_m: f32,
+    /// Planar distance actually moved, metres.
+    pub moved_m: f32,
+    /// Whether the UGV stands on something.
+    pub grounded: bool,
+    /// Whether poor progress has lasted [`UgvParams::stall_after_s`].
+    pub stalled: bool,
+}
+
+/// The ground robot's state.
+#[derive(Clone, Debug)]
+pub struct Ugv {
+    /// Parameters.
+    pub params: UgvParams,
+    /// Foot position (bottom of the capsule), world frame, metres.
+    pub position_m: Vec3,
+    /// Heading about +z, radians.
+    pub heading_rad: f32,
+    /// Accumulated time of poor progress, seconds.
+    pub stall_time_s: f32,
+    /// Whether the last step ended on the ground.
+    pub grounded: bool,
+    controller: KinematicCharacterController,
+    shape: SharedShape,
+}
+
+impl Ugv {
+    /// A UGV standing on the ground at `xy`.
+    pub fn new(world: &World, xy: Vec2, heading_rad: f32, params: UgvParams) -> Self {
+        let controller = KinematicCharacterController {
+            up: Vec3::Z,
+            offset: CharacterLength::Absolute(0.02),
+            slide: true,
+            autostep: Some(CharacterAutostep {
+                max_height: CharacterLength::Absolute(params.step_height_m),
+                min_width: CharacterLength::Absolute(0.15),
+                include_dynamic_bodies: false,
+            }),
+            max_slope_climb_angle: params.max_slope_rad,
+            min_slope_slide_angle: params.max_slope_rad,
+            snap_to_ground: Some(CharacterLength::Absolute(0.35)),
+            ..KinematicCharacterController::default()
+        };
+        Self {
+            params,
+            position_m: xy.extend(world.ground_height_m(xy) + 0.03),
+            heading_rad,
+            stall_time_s: 0.0,
+            grounded: false,
+            controller,
+            shape: SharedShape::capsule_z(params.half_segment_m, params.radius_m),
+        }
+    }
+
+    /// Planar position, metres.
+    pub fn position_xy(&self) -> Vec2 {
+        self.position_m.truncate()
+    }
+
+    /// The camera's position, world frame, metres.
+    pub fn camera_position_m(&self) -> Vec3 {
+        self.position_m + Vec3::Z * self.params.camera_height_m
+    }
+
+    fn centre_offset(&self) -> Vec3 {
+        Vec3::Z * (self.params.radius_m + self.params.half_segment_m)
+    }
+
+    /// Drives with a planar velocity for `dt_s` (clamped to the top speed); the heading
+    /// turns toward the direction of travel at the turn-rate limit.
+    pub fn drive(&mut self, world: &World, velocity_xy_mps: Vec2, dt_s: f32) -> DriveReport {
+        let velocity = if velocity_xy_mps.is_finite() {
+            velocity_xy_mps.clamp_length_max(self.params.max_speed_mps)
+        } else {
+            Vec2::ZERO
+        };
+        let dt = if dt_s.is_finite() {
+            dt_s.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if velocity.length_squared() > 1e-8 {
+            let want = velocity.y.atan2(velocity.x);
+            let err = wrap_angle(want - self.heading_rad);
+            let max = self.params.max_turn_rate_rps * dt;
+            self.heading_rad = wrap_angle(self.heading_rad + err.clamp(-max, max));
+        }
+        // Fall only when airborne: on the ground, snapping follows the terrain, and a
+        // constant push into a slope would make the body creep sideways.
+        let fall = if self.grounded { 0.0 } else { -2.0 * dt };
+        let desired = (velocity * dt).extend(fall);
+        let centre = self.position_m + self.centre_offset();
+        let movement = self.controller.move_shape(
+            dt,
+            &world.queries(),
+            &*self.shape,
+            &Pose::from_translation(centre),
+            desired,
+            |_| {},
+        );
+        let moved = movement.translation;
+        self.grounded = movement.grounded;
+        if moved.is_finite() {
+            self.position_m += moved;
+        }
+        let commanded_m = velocity.length() * dt;
+        let moved_m = moved.truncate().length();
+        if commanded_m > 1e-4 {
+            if moved_m < self.params.stall_progress_ratio * commanded_m {
+                self.stall_time_s += dt;
+            } else if moved_m > 0.5 * commanded_m {
+                self.stall_time_s = 0.0;
+            }
+        } else {
+            self.stall_time_s = 0.0;
+        }
+        DriveReport {
+            commanded_m,
+            moved_m,
+            grounded: movement.grounded,
+            stalled: self.stall_time_s >= self.params.stall_after_s,
+        }
+    }
+
+    /// Drives toward a planar waypoint at up to `speed_mps` for `dt_s`.
+    pub fn drive_toward(
+        &mut self,
+        world: &World,
+        waypoint_xy: Vec2,
+        speed_mps: f32,
+        dt_s: f32,
+    ) -> DriveReport {
+        let to = waypoint_xy - self.position_xy();
+        let dist = to.length();
+        let dt = dt_s.max(1e-6);
+        let speed = speed_mps.min(self.params.max_speed_mps).min(dist / dt);
+        self.drive(world, to.normalize_or_zero() * speed, dt_s)
+    }
+}
+
+/// Wraps an angle to (-pi, pi].
+pub(crate) fn wrap_angle(a: f32) -> f32 {
+    let t = std::f32::consts::TAU;
+    let mut x = a % t;
+    if x > std::f32::consts::PI {
+        x -= t;
+    } else if x <= -std::f32::consts::PI {
+        x += t;
+    }
+    x
+}

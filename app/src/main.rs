@@ -23,6 +23,10 @@ enum Command {
     Scene(cmd::scene::SceneArgs),
     /// Derive the scale-law parameters and the role they imply from a mission brief.
     Law(cmd::law::LawArgs),
+    /// Render a robot's camera frame: color.png, depth.png, ids.png.
+    Render(cmd::render::RenderArgs),
+    /// Measure speed and print a table.
+    Bench(cmd::bench::BenchArgs),
     /// Preview the default mission: its brief, scale law and scene.
     Preview(cmd::preview::PreviewArgs),
 }
@@ -46,6 +50,8 @@ fn main() -> ExitCode {
         Some(Command::Scene(args)) => cmd::scene::run(&args),
         Some(Command::Law(args)) => cmd::law::run(&args),
         Some(Command::Preview(args)) => cmd::preview::run(&args),
+        Some(Command::Render(args)) => cmd::render::run(&args),
+        Some(Command::Bench(args)) => cmd::bench::run(&args),
         None => cmd::preview::run(&cmd::preview::PreviewArgs::default()),
     };
     match result {

@@ -204,3 +204,61 @@ fn no_arguments_previews_the_default_mission() {
     assert!(text.contains("blind bit    1"), "{text}");
     assert!(out.join("disaster-7.png").exists());
 }
+
+#[test]
+fn render_writes_the_three_pictures_and_the_pose() {
+    let out = tmp("render-forest");
+    let o = heroic(&[
+        "render",
+        "--tier",
+        "forest",
+        "--seed",
+        "2",
+        "--agent",
+        "both",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for agent in ["uav", "ugv"] {
+        for file in ["color.png", "depth.png", "ids.png"] {
+            let bytes = std::fs::read(out.join(agent).join(file)).unwrap();
+            assert!(bytes.starts_with(b"\x89PNG"), "{agent}/{file}");
+        }
+        let meta: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join(agent).join("frame.json")).unwrap())
+                .unwrap();
+        assert!((meta["intrinsics"]["fy_px"].as_f64().unwrap() - 244.3).abs() < 1e-3);
+    }
+}
+
+#[test]
+fn without_an_adapter_the_error_names_the_fix_and_the_law_still_works() {
+    let o = Command::new(env!("CARGO_BIN_EXE_heroic"))
+        .args([
+            "render",
+            "--tier",
+            "disaster",
+            "--out",
+            tmp("noadapter").to_str().unwrap(),
+        ])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("mesa-vulkan-drivers"), "{err}");
+    assert!(err.contains("lite mode"), "{err}");
+    let o = Command::new(env!("CARGO_BIN_EXE_heroic"))
+        .args(["law", "find the person trapped in the collapsed house"])
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+}
+
+#[test]
+fn render_rejects_times_it_cannot_show() {
+    fails_with(&["render", "--tier", "farm", "--t", "30"], "--t 30");
+    fails_with(&["render", "--tier", "farm", "--width", "0"], "--width");
+}

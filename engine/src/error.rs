@@ -55,6 +55,9 @@ pub enum EngineError {
     /// The physics world could not be built from a scene.
     #[error("physics world: {0}")]
     World(String),
+    /// The GPU could not be reached or failed.
+    #[error("GPU: {0}")]
+    Gpu(String),
     /// A picture could not be drawn or encoded.
     #[error("image: {0}")]
     Image(String),

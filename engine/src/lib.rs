@@ -12,6 +12,7 @@ pub mod camera;
 pub mod draw;
 pub mod error;
 pub mod paper;
+pub mod render;
 pub mod rng;
 pub mod scale_law;
 pub mod scene;

@@ -1,7 +1,9 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod law;
 pub mod preview;
+pub mod render;
 pub mod scene;
 
 use heroic_engine::scene::Tier;

@@ -23,25 +23,7 @@ const ENTRY: Rgba = Rgba::rgb(0, 230, 230);
 
 /// The map colour of a material.
 pub fn material_colour(m: Material) -> Rgba {
-    match m {
-        Material::Ground => Rgba::rgb(96, 128, 72),
-        Material::Dirt => Rgba::rgb(150, 120, 80),
-        Material::Concrete => Rgba::rgb(170, 170, 165),
-        Material::Brick => Rgba::rgb(165, 90, 70),
-        Material::Wood => Rgba::rgb(140, 100, 60),
-        Material::Metal => Rgba::rgb(120, 130, 145),
-        Material::Roof => Rgba::rgb(110, 60, 55),
-        Material::Rubble => Rgba::rgb(125, 115, 100),
-        Material::Bark => Rgba::rgb(90, 65, 40),
-        Material::Foliage => Rgba::rgb(40, 95, 45),
-        Material::Person => Rgba::rgb(255, 60, 60),
-        Material::Fabric => Rgba::rgb(220, 50, 160),
-        Material::Paint => Rgba::rgb(70, 110, 200),
-        Material::Paper => Rgba::rgb(245, 245, 235),
-        Material::Stone => Rgba::rgb(140, 140, 150),
-        Material::Straw => Rgba::rgb(220, 190, 90),
-        Material::Smoke => Rgba::rgb(200, 200, 200),
-    }
+    Rgba(m.colour_srgb())
 }
 
 /// World (x east, y north) to map pixels (north up).

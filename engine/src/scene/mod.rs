@@ -156,6 +156,32 @@ pub enum Material {
     Smoke,
 }
 
+impl Material {
+    /// The material's colour (sRGB, opaque), shared by maps and rendered frames.
+    pub fn colour_srgb(self) -> [u8; 4] {
+        let [r, g, b] = match self {
+            Material::Ground => [96, 128, 72],
+            Material::Dirt => [150, 120, 80],
+            Material::Concrete => [170, 170, 165],
+            Material::Brick => [165, 90, 70],
+            Material::Wood => [140, 100, 60],
+            Material::Metal => [120, 130, 145],
+            Material::Roof => [110, 60, 55],
+            Material::Rubble => [125, 115, 100],
+            Material::Bark => [90, 65, 40],
+            Material::Foliage => [40, 95, 45],
+            Material::Person => [255, 60, 60],
+            Material::Fabric => [220, 50, 160],
+            Material::Paint => [70, 110, 200],
+            Material::Paper => [245, 245, 235],
+            Material::Stone => [140, 140, 150],
+            Material::Straw => [220, 190, 90],
+            Material::Smoke => [200, 200, 200],
+        };
+        [r, g, b, 255]
+    }
+}
+
 /// A primitive solid. Cylinders and cones have their axis along local +z, the cone's
 /// apex at +z.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -88,6 +88,23 @@ impl Uav {
         }
     }
 
+    /// A UAV already airborne: hovering `altitude_agl_m` above the ground at `xy` (clamped
+    /// to its ceiling), its gimbal `decline_rad` below the horizon.
+    pub fn hovering(
+        world: &World,
+        xy: Vec2,
+        altitude_agl_m: f32,
+        yaw_rad: f32,
+        decline_rad: f32,
+        params: UavParams,
+    ) -> Self {
+        let mut uav = Self::new(world, xy, yaw_rad, params);
+        let agl = altitude_agl_m.clamp(params.min_height_agl_m, params.max_altitude_m);
+        uav.position_m.z = world.ground_height_m(xy) + agl;
+        uav.gimbal_decline_rad = decline_rad;
+        uav
+    }
+
     /// Height above the ground below it, metres.
     pub fn height_agl_m(&self, world: &World) -> f32 {
         self.position_m.z - world.ground_height_m(self.position_m.truncate())

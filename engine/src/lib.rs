@@ -8,10 +8,12 @@
 //! Conventions: SI units and radians; the world frame is z-up with x east and y north;
 //! names carry frames and units (`world_from_camera`, `range_m`, `dt_s`).
 
+pub mod belief;
 pub mod camera;
 pub mod draw;
 pub mod error;
 pub mod paper;
+pub mod perception;
 pub mod render;
 pub mod rng;
 pub mod scale_law;

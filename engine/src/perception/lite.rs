@@ -1,0 +1,214 @@
+//! The lite detector: the same calibration computed from geometry, without rendering.
+//! Visibility comes from parry ray casts to points along each candidate's height; the
+//! pixel extent from the camera model. It reads the scene on the world's side of the
+//! detector boundary, exactly where the renderer would.
+
+use glam::{Vec2, Vec3};
+
+use super::calibration::{self, Vocabulary, BACKGROUND_PHANTOM_RATE};
+use super::{Detection, PixelBox};
+use crate::camera::Intrinsics;
+use crate::render::camera::project;
+use crate::render::CameraPose;
+use crate::rng::Rng;
+use crate::scene::Scene;
+use crate::world::World;
+
+/// Sample points up each candidate's height.
+const HEIGHT_SAMPLES: usize = 6;
+/// Spatial index cell, metres.
+const CELL_M: f32 = 10.0;
+
+#[derive(Clone, Debug)]
+struct Entry {
+    id: u32,
+    label: String,
+    base_m: Vec3,
+    height_m: f32,
+    half_width_m: f32,
+}
+
+/// The detectable objects of a scene, indexed by position.
+#[derive(Clone, Debug)]
+pub struct LiteCatalog {
+    entries: Vec<Entry>,
+    origin: Vec2,
+    cols: usize,
+    cells: Vec<Vec<u32>>,
+}
+
+impl LiteCatalog {
+    /// The objects of `scene` the vocabulary can report (goal classes, confusers, context).
+    pub fn new(scene: &Scene, vocabulary: &Vocabulary) -> Self {
+        let detectable = |label: &str| {
+            vocabulary.is_context(label)
+                || vocabulary
+                    .confusion
+                    .iter()
+                    .any(|c| c.goal == label || c.confusers.iter().any(|x| x == label))
+        };
+        let entries: Vec<Entry> = scene
+            .entities
+            .iter()
+            .filter(|e| detectable(&e.label))
+            .map(|e| Entry {
+                id: e.id,
+                label: e.label.clone(),
+                base_m: e.position_m,
+                height_m: e.height_m(),
+                half_width_m: 0.5 * e.size_m.x.max(e.size_m.y),
+            })
+            .collect();
+        let half = scene.terrain.half_extent_m;
+        let cols = ((2.0 * half / CELL_M).ceil() as usize).max(1);
+        let mut cells = vec![Vec::new(); cols * cols];
+        let origin = Vec2::splat(-half);
+        for (k, e) in entries.iter().enumerate() {
+            let c = ((e.base_m.truncate() - origin) / CELL_M).floor();
+            let (i, j) = (
+                c.x.clamp(0.0, (cols - 1) as f32) as usize,
+                c.y.clamp(0.0, (cols - 1) as f32) as usize,
+            );
+            if let Some(cell) = cells.get_mut(j * cols + i) {
+                cell.push(k as u32);
+            }
+        }
+        Self {
+            entries,
+            origin,
+            cols,
+            cells,
+        }
+    }
+
+    fn near(&self, p: Vec2, radius: f32, out: &mut Vec<u32>) {
+        out.clear();
+        let lo = ((p - Vec2::splat(radius) - self.origin) / CELL_M).floor();
+        let hi = ((p + Vec2::splat(radius) - self.origin) / CELL_M).floor();
+        let clamp = |x: f32| x.clamp(0.0, (self.cols - 1) as f32) as usize;
+        for j in clamp(lo.y)..=clamp(hi.y) {
+            for i in clamp(lo.x)..=clamp(hi.x) {
+                if let Some(cell) = self.cells.get(j * self.cols + i) {
+                    out.extend_from_slice(cell);
+                }
+            }
+        }
+        out.sort_unstable();
+    }
+}
+
+/// The calibrated detector on geometry.
+pub struct LiteDetector {
+    catalog: LiteCatalog,
+    vocabulary: Vocabulary,
+    rng: Rng,
+    /// Candidates farther than this are not considered, metres.
+    pub max_range_m: f32,
+    scratch: Vec<u32>,
+}
+
+impl LiteDetector {
+    /// A lite detector over `catalog`.
+    pub fn new(catalog: LiteCatalog, vocabulary: Vocabulary, rng: Rng) -> Self {
+        Self {
+            catalog,
+            vocabulary,
+            rng,
+            max_range_m: 150.0,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Detects from `pose` for goal `goal`, with visibility from `world`'s ray casts.
+    pub fn detect(
+        &mut self,
+        world: &World,
+        pose: &CameraPose,
+        intrinsics: &Intrinsics,
+        goal: &str,
+    ) -> Vec<Detection> {
+        let mut out = Vec::new();
+        if !pose.is_valid() {
+            log::warn!("lite detector: camera pose rejected");
+            return out;
+        }
+        let eye = pose.position_m();
+        let image = (intrinsics.width_px as f32, intrinsics.height_px as f32);
+        let mut candidates = std::mem::take(&mut self.scratch);
+        self.catalog
+            .near(eye.truncate(), self.max_range_m, &mut candidates);
+        let mut others: Vec<PixelBox> = Vec::new();
+        for &k in &candidates {
+            let Some(e) = self.catalog.entries.get(k as usize) else {
+                continue;
+            };
+            let centre = e.base_m + Vec3::Z * (0.5 * e.height_m);
+            let Some((c_px, z)) = project(pose, intrinsics, centre) else {
+                continue;
+            };
+            let margin = intrinsics.fx_px * (e.half_width_m + e.height_m) / z;
+            if c_px.x < -margin
+                || c_px.y < -margin
+                || c_px.x > image.0 + margin
+                || c_px.y > image.1 + margin
+            {
+                continue;
+            }
+            // Visible samples up the object's axis.
+            let (mut v_min, mut v_max) = (f32::INFINITY, f32::NEG_INFINITY);
+            let step = e.height_m / HEIGHT_SAMPLES as f32;
+            for s in 0..HEIGHT_SAMPLES {
+                let p = e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
+                let Some((px, _)) = project(pose, intrinsics, p) else {
+                    continue;
+                };
+                if px.x < 0.0 || px.y < 0.0 || px.x >= image.0 || px.y >= image.1 {
+                    continue;
+                }
+                if world.line_of_sight(eye, p, Some(e.id)) {
+                    v_min = v_min.min(px.y);
+                    v_max = v_max.max(px.y);
+                }
+            }
+            if v_min > v_max {
+                continue;
+            }
+            let half_step_px = 0.5 * intrinsics.fy_px * step / z;
+            let half_w = intrinsics.fx_px * e.half_width_m / z;
+            let tight = PixelBox {
+                u0: (c_px.x - half_w).max(0.0),
+                v0: (v_min - half_step_px).max(0.0),
+                u1: (c_px.x + half_w).min(image.0),
+                v1: (v_max + half_step_px).min(image.1),
+            };
+            if !tight.is_valid() {
+                continue;
+            }
+            if e.label != goal && tight.height_px() >= 8.0 {
+                others.push(tight);
+            }
+            calibration::respond(
+                &self.vocabulary,
+                &mut self.rng,
+                goal,
+                &e.label,
+                tight,
+                image,
+                &mut out,
+            );
+        }
+        self.scratch = candidates;
+        if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
+            if let Some(tight) = self.rng.pick(&others).copied() {
+                let bbox = calibration::loosen(&mut self.rng, tight, image.0, image.1);
+                let confidence = calibration::confidence(&mut self.rng, tight.height_px(), false);
+                out.push(Detection {
+                    label: goal.to_string(),
+                    bbox,
+                    confidence,
+                });
+            }
+        }
+        out
+    }
+}

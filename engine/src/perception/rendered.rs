@@ -1,0 +1,85 @@
+//! The default detector: reads the robot's own rendered frame (its segmentation and box
+//! extents; occlusion by rubble, walls and canopy comes from the rendering) and applies the
+//! paper's calibration.
+
+use super::calibration::{self, Vocabulary, BACKGROUND_PHANTOM_RATE};
+use super::segments::{segments, ClassMap};
+use super::{frame_is_valid, Detection, Detector, PixelBox};
+use crate::render::Frame;
+use crate::rng::Rng;
+
+/// A calibrated model of GroundingDINO + CLIP running on rendered frames.
+pub struct RenderedDetector {
+    classes: ClassMap,
+    vocabulary: Vocabulary,
+    rng: Rng,
+}
+
+impl RenderedDetector {
+    /// A detector over the renderer's class map, drawing its randomness from `rng`.
+    pub fn new(classes: ClassMap, vocabulary: Vocabulary, rng: Rng) -> Self {
+        Self {
+            classes,
+            vocabulary,
+            rng,
+        }
+    }
+}
+
+impl Detector for RenderedDetector {
+    fn detect(&mut self, frame: &Frame, goal: &str) -> Vec<Detection> {
+        if let Err(why) = frame_is_valid(frame) {
+            log::warn!("detector: frame rejected: {why}");
+            return Vec::new();
+        }
+        let image = (frame.width() as f32, frame.height() as f32);
+        let mut out = Vec::new();
+        let segs = segments(frame, self.classes.len());
+        for s in &segs {
+            let Some(label) = self.classes.label(s.id) else {
+                continue;
+            };
+            if s.pixels < 6 {
+                continue;
+            }
+            let tight = PixelBox {
+                u0: s.u0 as f32,
+                v0: s.v0 as f32,
+                u1: s.u1 as f32,
+                v1: s.v1 as f32,
+            };
+            calibration::respond(
+                &self.vocabulary,
+                &mut self.rng,
+                goal,
+                label,
+                tight,
+                image,
+                &mut out,
+            );
+        }
+        // Now and then a goal-class phantom on anything else in view.
+        if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
+            let others: Vec<_> = segs
+                .iter()
+                .filter(|s| s.height_px() >= 8 && self.classes.label(s.id) != Some(goal))
+                .collect();
+            if let Some(s) = self.rng.pick(&others) {
+                let tight = PixelBox {
+                    u0: s.u0 as f32,
+                    v0: s.v0 as f32,
+                    u1: s.u1 as f32,
+                    v1: s.v1 as f32,
+                };
+                let bbox = calibration::loosen(&mut self.rng, tight, image.0, image.1);
+                let confidence = calibration::confidence(&mut self.rng, tight.height_px(), false);
+                out.push(Detection {
+                    label: goal.to_string(),
+                    bbox,
+                    confidence,
+                });
+            }
+        }
+        out
+    }
+}

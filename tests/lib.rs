@@ -18,6 +18,7 @@ pub fn cuboid(centre: Vec3, half: Vec3, yaw: f32) -> Part {
         rotation: Quat::from_rotation_z(yaw),
         material: Material::Concrete,
         solid: true,
+        hidden_ends: false,
     }
 }
 

@@ -18,6 +18,8 @@ pub enum MeshKind {
     Cube,
     /// The unit cylinder.
     Cylinder,
+    /// The unit cylinder without end caps.
+    OpenCylinder,
     /// The unit cone.
     Cone,
     /// The unit sphere.
@@ -127,7 +129,11 @@ pub fn from_scene(scene: &Scene) -> Vec<Instance> {
                     radius_m,
                     half_height_m,
                 } => (
-                    MeshKind::Cylinder,
+                    if part.hidden_ends {
+                        MeshKind::OpenCylinder
+                    } else {
+                        MeshKind::Cylinder
+                    },
                     Vec3::new(radius_m, radius_m, half_height_m),
                 ),
                 Shape::Cone {
@@ -159,8 +165,9 @@ pub fn from_scene(scene: &Scene) -> Vec<Instance> {
         MeshKind::Terrain => 0,
         MeshKind::Cube => 1,
         MeshKind::Cylinder => 2,
-        MeshKind::Cone => 3,
-        MeshKind::Sphere => 4,
+        MeshKind::OpenCylinder => 3,
+        MeshKind::Cone => 4,
+        MeshKind::Sphere => 5,
     });
     out
 }

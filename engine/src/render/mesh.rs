@@ -76,6 +76,15 @@ pub fn cube() -> MeshData {
 
 /// The unit cylinder (radius 1, z in [-1, 1]) with `segments` sides and caps.
 pub fn cylinder(segments: u32) -> MeshData {
+    cylinder_with(segments, true)
+}
+
+/// The unit cylinder's side alone (for stems whose ends are hidden).
+pub fn open_cylinder(segments: u32) -> MeshData {
+    cylinder_with(segments, false)
+}
+
+fn cylinder_with(segments: u32, caps: bool) -> MeshData {
     let mut m = MeshData::default();
     let ring = |k: u32| {
         let a = k as f32 / segments as f32 * std::f32::consts::TAU;
@@ -89,7 +98,12 @@ pub fn cylinder(segments: u32) -> MeshData {
         let d = m.vertex(p.extend(1.0), p.extend(0.0));
         m.quad(a, b, c, d);
     }
-    for (z, sign) in [(1.0_f32, 1.0_f32), (-1.0, -1.0)] {
+    let ends: &[(f32, f32)] = if caps {
+        &[(1.0, 1.0), (-1.0, -1.0)]
+    } else {
+        &[]
+    };
+    for &(z, sign) in ends {
         let n = Vec3::Z * sign;
         let centre = m.vertex(Vec3::new(0.0, 0.0, z), n);
         for k in 0..segments {

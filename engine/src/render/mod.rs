@@ -83,8 +83,11 @@ const LOD_MIN_PX: [f32; 3] = [64.0, 16.0, 0.0];
 
 /// The unit meshes, in upload order: the cube, then each round shape at each level; the
 /// terrain chunks follow them.
-const MESH_SLOTS: [(MeshKind, usize); 10] = [
+const MESH_SLOTS: [(MeshKind, usize); 13] = [
     (MeshKind::Cube, 0),
+    (MeshKind::OpenCylinder, 0),
+    (MeshKind::OpenCylinder, 1),
+    (MeshKind::OpenCylinder, 2),
     (MeshKind::Cylinder, 0),
     (MeshKind::Cylinder, 1),
     (MeshKind::Cylinder, 2),
@@ -285,6 +288,7 @@ impl Renderer {
             match kind {
                 MeshKind::Cube | MeshKind::Terrain => mesh::cube(),
                 MeshKind::Cylinder => mesh::cylinder(n),
+                MeshKind::OpenCylinder => mesh::open_cylinder(n),
                 MeshKind::Cone => mesh::cone(n),
                 MeshKind::Sphere => mesh::sphere(n, (n / 2 + 2).max(5)),
             }

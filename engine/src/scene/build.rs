@@ -37,6 +37,7 @@ impl Frame {
             rotation: (self.rot() * local_rot).normalize(),
             material,
             solid: true,
+            hidden_ends: false,
         }
     }
 

@@ -221,6 +221,10 @@ fn yes() -> bool {
     true
 }
 
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 /// One primitive of an entity, placed in the world frame.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Part {
@@ -235,6 +239,10 @@ pub struct Part {
     /// Whether it blocks motion and sight (smoke and trail decals do not).
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub solid: bool,
+    /// A cylinder whose end caps are always hidden inside other geometry (a stem between
+    /// the ground and its crown): renderers may leave the caps out.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub hidden_ends: bool,
 }
 
 impl Part {

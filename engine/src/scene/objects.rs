@@ -328,16 +328,22 @@ pub(crate) fn shipping_container(f: &Frame) -> (Vec3, Vec<Part>) {
     )
 }
 
+/// A stem: its ends are under the ground and inside the crown.
+fn stem(mut part: Part) -> Part {
+    part.hidden_ends = true;
+    part
+}
+
 /// A broadleaf tree of height `h` (stem and round crown).
 pub(crate) fn broadleaf(f: &Frame, h: f32, stem_radius: f32) -> (Vec3, Vec<Part>) {
     let crown = 0.28 * h;
     let parts = vec![
-        f.cylinder(
+        stem(f.cylinder(
             Vec3::new(0.0, 0.0, 0.3 * h - 0.25),
             stem_radius,
             0.3 * h + 0.25,
             Material::Bark,
-        ),
+        )),
         f.sphere(Vec3::new(0.0, 0.0, h - crown), crown, Material::Foliage),
     ];
     (Vec3::new(2.0 * crown, 2.0 * crown, h), parts)
@@ -348,12 +354,12 @@ pub(crate) fn conifer(f: &Frame, h: f32, stem_radius: f32, crown_radius: f32) ->
     let crown_base = 0.4 * h;
     let half = 0.5 * (h - crown_base);
     let parts = vec![
-        f.cylinder(
+        stem(f.cylinder(
             Vec3::new(0.0, 0.0, 0.5 * crown_base + 0.5),
             stem_radius,
             0.5 * crown_base + 0.75,
             Material::Bark,
-        ),
+        )),
         f.cone(
             Vec3::new(0.0, 0.0, crown_base + half),
             crown_radius,

@@ -5,8 +5,8 @@
 use glam::{Vec2, Vec3};
 use heroic_engine::paper;
 use heroic_engine::perception::{
-    backproject, CalibratedVerifier, ClassMap, DepthImage, DepthNoise, Detection, Detector,
-    LiteCatalog, LiteDetector, RenderedDetector, Verdict, Verifier, Vocabulary,
+    backproject, CalibratedVerifier, ClassMap, DepthNoise, Detection, Detector, LiteCatalog,
+    LiteDetector, RenderedDetector, Verdict, Verifier, Vocabulary,
 };
 use heroic_engine::render::{CameraPose, Frame, Gpu, RenderConfig, Renderer};
 use heroic_engine::rng::Rng;
@@ -233,7 +233,7 @@ fn far_back_projections_have_good_bearing_and_bad_range() {
                 continue;
             };
             let frame = renderer.render(&[pose]).unwrap().remove(0);
-            let depth = DepthImage::sense(&frame, &noise, seed * 16 + k as u64);
+            let depth = heroic_engine::perception::sense(&frame, &noise, seed * 16 + k as u64);
             for d in det.detect(&frame, &target.label) {
                 if d.label != target.label || !on(&frame, &d, target.id) {
                     continue;

@@ -1,23 +1,19 @@
 //! # heroic-engine
 //!
-//! The HEROIC mission engine: everything but the window. Layers depend one way,
-//! `scale_law` -> `scene` -> `world` -> (render -> perception -> belief -> agent ->
-//! mission -> eval), so that an agent can never reach into the scene's ground truth.
+//! The HEROIC simulation: everything but the window and the robots' own minds. Layers
+//! depend one way, `scene` -> `world` -> `render` -> `perception` (-> mission -> eval),
+//! and the robot-side stack (scale law, belief, agent) lives in `heroic-robot`, which
+//! cannot name a scene. The robot crate's modules are re-exported here for convenience.
 //! See `ARCHITECTURE.md` at the repository root for what each layer owns.
 //!
 //! Conventions: SI units and radians; the world frame is z-up with x east and y north;
 //! names carry frames and units (`world_from_camera`, `range_m`, `dt_s`).
 
-pub mod belief;
-pub mod camera;
 pub mod draw;
-pub mod error;
-pub mod paper;
 pub mod perception;
 pub mod render;
-pub mod rng;
-pub mod scale_law;
 pub mod scene;
 pub mod world;
 
-pub use error::{EngineError, Result};
+pub use heroic_robot::{belief, camera, error, paper, rng, scale_law};
+pub use heroic_robot::{EngineError, Result};

@@ -7,8 +7,8 @@ use clap::{Args, Subcommand};
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
 use heroic_engine::perception::{
-    ClassMap, DepthImage, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation,
-    RenderedDetector, Vocabulary,
+    ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation, RenderedDetector,
+    Vocabulary,
 };
 use heroic_engine::render::{CameraPose, Gpu, RenderConfig, Renderer};
 use heroic_engine::rng::Rng;
@@ -196,9 +196,9 @@ fn perception(args: &PerceptionBench) -> Result<()> {
         }
         let lite_ms = t.elapsed().as_secs_f64() * 1e3 / f64::from(n);
         let t = Instant::now();
-        let mut depth = DepthImage::sense(&frame, &DepthNoise::default(), 0);
+        let mut depth = heroic_engine::perception::sense(&frame, &DepthNoise::default(), 0);
         for k in 1..n {
-            depth = DepthImage::sense(&frame, &DepthNoise::default(), u64::from(k));
+            depth = heroic_engine::perception::sense(&frame, &DepthNoise::default(), u64::from(k));
         }
         let sense_ms = t.elapsed().as_secs_f64() * 1e3 / f64::from(n);
         let mut belief = Belief::new(scene.search_disk.centre_m, scene.search_disk.radius_m);

@@ -5,7 +5,7 @@
 use glam::{Vec2, Vec3};
 
 use super::{DepthImage, Detection};
-use crate::render::camera::pixel_ray_camera;
+use crate::camera::pixel_ray_camera;
 
 /// What one detection says about where its object is.
 #[derive(Clone, Copy, Debug, PartialEq)]

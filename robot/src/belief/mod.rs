@@ -153,9 +153,9 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
+    use crate::camera::CameraPose;
     use crate::camera::Intrinsics;
     use crate::perception::{DepthImage, Detection, PixelBox};
-    use crate::render::CameraPose;
 
     fn ray_to(origin: Vec3, target: Vec3, noise: Vec3) -> TrackRay {
         TrackRay {

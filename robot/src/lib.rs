@@ -14,6 +14,7 @@ pub mod camera;
 pub mod error;
 pub mod paper;
 pub mod perception;
+pub mod protocol;
 pub mod rng;
 pub mod scale_law;
 

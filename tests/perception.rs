@@ -238,7 +238,7 @@ fn far_back_projections_have_good_bearing_and_bad_range() {
                 if d.label != target.label || !on(&frame, &d, target.id) {
                     continue;
                 }
-                let Some(b) = backproject(&d, &depth) else {
+                let Some(b) = backproject(&d, &frame.intrinsics, &depth) else {
                     continue;
                 };
                 let t = (centre - b.origin_m).dot(b.direction);

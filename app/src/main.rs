@@ -23,6 +23,8 @@ enum Command {
     Scene(cmd::scene::SceneArgs),
     /// Derive the scale-law parameters and the role they imply from a mission brief.
     Law(cmd::law::LawArgs),
+    /// Run one mission headless and print its transcript and outcome.
+    Run(cmd::run::RunArgs),
     /// Render a robot's camera frame: color.png, depth.png, ids.png.
     Render(cmd::render::RenderArgs),
     /// Measure speed and print a table.
@@ -51,8 +53,9 @@ fn main() -> ExitCode {
         Some(Command::Law(args)) => cmd::law::run(&args),
         Some(Command::Preview(args)) => cmd::preview::run(&args),
         Some(Command::Render(args)) => cmd::render::run(&args),
+        Some(Command::Run(args)) => cmd::run::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
-        None => cmd::preview::run(&cmd::preview::PreviewArgs::default()),
+        None => cmd::run::default_mission(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -195,7 +195,7 @@ fn bad_input_is_one_line_and_exit_2() {
 }
 
 #[test]
-fn no_arguments_previews_the_default_mission() {
+fn preview_describes_the_default_mission() {
     let out = tmp("preview");
     let o = heroic(&["preview", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -261,4 +261,31 @@ fn without_an_adapter_the_error_names_the_fix_and_the_law_still_works() {
 fn render_rejects_times_it_cannot_show() {
     fails_with(&["render", "--tier", "farm", "--t", "30"], "--t 30");
     fails_with(&["render", "--tier", "farm", "--width", "0"], "--width");
+}
+
+#[test]
+fn run_prints_a_transcript_and_json_is_reproducible() {
+    let o = heroic(&["run", "--tier", "forest", "--seed", "1", "--lite"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("[POSITION]"), "{text}");
+    assert!(text.contains("SUCCESS") || text.contains("FAILURE"));
+    let a = heroic(&[
+        "run", "--tier", "disaster", "--seed", "4", "--lite", "--json",
+    ]);
+    let b = heroic(&[
+        "run", "--tier", "disaster", "--seed", "4", "--lite", "--json",
+    ]);
+    let va: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+    let vb: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
+    assert_eq!(va["event_log_hash"], vb["event_log_hash"]);
+    assert!(va["outcome"]["success"].is_boolean());
+    fails_with(
+        &["run", "--tier", "farm", "--method", "vlfm2"],
+        "unknown method",
+    );
+    fails_with(
+        &["run", "--tier", "farm", "--lite", "--say", "soon"],
+        "--say",
+    );
 }

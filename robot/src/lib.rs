@@ -9,6 +9,7 @@
 //! Conventions: SI units and radians; the world frame is z-up with x east and y north;
 //! names carry frames and units (`world_from_camera`, `range_m`, `dt_s`).
 
+pub mod agent;
 pub mod belief;
 pub mod camera;
 pub mod error;

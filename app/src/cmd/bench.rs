@@ -6,6 +6,7 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
+use heroic_engine::mission::{Mission, MissionConfig, Mode};
 use heroic_engine::perception::{
     ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation, RenderedDetector,
     Vocabulary,
@@ -33,6 +34,19 @@ pub enum BenchWhat {
     Render(RenderBench),
     /// Detector milliseconds per frame and belief cell updates per second.
     Perception(PerceptionBench),
+    /// Full-mode real-time factor and lite-mode episodes per second, per tier.
+    Mission(MissionBench),
+}
+
+/// Arguments of `heroic bench mission`.
+#[derive(Debug, Args)]
+pub struct MissionBench {
+    /// Lite episodes (seeds) per tier.
+    #[arg(long, default_value = "20")]
+    pub lite_seeds: u64,
+    /// Simulated seconds of the full-mode mission per tier.
+    #[arg(long, default_value = "120")]
+    pub full_s: f32,
 }
 
 /// Arguments of `heroic bench perception`.
@@ -65,6 +79,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     match &args.what {
         BenchWhat::Render(r) => render(r),
         BenchWhat::Perception(p) => perception(p),
+        BenchWhat::Mission(m) => mission(m),
     }
 }
 
@@ -229,5 +244,62 @@ fn perception(args: &PerceptionBench) -> Result<()> {
             samples / secs / 1e6
         );
     }
+    Ok(())
+}
+
+fn mission(args: &MissionBench) -> Result<()> {
+    let gpu = Gpu::headless()?;
+    println!(
+        "mission benchmark: full mode {} s simulated per tier (renderer + rendered detector on {}); lite mode {} full-length episodes per tier\n",
+        args.full_s,
+        gpu.describe(),
+        args.lite_seeds
+    );
+    println!(
+        "{:<10} | {:>14} | {:>14} {:>12}",
+        "tier", "full RTF (x)", "lite ep/s", "lite success"
+    );
+    let mut total_lite = 0.0;
+    for tier in Tier::ALL {
+        let config = MissionConfig {
+            budget_s: args.full_s,
+            ..MissionConfig::default()
+        };
+        let mut full = Mission::new(Scene::generate(tier, 0)?, config, Mode::Full, Some(&gpu))?;
+        let t = Instant::now();
+        let mut events = Vec::new();
+        while !full.done() {
+            full.step(&mut events)?;
+        }
+        let rtf = f64::from(full.t_s()) / t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let mut wins = 0;
+        for seed in 0..args.lite_seeds {
+            let mut m = Mission::new(
+                Scene::generate(tier, seed)?,
+                MissionConfig::default(),
+                Mode::Lite,
+                None,
+            )?;
+            let (outcome, _) = m.run()?;
+            wins += usize::from(outcome.success);
+        }
+        let secs = t.elapsed().as_secs_f64();
+        let eps = args.lite_seeds as f64 / secs;
+        total_lite += secs;
+        println!(
+            "{:<10} | {:>14.1} | {:>14.1} {:>9}/{}",
+            tier.name(),
+            rtf,
+            eps,
+            wins,
+            args.lite_seeds
+        );
+    }
+    println!(
+        "\nlite: {:.1} episodes/s overall; the paper's Lite table (4,500 episodes) would take {:.0} s",
+        (6 * args.lite_seeds) as f64 / total_lite,
+        4500.0 * total_lite / (6 * args.lite_seeds) as f64
+    );
     Ok(())
 }

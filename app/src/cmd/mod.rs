@@ -4,6 +4,7 @@ pub mod bench;
 pub mod law;
 pub mod preview;
 pub mod render;
+pub mod run;
 pub mod scene;
 
 use heroic_engine::scene::Tier;

@@ -8,7 +8,7 @@
 //! backend would implement the same trait by sending the frame's colour image.
 
 use glam::Vec3;
-use serde::{Deserialize, Serialize};
+pub use heroic_robot::perception::Verdict;
 
 use super::calibration::Vocabulary;
 use super::frame_is_valid;
@@ -17,18 +17,6 @@ use crate::paper;
 use crate::render::camera::project;
 use crate::render::Frame;
 use crate::rng::Rng;
-
-/// The verifier's answer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Verdict {
-    /// The goal is there.
-    Confirmed,
-    /// It is not.
-    Rejected,
-    /// The frame does not show enough (too far, too small, out of view).
-    Unsure,
-}
 
 /// A verifier of "is the goal at this location?" on the robot's own frame.
 pub trait Verifier {

@@ -370,21 +370,22 @@ pub(crate) fn conifer(f: &Frame, h: f32, stem_radius: f32, crown_radius: f32) ->
     (Vec3::new(2.0 * crown_radius, 2.0 * crown_radius, h), parts)
 }
 
-/// A church, 15 m to the spire's tip.
+/// A church, 15 m to the spire's tip. The nave is 7.6 m wide so that its centre, the
+/// target point, lies within the UGV's 5 m arrival radius from outside its long walls.
 pub(crate) fn church(f: &Frame) -> (Vec3, Vec<Part>) {
     let mut parts = vec![f.cuboid(
         Vec3::new(0.0, 0.0, 4.0 - 0.5 * FOUNDATION_SINK_M),
-        Vec3::new(9.0, 4.5, 4.0 + 0.5 * FOUNDATION_SINK_M),
+        Vec3::new(9.0, 3.8, 4.0 + 0.5 * FOUNDATION_SINK_M),
         Material::Brick,
     )];
-    parts.extend(gable_roof(f, 18.0, 9.0, 8.0, 11.5, Material::Roof));
+    parts.extend(gable_roof(f, 18.0, 7.6, 8.0, 11.5, Material::Roof));
     parts.push(f.cuboid(
         Vec3::new(11.0, 0.0, 6.0 - 0.5 * FOUNDATION_SINK_M),
         Vec3::new(2.0, 2.0, 6.0 + 0.5 * FOUNDATION_SINK_M),
         Material::Brick,
     ));
     parts.push(f.cone(Vec3::new(11.0, 0.0, 13.5), 2.2, 1.5, Material::Roof));
-    (Vec3::new(24.0, 9.6, 15.0), parts)
+    (Vec3::new(24.0, 8.2, 15.0), parts)
 }
 
 /// An intact house, 7 m (solid: not enterable).

@@ -88,7 +88,7 @@ impl Belief {
                 log::warn!("belief: detection with a malformed box rejected");
                 continue;
             }
-            let Some(bearing) = backproject(det, &obs.depth) else {
+            let Some(bearing) = backproject(det, &obs.intrinsics, &obs.depth) else {
                 out.rejected += 1;
                 continue;
             };
@@ -103,6 +103,7 @@ impl Belief {
                     direction: bearing.direction,
                     confidence: det.confidence,
                     depth_point_m: bearing.point_m,
+                    box_height_px: det.bbox.height_px(),
                     t_s,
                 });
                 out.goal_rays += usize::from(added.is_some());
@@ -163,6 +164,7 @@ mod tests {
             direction: (target - origin).normalize() + noise,
             confidence: 0.5,
             depth_point_m: None,
+            box_height_px: 40.0,
             t_s: 0.0,
         }
     }
@@ -346,6 +348,7 @@ mod tests {
                 direction: Vec3::X,
                 confidence: 0.5,
                 depth_point_m: None,
+                box_height_px: 40.0,
                 t_s: 0.0
             })
             .is_none());
@@ -356,6 +359,7 @@ mod tests {
                 direction: Vec3::ZERO,
                 confidence: 0.5,
                 depth_point_m: None,
+                box_height_px: 40.0,
                 t_s: 0.0
             })
             .is_none());

@@ -25,6 +25,9 @@ pub struct TrackRay {
     pub confidence: f32,
     /// The depth-at-box point, when there was one (for association only).
     pub depth_point_m: Option<Vec3>,
+    /// The detection box's height, pixels: below px_min the ray is not evidence for
+    /// commitment (paper, Sec. "Arrival Gate").
+    pub box_height_px: f32,
     /// Sim time it was seen, seconds.
     pub t_s: f32,
 }
@@ -60,6 +63,30 @@ impl Track {
         self.estimate_m.or_else(|| {
             let pts: Vec<Vec3> = self.rays.iter().filter_map(|r| r.depth_point_m).collect();
             (!pts.is_empty()).then(|| pts.iter().copied().sum::<Vec3>() / pts.len() as f32)
+        })
+    }
+
+    /// Rays admitted as close-range evidence: box at least px_min tall and seen from
+    /// within `range_m` of the track.
+    pub fn close_rays(&self, range_m: f32) -> impl Iterator<Item = &TrackRay> {
+        let p = self.position_m();
+        self.rays.iter().filter(move |r| {
+            r.box_height_px >= paper::PX_MIN
+                && p.is_some_and(|p| p.truncate().distance(r.origin_m.truncate()) <= range_m)
+        })
+    }
+
+    /// Whether at least two close-range rays come from poses at least `min_apart_m` apart
+    /// since `since_s` (gate condition ii).
+    pub fn close_support(&self, range_m: f32, since_s: f32, min_apart_m: f32) -> bool {
+        let rays: Vec<&TrackRay> = self
+            .close_rays(range_m)
+            .filter(|r| r.t_s >= since_s)
+            .collect();
+        rays.iter().enumerate().any(|(i, a)| {
+            rays[i + 1..]
+                .iter()
+                .any(|b| a.origin_m.distance(b.origin_m) >= min_apart_m)
         })
     }
 

@@ -5,7 +5,7 @@
 use glam::{Vec2, Vec3};
 
 use super::{DepthImage, Detection};
-use crate::camera::pixel_ray_camera;
+use crate::camera::{pixel_ray_camera, Intrinsics};
 
 /// What one detection says about where its object is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,26 +20,45 @@ pub struct Bearing {
     pub range_m: Option<f32>,
 }
 
-/// The bearing ray and depth point of `detection` in `depth`'s frame; `None` for a box
-/// that is malformed or outside the image.
-pub fn backproject(detection: &Detection, depth: &DepthImage) -> Option<Bearing> {
+/// The bearing ray and depth point of `detection`, whose box is in the pixels of a camera
+/// with `intrinsics`, using `depth` (taken from the same pose, at any resolution); `None`
+/// for a box that is malformed or outside the image.
+pub fn backproject(
+    detection: &Detection,
+    intrinsics: &Intrinsics,
+    depth: &DepthImage,
+) -> Option<Bearing> {
     let b = detection.bbox;
-    if !b.is_valid() || !depth.pose.is_valid() {
+    if !b.is_valid()
+        || !depth.pose.is_valid()
+        || intrinsics.width_px == 0
+        || intrinsics.height_px == 0
+    {
         return None;
     }
     let centre = b.centre();
-    let (w, h) = (depth.width() as f32, depth.height() as f32);
+    let (w, h) = (intrinsics.width_px as f32, intrinsics.height_px as f32);
     if centre.x < 0.0 || centre.y < 0.0 || centre.x > w || centre.y > h {
         return None;
     }
     let origin_m = depth.pose.position_m();
-    let direction = depth.pose.ray_world(&depth.intrinsics, centre);
+    let direction = depth.pose.ray_world(intrinsics, centre);
+    // The box in the depth image's pixels.
+    let sx = depth.width() as f32 / w;
+    let sy = depth.height() as f32 / h;
+    let b = super::PixelBox {
+        u0: b.u0 * sx,
+        v0: b.v0 * sy,
+        u1: b.u1 * sx,
+        v1: b.v1 * sy,
+    };
+    let centre = b.centre();
     // Median depth over the middle half of the box.
     let (u0, u1) = (b.u0 + 0.25 * b.width_px(), b.u1 - 0.25 * b.width_px());
     let (v0, v1) = (b.v0 + 0.25 * b.height_px(), b.v1 - 0.25 * b.height_px());
     let mut zs: Vec<f32> = Vec::new();
-    let step_u = ((u1 - u0) / 8.0).max(1.0);
-    let step_v = ((v1 - v0) / 8.0).max(1.0);
+    let step_u = ((u1 - u0) / 8.0).max(0.5);
+    let step_v = ((v1 - v0) / 8.0).max(0.5);
     let mut v = v0;
     while v <= v1 {
         let mut u = u0;

@@ -74,3 +74,15 @@ pub struct Observation {
     /// The RGB-D camera's depth image (with sensor noise and holes).
     pub depth: DepthImage,
 }
+
+/// The verifier's answer about a location (the arrival gate's VLM check).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// The goal is there.
+    Confirmed,
+    /// It is not.
+    Rejected,
+    /// The frame does not show enough (too far, too small, out of view).
+    Unsure,
+}

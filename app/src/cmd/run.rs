@@ -1,0 +1,183 @@
+//! `heroic run`: one mission, headless, with the message transcript as it happens and the
+//! outcome (success, T*, final distances); `--json` for machines.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+use heroic_engine::agent::Method;
+use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode};
+use heroic_engine::scene::{Scene, Tier};
+
+use super::{parse_seed, parse_tier};
+
+fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse()
+}
+
+/// Arguments of `heroic run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Tier.
+    #[arg(long, value_parser = parse_tier, conflicts_with = "input")]
+    pub tier: Option<Tier>,
+    /// Seed.
+    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "0")]
+    pub seed: u64,
+    /// Run on a scene file instead.
+    #[arg(long = "in", value_name = "FILE")]
+    pub input: Option<PathBuf>,
+    /// Lite mode: the analytic detector, no rendering.
+    #[arg(long)]
+    pub lite: bool,
+    /// Method: heroic, lawnmower, random.
+    #[arg(long, value_parser = parse_method, default_value = "heroic")]
+    pub method: Method,
+    /// Print one JSON object (outcome, event-log hash, events) instead of the transcript.
+    #[arg(long)]
+    pub json: bool,
+    /// Print only the outcome.
+    #[arg(long)]
+    pub quiet: bool,
+    /// An operator message to send at a given time: "T:TEXT" (may repeat).
+    #[arg(long = "say", value_name = "T:TEXT")]
+    pub say: Vec<String>,
+}
+
+/// Runs `heroic run`.
+pub fn run(args: &RunArgs) -> Result<()> {
+    let scene = match (&args.input, args.tier) {
+        (Some(path), _) => Scene::load(path)?,
+        (None, Some(tier)) => Scene::generate(tier, args.seed)?,
+        (None, None) => {
+            bail!("give --tier (standard, forest, disaster, warehouse, hiker, farm) or --in FILE")
+        }
+    };
+    let mut said: Vec<(f32, String)> = Vec::new();
+    for s in &args.say {
+        let Some((t, text)) = s.split_once(':') else {
+            bail!("--say {s:?}: expected T:TEXT, for example --say \"120:search the barn first\"");
+        };
+        let t: f32 = t
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--say {s:?}: '{t}' is not a time in seconds"))?;
+        said.push((t, text.to_string()));
+    }
+    let mode = if args.lite { Mode::Lite } else { Mode::Full };
+    let config = MissionConfig {
+        method: args.method,
+        ..MissionConfig::default()
+    };
+    let tier = scene.tier;
+    let seed = scene.seed;
+    let brief = scene.mission.clone();
+    let mut mission = Mission::new(scene, config, mode, None)?;
+    let live = !args.json && !args.quiet;
+    if live {
+        let law = mission.agents()[0].law();
+        println!(
+            "{tier} seed {seed}, {} ({}): \"{brief}\"",
+            args.method,
+            if args.lite { "lite" } else { "full" }
+        );
+        println!(
+            "law: R_max {:.1} m, altitude {:.1} m, spacing {:.1} m, blind bit {}\n",
+            law.r_max_m,
+            law.altitude_m,
+            law.sweep_spacing_m,
+            u8::from(law.blind)
+        );
+    }
+    let mut events = Vec::new();
+    let mut printed = 0;
+    while !mission.done() {
+        while let Some(k) = said.iter().position(|(t, _)| *t <= mission.t_s()) {
+            let (_, text) = said.remove(k);
+            mission.send_operator(&text, &mut events);
+        }
+        mission.step(&mut events)?;
+        if live {
+            for e in &events[printed..] {
+                if let Some(line) = transcript_line(e) {
+                    println!("{line}");
+                }
+            }
+            printed = events.len();
+        }
+    }
+    let outcome = mission.outcome().cloned();
+    let hash = log_hash(&events);
+    if args.json {
+        let out = serde_json::json!({
+            "tier": tier,
+            "seed": seed,
+            "method": args.method,
+            "mode": if args.lite { "lite" } else { "full" },
+            "outcome": outcome,
+            "event_log_hash": format!("{hash:016x}"),
+            "events": events,
+        });
+        println!("{}", serde_json::to_string(&out)?);
+        return Ok(());
+    }
+    if let Some(o) = outcome {
+        println!(
+            "\n{}: T* = {}, final distances UAV {:.1} m, UGV {:.1} m; victims found {:?}; event log {hash:016x}",
+            if o.success { "SUCCESS" } else { "FAILURE" },
+            o.t_star_s.map_or("-".to_string(), |t| format!("{t:.1} s")),
+            o.uav_distance_m,
+            o.ugv_distance_m,
+            o.victims_found
+        );
+    }
+    Ok(())
+}
+
+fn transcript_line(e: &Event) -> Option<String> {
+    Some(match e {
+        Event::Message {
+            t_s, from, text, ..
+        } => format!("{t_s:7.1}s {from:>8}: {text}"),
+        Event::Rejected { t_s, to, reason } => format!("{t_s:7.1}s {to:>8} rejected: {reason}"),
+        Event::OperatorWarning { t_s, warning } => {
+            format!("{t_s:7.1}s  console: warning: {warning}")
+        }
+        Event::Agent {
+            t_s,
+            robot,
+            decision,
+        } => format!(
+            "{t_s:7.1}s {robot:>8}  * {}",
+            serde_json::to_string(decision).unwrap_or_default()
+        ),
+        Event::VictimFound { t_s, id, primary } => format!(
+            "{t_s:7.1}s  victim #{id} found{}",
+            if *primary { " (primary)" } else { "" }
+        ),
+        _ => return None,
+    })
+}
+
+/// `heroic` with no arguments: the default disaster mission, headless in the terminal (the
+/// console arrives with its own issue). Full mode when a GPU adapter (or lavapipe) is
+/// there, lite mode otherwise.
+pub fn default_mission() -> Result<()> {
+    let lite = match heroic_engine::render::Gpu::headless() {
+        Ok(_) => false,
+        Err(e) => {
+            eprintln!("note: {e}; running in lite mode");
+            true
+        }
+    };
+    run(&RunArgs {
+        tier: Some(Tier::Disaster),
+        seed: 7,
+        input: None,
+        lite,
+        method: Method::Heroic,
+        json: false,
+        quiet: false,
+        say: Vec::new(),
+    })
+}

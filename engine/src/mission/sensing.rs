@@ -1,0 +1,276 @@
+//! The detector stage per mode: full (render both cameras, detect on the frames, sense
+//! depth, verify on the robot's own frame) or lite (the same calibration from geometry).
+
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+
+use heroic_robot::camera::{pixel_ray_camera, CameraPose, Intrinsics};
+use heroic_robot::perception::{DepthImage, Detection, Verdict};
+
+use crate::error::Result;
+use crate::paper;
+use crate::perception::calibration::Vocabulary;
+use crate::perception::verifier::VerifierRates;
+use crate::perception::{
+    sense, CalibratedVerifier, ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector,
+    RenderedDetector, Verifier,
+};
+use crate::render::{Frame, Gpu, RenderConfig, Renderer};
+use crate::rng::Rng;
+use crate::scene::Scene;
+use crate::world::World;
+
+/// Full (rendered) or lite (analytic) perception.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The wgpu renderer and the rendered-frame detector.
+    Full,
+    /// The lite detector on geometry.
+    Lite,
+}
+
+/// What one robot's detector stage produced this frame.
+pub struct Sensed {
+    /// The detector's boxes.
+    pub detections: Vec<Detection>,
+    /// The depth image.
+    pub depth: DepthImage,
+    /// The verifier's answer, if one was asked.
+    pub verdict: Option<Verdict>,
+}
+
+pub(crate) enum Stage {
+    Full {
+        renderer: Box<Renderer>,
+        detectors: [RenderedDetector; 2],
+        verifiers: [CalibratedVerifier; 2],
+        noise: DepthNoise,
+        frames: u64,
+        last: Vec<Frame>,
+    },
+    Lite {
+        detectors: [LiteDetector; 2],
+        rng: Rng,
+        targets: Vec<(u32, Vec3, f32, f32, f32)>,
+        confusers: Vec<Vec3>,
+        intrinsics: Intrinsics,
+    },
+}
+
+impl Stage {
+    pub(crate) fn new(
+        mode: Mode,
+        scene: &Scene,
+        gpu: Option<&Gpu>,
+        seed: u64,
+        goal: &str,
+    ) -> Result<Self> {
+        let vocabulary = Vocabulary::builtin()?;
+        let rng = |name: &str| Rng::new(seed, name);
+        Ok(match mode {
+            Mode::Full => {
+                let owned;
+                let gpu = match gpu {
+                    Some(g) => g,
+                    None => {
+                        owned = Gpu::headless()?;
+                        &owned
+                    }
+                };
+                let renderer =
+                    Renderer::new(&gpu.device, &gpu.queue, scene, RenderConfig::default())?;
+                let classes = ClassMap::from_scene(scene);
+                let det =
+                    |n: &str| RenderedDetector::new(classes.clone(), vocabulary.clone(), rng(n));
+                let ver = |n: &str| {
+                    CalibratedVerifier::new(
+                        classes.clone(),
+                        vocabulary.clone(),
+                        VerifierRates::default(),
+                        rng(n),
+                    )
+                };
+                Stage::Full {
+                    renderer: Box::new(renderer),
+                    detectors: [det("detector/uav"), det("detector/ugv")],
+                    verifiers: [ver("verifier/uav"), ver("verifier/ugv")],
+                    noise: DepthNoise::default(),
+                    frames: 0,
+                    last: Vec::new(),
+                }
+            }
+            Mode::Lite => {
+                let catalog = LiteCatalog::new(scene, &vocabulary);
+                let det = |n: &str| LiteDetector::new(catalog.clone(), vocabulary.clone(), rng(n));
+                let targets = scene
+                    .targets()
+                    .map(|e| {
+                        (
+                            e.id,
+                            e.position_m,
+                            e.height_m(),
+                            e.height_m() * e.visible_fraction.unwrap_or(1.0),
+                            0.5 * e.size_m.x.max(e.size_m.y),
+                        )
+                    })
+                    .collect();
+                let confusers = scene
+                    .entities
+                    .iter()
+                    .filter(|e| vocabulary.confusers(goal).contains(&e.label))
+                    .map(|e| e.position_m)
+                    .collect();
+                Stage::Lite {
+                    detectors: [det("lite/uav"), det("lite/ugv")],
+                    rng: rng("lite/verifier"),
+                    targets,
+                    confusers,
+                    intrinsics: Intrinsics::PAPER,
+                }
+            }
+        })
+    }
+
+    /// Runs both robots' detector stage; `verify[i]` asks robot i's verifier about a point.
+    pub(crate) fn sense(
+        &mut self,
+        world: &World,
+        poses: [CameraPose; 2],
+        goal: &str,
+        verify: [Option<Vec3>; 2],
+    ) -> Result<[Sensed; 2]> {
+        match self {
+            Stage::Full {
+                renderer,
+                detectors,
+                verifiers,
+                noise,
+                frames,
+                last,
+            } => {
+                let rendered = renderer.render(&poses)?;
+                let mut out = Vec::with_capacity(2);
+                for (i, frame) in rendered.iter().enumerate() {
+                    *frames += 1;
+                    let detections = detectors[i].detect(frame, goal);
+                    let depth = sense(frame, noise, *frames);
+                    let verdict = verify[i].map(|p| verifiers[i].verify(frame, p, goal));
+                    out.push(Sensed {
+                        detections,
+                        depth,
+                        verdict,
+                    });
+                }
+                *last = rendered;
+                let b = out.pop();
+                let a = out.pop();
+                match (a, b) {
+                    (Some(a), Some(b)) => Ok([a, b]),
+                    _ => Err(crate::error::EngineError::Gpu(
+                        "renderer returned too few frames".into(),
+                    )),
+                }
+            }
+            Stage::Lite {
+                detectors,
+                rng,
+                targets,
+                confusers,
+                intrinsics,
+            } => {
+                let k = *intrinsics;
+                let mk = |i: usize, detectors: &mut [LiteDetector; 2], rng: &mut Rng| {
+                    let pose = poses[i];
+                    let detections = detectors[i].detect(world, &pose, &k, goal);
+                    let depth = lite_depth(world, &pose, &k);
+                    let verdict = verify[i]
+                        .map(|p| lite_verify(world, &pose, &k, p, targets, confusers, rng));
+                    Sensed {
+                        detections,
+                        depth,
+                        verdict,
+                    }
+                };
+                let a = mk(0, detectors, rng);
+                let b = mk(1, detectors, rng);
+                Ok([a, b])
+            }
+        }
+    }
+
+    /// The last rendered frames (full mode), for the console and recorder.
+    pub(crate) fn last_frames(&self) -> &[Frame] {
+        match self {
+            Stage::Full { last, .. } => last,
+            Stage::Lite { .. } => &[],
+        }
+    }
+}
+
+/// Lite mode's depth: a coarse 32x24 image of the ground (the terrain as the plane under the
+/// camera); objects do not occlude. Enough for negative evidence at lite's fidelity.
+fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage {
+    let k = full.at_resolution(32, 24);
+    let eye = pose.position_m();
+    let ground = world.ground_height_m(eye.truncate());
+    let mut depth = vec![0.0f32; (k.width_px * k.height_px) as usize];
+    let m = pose.world_from_camera.matrix3;
+    for v in 0..k.height_px {
+        for u in 0..k.width_px {
+            let d_cam = pixel_ray_camera(&k, Vec2::new(u as f32 + 0.5, v as f32 + 0.5));
+            let d = Vec3::from(m * glam::Vec3A::from(d_cam));
+            if d.z < -1e-3 {
+                let s = (ground - eye.z) / d.z;
+                if s > 0.0 && s < 80.0 {
+                    depth[(v * k.width_px + u) as usize] = s;
+                }
+            }
+        }
+    }
+    DepthImage {
+        intrinsics: k,
+        pose: *pose,
+        depth_m: Arc::from(depth),
+    }
+}
+
+/// Lite mode's verifier: the calibrated rates applied to what geometry says is there.
+fn lite_verify(
+    world: &World,
+    pose: &CameraPose,
+    k: &Intrinsics,
+    p: Vec3,
+    targets: &[(u32, Vec3, f32, f32, f32)],
+    confusers: &[Vec3],
+    rng: &mut Rng,
+) -> Verdict {
+    let rates = VerifierRates::default();
+    let eye = pose.position_m();
+    for (id, base, height, visible_h, half_size) in targets {
+        if base.truncate().distance(p.truncate()) > half_size.max(1.5) {
+            continue;
+        }
+        let top = *base + Vec3::Z * (height - 0.1);
+        if !world.line_of_sight(eye, top, Some(*id)) {
+            return Verdict::Unsure;
+        }
+        let px = k.pixel_extent(*visible_h, eye.distance(*base).max(0.1));
+        if px < paper::PX_MIN {
+            return Verdict::Unsure;
+        }
+        return if rng.chance(rates.true_confirm) {
+            Verdict::Confirmed
+        } else {
+            Verdict::Rejected
+        };
+    }
+    if confusers
+        .iter()
+        .any(|c| c.truncate().distance(p.truncate()) < 1.5)
+        && rng.chance(rates.fooled)
+    {
+        return Verdict::Confirmed;
+    }
+    Verdict::Rejected
+}

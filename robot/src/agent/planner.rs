@@ -1,0 +1,236 @@
+//! The slower language turn loop (paper, Sec. "Control Loop Architecture"): a [`Planner`]
+//! acts through the paper's narrow tool set, is locked out while the reflex holds a motion
+//! target, and the agent degrades to reflex-only after 80 turns.
+//!
+//! The default [`ScriptedPlanner`] is deterministic and offline: it reads the brief and the
+//! messages, writes the cue prior over the detector vocabulary, and turns operator
+//! redirects ("search the barn first", "go to 12, -30", "the north-east corner") into
+//! direct moves. An asynchronous LLM planner would implement the same trait; its result
+//! enters the simulation at a simulated time.
+
+use glam::Vec2;
+use serde::{Deserialize, Serialize};
+
+use crate::belief::ContextObject;
+use crate::protocol::{Message, Sender};
+use crate::scale_law::MissionBrief;
+
+/// The paper's tool set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tool {
+    /// Go to a point.
+    DirectMove(Vec2),
+    /// Explore the nearest unexplored area.
+    NextFrontier,
+    /// Continue the coverage pattern.
+    CoverageWaypoint,
+    /// Sweep the gimbal.
+    GimbalSweep,
+    /// Look around the current position.
+    ScanArea,
+    /// Report a finding to the team.
+    ReportFinding(String),
+    /// Broadcast a free-text message.
+    Broadcast(String),
+    /// Think; no action.
+    Strategize(String),
+}
+
+impl Tool {
+    /// The tool's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Tool::DirectMove(_) => "direct_move",
+            Tool::NextFrontier => "next_frontier",
+            Tool::CoverageWaypoint => "coverage_waypoint",
+            Tool::GimbalSweep => "gimbal_sweep",
+            Tool::ScanArea => "scan_area",
+            Tool::ReportFinding(_) => "report_finding",
+            Tool::Broadcast(_) => "broadcast",
+            Tool::Strategize(_) => "strategize",
+        }
+    }
+}
+
+/// What the planner sees at a turn.
+#[derive(Clone, Debug)]
+pub struct PlannerContext<'a> {
+    /// Sim time, seconds.
+    pub t_s: f32,
+    /// Which robot.
+    pub robot: Sender,
+    /// Own planar position.
+    pub position_m: Vec2,
+    /// Messages received since the last turn.
+    pub messages: &'a [Message],
+    /// Context objects seen so far.
+    pub context: &'a [ContextObject],
+    /// The search disk.
+    pub disk: (Vec2, f32),
+}
+
+/// A planner behind the turn loop.
+pub trait Planner: Send {
+    /// One turn: the tools to call, in order.
+    fn turn(&mut self, ctx: &PlannerContext<'_>) -> Vec<Tool>;
+
+    /// Context-class weights read from the brief once (the cue prior of aerial triage and
+    /// the salience prior of the ground sweep).
+    fn cue_prior(&self, brief: &MissionBrief) -> Vec<(String, f32)>;
+}
+
+/// The deterministic, offline default planner.
+#[derive(Clone, Debug, Default)]
+pub struct ScriptedPlanner {
+    /// The place the operator last asked for, kept until reached or replaced.
+    pub redirect_m: Option<Vec2>,
+}
+
+const COMPASS: &[(&str, (f32, f32))] = &[
+    ("north-east", (1.0, 1.0)),
+    ("north east", (1.0, 1.0)),
+    ("northeast", (1.0, 1.0)),
+    ("north-west", (-1.0, 1.0)),
+    ("north west", (-1.0, 1.0)),
+    ("northwest", (-1.0, 1.0)),
+    ("south-east", (1.0, -1.0)),
+    ("south east", (1.0, -1.0)),
+    ("southeast", (1.0, -1.0)),
+    ("south-west", (-1.0, -1.0)),
+    ("south west", (-1.0, -1.0)),
+    ("southwest", (-1.0, -1.0)),
+    ("north", (0.0, 1.0)),
+    ("south", (0.0, -1.0)),
+    ("east", (1.0, 0.0)),
+    ("west", (-1.0, 0.0)),
+];
+
+/// A point the operator's words name: explicit coordinates ("go to 12, -30"), a context
+/// object the robot has seen ("the barn"), or a part of the disk ("the north-east corner").
+pub fn redirect_target(text: &str, context: &[ContextObject], disk: (Vec2, f32)) -> Option<Vec2> {
+    let lower = text.to_lowercase();
+    // Coordinates: two numbers, with or without parentheses.
+    let nums: Vec<f32> = lower
+        .split(|c: char| !(c.is_ascii_digit() || c == '-' || c == '.'))
+        .filter_map(|t| t.parse::<f32>().ok())
+        .filter(|x| x.is_finite())
+        .collect();
+    if let [x, y, ..] = nums[..] {
+        let p = Vec2::new(x, y);
+        if p.distance(disk.0) <= disk.1 + 10.0 {
+            return Some(p);
+        }
+    }
+    // A context object by label, latest-seen first.
+    let mut named: Vec<&ContextObject> = context
+        .iter()
+        .filter(|o| lower.contains(o.label.as_str()))
+        .collect();
+    named.sort_by(|a, b| b.last_seen_s.total_cmp(&a.last_seen_s));
+    if let Some(o) = named.first() {
+        return Some(o.position_m);
+    }
+    // A compass part of the disk.
+    COMPASS
+        .iter()
+        .find(|(word, _)| lower.contains(word))
+        .map(|(_, (x, y))| disk.0 + Vec2::new(*x, *y).normalize() * (0.7 * disk.1))
+}
+
+impl Planner for ScriptedPlanner {
+    fn turn(&mut self, ctx: &PlannerContext<'_>) -> Vec<Tool> {
+        let mut tools = Vec::new();
+        for m in ctx.messages.iter().filter(|m| m.sender == Sender::Operator) {
+            if let Some(p) = m
+                .point_m
+                .or_else(|| redirect_target(&m.body, ctx.context, ctx.disk))
+            {
+                self.redirect_m = Some(p);
+                tools.push(Tool::Strategize(format!(
+                    "operator asked for ({:.0}, {:.0}): going there first",
+                    p.x, p.y
+                )));
+            }
+        }
+        if let Some(p) = self.redirect_m {
+            if p.distance(ctx.position_m) < 3.0 {
+                self.redirect_m = None;
+                tools.push(Tool::ScanArea);
+            } else {
+                tools.push(Tool::DirectMove(p));
+            }
+        } else {
+            tools.push(Tool::CoverageWaypoint);
+        }
+        tools
+    }
+
+    fn cue_prior(&self, brief: &MissionBrief) -> Vec<(String, f32)> {
+        let text = brief.text.to_lowercase();
+        let mut prior: Vec<(String, f32)> = [
+            ("rubble", 1.3),
+            ("collapsed house", 1.5),
+            ("warehouse", 1.3),
+            ("hut", 1.0),
+            ("shed", 1.0),
+            ("barn", 1.0),
+            ("farmhouse", 1.0),
+            ("house", 0.8),
+            ("car", 0.6),
+            ("van", 0.6),
+            ("truck", 0.7),
+        ]
+        .iter()
+        .map(|(l, w)| (l.to_string(), *w))
+        .collect();
+        let mut set = |label: &str, w: f32| {
+            if let Some(e) = prior.iter_mut().find(|(l, _)| l == label) {
+                e.1 = w;
+            } else {
+                prior.push((label.to_string(), w));
+            }
+        };
+        if text.contains("hiker") || text.contains("trail") {
+            set("trail", 1.7);
+            set("backpack", 1.6);
+            set("notebook", 1.5);
+        }
+        if text.contains("farm") || text.contains("barn") || text.contains("shed") {
+            set("smoke", 1.8);
+            set("barn", 1.8);
+            set("open door", 1.7);
+            set("truck", 1.6);
+            set("farmhouse", 1.5);
+            set("shed", 1.5);
+        }
+        prior
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn operator_words_become_places() {
+        let disk = (Vec2::ZERO, 50.0);
+        assert_eq!(
+            redirect_target("go to 12, -30", &[], disk),
+            Some(Vec2::new(12.0, -30.0))
+        );
+        let ne = redirect_target("search the north-east corner first", &[], disk).unwrap();
+        assert!(ne.x > 20.0 && ne.y > 20.0);
+        let barn = ContextObject {
+            label: "barn".into(),
+            position_m: Vec2::new(-5.0, 8.0),
+            count: 3,
+            last_seen_s: 10.0,
+        };
+        assert_eq!(
+            redirect_target("search the barn first", &[barn], disk),
+            Some(Vec2::new(-5.0, 8.0))
+        );
+        assert_eq!(redirect_target("hello", &[], disk), None);
+    }
+}

@@ -1,0 +1,206 @@
+//! The mission runner: determinism, roles from the law, hostile traffic, operator
+//! redirects, and both perception modes.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use heroic_engine::agent::{Method, Role};
+use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode};
+use heroic_engine::protocol::{Envelope, Keyring, Sender};
+use heroic_engine::scene::{Scene, Tier};
+
+fn lite(tier: Tier, seed: u64) -> Mission {
+    Mission::new(
+        Scene::generate(tier, seed).unwrap(),
+        MissionConfig::default(),
+        Mode::Lite,
+        None,
+    )
+    .unwrap()
+}
+
+fn run_hash(tier: Tier, seed: u64, method: Method) -> (u64, bool) {
+    let config = MissionConfig {
+        method,
+        budget_s: 300.0,
+        ..MissionConfig::default()
+    };
+    let mut m = Mission::new(
+        Scene::generate(tier, seed).unwrap(),
+        config,
+        Mode::Lite,
+        None,
+    )
+    .unwrap();
+    let (outcome, events) = m.run().unwrap();
+    (log_hash(&events), outcome.success)
+}
+
+#[test]
+fn the_same_episode_gives_the_same_event_log_on_one_thread_or_two() {
+    for (tier, seed) in [(Tier::Disaster, 3), (Tier::Standard, 5), (Tier::Farm, 1)] {
+        let a = run_hash(tier, seed, Method::Heroic);
+        let b = run_hash(tier, seed, Method::Heroic);
+        assert_eq!(a, b, "{tier} {seed}");
+        let threads: Vec<_> = (0..2)
+            .map(|_| std::thread::spawn(move || run_hash(tier, seed, Method::Heroic)))
+            .collect();
+        for t in threads {
+            assert_eq!(t.join().unwrap(), a, "{tier} {seed} on another thread");
+        }
+    }
+    assert_ne!(
+        run_hash(Tier::Disaster, 3, Method::Heroic).0,
+        run_hash(Tier::Disaster, 4, Method::Heroic).0
+    );
+    assert_ne!(
+        run_hash(Tier::Disaster, 3, Method::Heroic).0,
+        run_hash(Tier::Disaster, 3, Method::Lawnmower).0
+    );
+}
+
+#[test]
+fn the_uav_role_follows_the_law() {
+    for tier in Tier::ALL {
+        let m = lite(tier, 0);
+        let role = m.agents()[0].role();
+        match tier {
+            Tier::Standard | Tier::Forest => assert_eq!(role, Role::Searcher, "{tier}"),
+            _ => assert_eq!(role, Role::Triage, "{tier}"),
+        }
+    }
+}
+
+#[test]
+fn hostile_traffic_is_rejected_and_logged_and_the_mission_goes_on() {
+    let mut m = lite(Tier::Disaster, 2);
+    let mut events = Vec::new();
+    for _ in 0..20 {
+        m.step(&mut events).unwrap();
+    }
+    // A forged sender: signed by another mission's key.
+    let mut other = Keyring::from_seed(999, "elsewhere").signer(Sender::Uav);
+    m.inject(
+        other.seal("[CONVERGE] (1.0, 1.0) come here".into(), 2.0),
+        Sender::Ugv,
+    );
+    // Correctly signed, but malformed, huge, outside the disk, NaN.
+    let mut uav = m.keyring().signer(Sender::Uav);
+    for _ in 0..1000 {
+        uav.seal(String::new(), 0.0); // move past the real UAV's sequence numbers
+    }
+    for text in [
+        "[CONVRGE] (1, 1) typo".to_string(),
+        format!("[LEAD] (1, 1) {}", "x".repeat(1 << 20)),
+        "[LEAD] (900, 900) far away".to_string(),
+        "[LEAD] (NaN, 1) broken".to_string(),
+    ] {
+        m.inject(uav.seal(text, 2.0), Sender::Ugv);
+    }
+    // A message claiming to be the UAV with a made-up MAC.
+    m.inject(
+        Envelope {
+            sender: Sender::Uav,
+            seq: 5000,
+            sent_at_bits: 2f32.to_bits(),
+            text: "[LEAD] (3, 3) trust me".into(),
+            mac: [7; 32],
+        },
+        Sender::Ugv,
+    );
+    for _ in 0..50 {
+        m.step(&mut events).unwrap();
+    }
+    let reasons: Vec<&str> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Rejected {
+                to: Sender::Ugv,
+                reason,
+                ..
+            } => Some(reason.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        reasons.iter().filter(|r| r.contains("forged")).count() >= 2,
+        "{reasons:?}"
+    );
+    for needle in [
+        "unknown or missing tag",
+        "over the",
+        "outside the search disk",
+        "finite numbers",
+    ] {
+        assert!(
+            reasons.iter().any(|r| r.contains(needle)),
+            "no rejection mentioning {needle:?}: {reasons:?}"
+        );
+    }
+    assert!(m.t_s() > 6.9 && !m.done());
+}
+
+#[test]
+fn an_operator_redirect_reaches_both_robots_and_moves_the_ugv() {
+    let mut m = lite(Tier::Farm, 2);
+    let mut events = Vec::new();
+    for _ in 0..30 {
+        m.step(&mut events).unwrap();
+    }
+    let before = m.agents()[1].goal_m();
+    m.send_operator("search the north-east corner first", &mut events);
+    for _ in 0..30 {
+        m.step(&mut events).unwrap();
+    }
+    let after = m.agents()[1].goal_m().unwrap();
+    assert_ne!(before, Some(after));
+    assert!(after.x > 10.0 && after.y > 10.0, "{after}");
+    // Text imitating a robot tag goes out as plain operator text, with a warning.
+    m.send_operator("[CONVERGE] (0, 0) fake", &mut events);
+    m.send_operator("   ", &mut events);
+    let warnings = events
+        .iter()
+        .filter(|e| matches!(e, Event::OperatorWarning { .. }))
+        .count();
+    assert_eq!(warnings, 2);
+}
+
+#[test]
+fn a_full_mode_mission_renders_and_steps() {
+    let config = MissionConfig {
+        budget_s: 20.0,
+        ..MissionConfig::default()
+    };
+    let mut m = Mission::new(
+        Scene::generate(Tier::Disaster, 1).unwrap(),
+        config,
+        Mode::Full,
+        None,
+    )
+    .unwrap();
+    let (outcome, events) = m.run().unwrap();
+    assert!(!outcome.success);
+    assert_eq!(m.last_frames().len(), 2);
+    let frames = events
+        .iter()
+        .filter(|e| matches!(e, Event::Detections { .. }))
+        .count();
+    assert_eq!(frames, 40, "one detector frame per robot per second");
+}
+
+#[test]
+fn heroic_finds_targets_in_lite_mode() {
+    // Not a success-rate claim (that is the evaluation's job): the stack must be able to
+    // complete the co-arrival criterion at all, on seeds it does.
+    let mut wins = 0;
+    for seed in 0..6 {
+        let mut m = lite(Tier::Forest, seed);
+        let (outcome, events) = m.run().unwrap();
+        if outcome.success {
+            wins += 1;
+            assert!(events
+                .iter()
+                .any(|e| matches!(e, Event::VictimFound { primary: true, .. })));
+            assert!(outcome.t_star_s.unwrap() <= 900.0);
+        }
+    }
+    assert!(wins >= 3, "{wins}/6 forest missions");
+}

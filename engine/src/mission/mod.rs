@@ -90,6 +90,7 @@ pub struct Mission {
     delivered: [Vec<Message>; 2],
     commands: [Command; 2],
     stalled: [bool; 2],
+    uav_stall_s: f32,
     verify: [Option<Vec3>; 2],
     verdicts: [Option<Verdict>; 2],
     step_index: u64,
@@ -180,6 +181,7 @@ impl Mission {
             delivered: [Vec::new(), Vec::new()],
             commands,
             stalled: [false; 2],
+            uav_stall_s: 0.0,
             verify: [None; 2],
             verdicts: [None; 2],
             step_index: 0,
@@ -295,11 +297,18 @@ impl Mission {
         let c = self.commands[UAV];
         let ground = self.world.ground_height_m(c.target_m.truncate());
         self.uav.gimbal_decline_rad = c.gimbal_decline_rad;
-        self.uav.fly_toward(
+        let flight = self.uav.fly_toward(
             &self.world,
             c.target_m.truncate().extend(ground + c.target_m.z),
             dt,
         );
+        // The UAV's own stall watchdog: little progress for a second while commanded.
+        if flight.commanded_m > 0.05 && flight.moved_m < 0.25 * flight.commanded_m {
+            self.uav_stall_s += dt;
+        } else {
+            self.uav_stall_s = 0.0;
+        }
+        self.stalled[UAV] |= self.uav_stall_s >= 1.0;
 
         // Messages in flight.
         for (to, envelope) in self.channel.deliver(t) {

@@ -208,23 +208,22 @@ impl Stage {
     }
 }
 
-/// Lite mode's depth: a coarse 32x24 image of the ground (the terrain as the plane under the
-/// camera); objects do not occlude. Enough for negative evidence at lite's fidelity.
+/// Lite mode's depth: a coarse 24x18 image by parry ray casts against the world (walls,
+/// rubble and stems occlude as they do), so negative evidence and the height map see what
+/// the camera could. The lite detector's boxes are in the full image's pixels.
 fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage {
-    let k = full.at_resolution(32, 24);
+    let k = full.at_resolution(24, 18);
     let eye = pose.position_m();
-    let ground = world.ground_height_m(eye.truncate());
     let mut depth = vec![0.0f32; (k.width_px * k.height_px) as usize];
     let m = pose.world_from_camera.matrix3;
     for v in 0..k.height_px {
         for u in 0..k.width_px {
             let d_cam = pixel_ray_camera(&k, Vec2::new(u as f32 + 0.5, v as f32 + 0.5));
             let d = Vec3::from(m * glam::Vec3A::from(d_cam));
-            if d.z < -1e-3 {
-                let s = (ground - eye.z) / d.z;
-                if s > 0.0 && s < 80.0 {
-                    depth[(v * k.width_px + u) as usize] = s;
-                }
+            let len = d.length();
+            if let Some(hit) = world.cast_ray(eye, d / len, 80.0 * len) {
+                // z-depth: the range along the unnormalized ray whose z component is 1.
+                depth[(v * k.width_px + u) as usize] = hit.distance_m / len;
             }
         }
     }

@@ -182,6 +182,11 @@ pub enum AgentEvent {
         /// What it was about.
         detail: String,
     },
+    /// The UAV climbed over an obstacle it stalled against.
+    Climbed {
+        /// The new cruise altitude above ground, metres.
+        altitude_m: f32,
+    },
     /// The lowered-nu rule re-derived the law after an empty sweep.
     NuLowered {
         /// The new visible fraction.
@@ -289,6 +294,9 @@ pub struct Agent {
     backoff_target: Vec2,
     detours: u32,
     route: Option<(Vec2, Vec<Vec2>)>,
+    /// Height the UAV added above its cruise altitude after stalling against obstacles
+    /// (trees taller than the brief's canopy estimate), metres.
+    climb_m: f32,
     rng: Rng,
     pending_operator: Vec<Message>,
 }
@@ -359,6 +367,7 @@ impl Agent {
             backoff_target: Vec2::ZERO,
             detours: 0,
             route: None,
+            climb_m: 0.0,
             rng,
             pending_operator: Vec::new(),
             setup,
@@ -428,7 +437,7 @@ impl Agent {
     /// state and commands carry height above ground); the UGV's is ignored.
     fn target_z(&self, tick: &Tick<'_>) -> f32 {
         if self.setup.robot == Sender::Uav {
-            self.law.altitude_m
+            self.law.altitude_m + self.climb_m
         } else {
             tick.state.position_m.z
         }
@@ -1177,6 +1186,14 @@ impl Agent {
         let t = tick.t_s;
         let pos = tick.state.position_m;
         if self.setup.robot == Sender::Uav {
+            // Blocked in flight: climb over it (a measured overhead above the brief's).
+            if tick.stalled && self.law.altitude_m + self.climb_m < 38.0 {
+                self.climb_m += 4.0;
+                act.events.push(AgentEvent::Climbed {
+                    altitude_m: self.law.altitude_m + self.climb_m,
+                });
+                act.command.target_m.z = self.law.altitude_m + self.climb_m;
+            }
             return;
         }
         if tick.stalled && t >= self.backoff_until_s {

@@ -154,11 +154,12 @@ impl LiteDetector {
             {
                 continue;
             }
-            // Visible samples up the object's axis.
-            let (mut v_min, mut v_max) = (f32::INFINITY, f32::NEG_INFINITY);
+            // Visible samples up the object's axis give the visible part of its height.
+            let (mut z_lo, mut z_hi) = (f32::INFINITY, f32::NEG_INFINITY);
             let step = e.height_m / HEIGHT_SAMPLES as f32;
             for s in 0..HEIGHT_SAMPLES {
-                let p = e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
+                let z = step * (s as f32 + 0.5);
+                let p = e.base_m + Vec3::Z * z;
                 let Some((px, _)) = project(pose, intrinsics, p) else {
                     continue;
                 };
@@ -166,20 +167,37 @@ impl LiteDetector {
                     continue;
                 }
                 if world.line_of_sight(eye, p, Some(e.id)) {
-                    v_min = v_min.min(px.y);
-                    v_max = v_max.max(px.y);
+                    z_lo = z_lo.min(z - 0.5 * step);
+                    z_hi = z_hi.max(z + 0.5 * step);
                 }
             }
-            if v_min > v_max {
+            if z_lo > z_hi {
                 continue;
             }
-            let half_step_px = 0.5 * intrinsics.fy_px * step / z;
-            let half_w = intrinsics.fx_px * e.half_width_m / z;
+            // The box is the projection of the visible slab of the object's bounds: its
+            // height from the side, its footprint from above.
+            let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+            let w = e.half_width_m;
+            for (dx, dy, z) in [
+                (-w, -w, z_lo),
+                (w, -w, z_lo),
+                (-w, w, z_lo),
+                (w, w, z_lo),
+                (-w, -w, z_hi),
+                (w, -w, z_hi),
+                (-w, w, z_hi),
+                (w, w, z_hi),
+            ] {
+                if let Some((px, _)) = project(pose, intrinsics, e.base_m + Vec3::new(dx, dy, z)) {
+                    lo = lo.min(px);
+                    hi = hi.max(px);
+                }
+            }
             let tight = PixelBox {
-                u0: (c_px.x - half_w).max(0.0),
-                v0: (v_min - half_step_px).max(0.0),
-                u1: (c_px.x + half_w).min(image.0),
-                v1: (v_max + half_step_px).min(image.1),
+                u0: lo.x.max(0.0),
+                v0: lo.y.max(0.0),
+                u1: hi.x.min(image.0),
+                v1: hi.y.min(image.1),
             };
             if !tight.is_valid() {
                 continue;

@@ -306,7 +306,7 @@ const GATE_CLOSE_RANGE_UGV_M: f32 = 10.0;
 /// Minimum distance between two poses supporting a gate, metres.
 const GATE_POSE_SEPARATION_M: f32 = 0.8;
 /// Give up on a lead never reached after this long, seconds.
-const LEAD_TIMEOUT_S: f32 = 150.0;
+const LEAD_TIMEOUT_S: f32 = 90.0;
 /// Hold clock cap, seconds.
 const HOLD_CAP_S: f32 = 180.0;
 /// Planner turn period, simulated seconds.
@@ -888,7 +888,7 @@ impl Agent {
             // Ask the verifier only about a cluster there is close evidence for.
             if evidence {
                 act.verify_at = Some(inv.site.extend(1.0));
-                if support && inv.rejected >= 3 && inv.confirmed == 0 {
+                if inv.rejected >= 3 && inv.confirmed == 0 {
                     return self.give_up(inv, t, act, "the verifier rejected it three times");
                 }
             }
@@ -903,7 +903,17 @@ impl Agent {
         // Motion: approach, then a micro-orbit for pose diversity.
         let z = self.target_z(tick);
         if uav {
-            act.command.target_m = inv.site.extend(z);
+            // Over the site, circle it so that rays come from more than one pose.
+            if dist > 6.0 {
+                act.command.target_m = inv.site.extend(z);
+            } else {
+                if t >= inv.next_orbit_s {
+                    inv.orbit_angle += 0.8;
+                    inv.next_orbit_s = t + 2.0;
+                }
+                act.command.target_m =
+                    (inv.site + Vec2::from_angle(inv.orbit_angle) * 4.0).extend(z);
+            }
         } else if dist > 3.4 {
             act.command.target_m = self.approach(inv.site, me, z);
         } else {

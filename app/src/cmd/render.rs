@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use heroic_engine::camera::Intrinsics;
+use heroic_engine::mission::spawn_bodies;
 use heroic_engine::render::{uav_camera, ugv_camera, CameraPose, Gpu, RenderConfig, Renderer};
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::{Scene, Tier};
-use heroic_engine::world::{Uav, UavParams, Ugv, UgvParams, World};
+use heroic_engine::world::World;
 
 use super::{parse_seed, parse_tier};
 
@@ -53,25 +54,11 @@ pub struct RenderArgs {
     pub height: u32,
 }
 
-/// The team's cameras at mission start: the UGV at its spawn, the UAV hovering at the
-/// scale law's altitude above its spawn with the law's camera decline.
+/// The team's cameras at mission start (see `mission::spawn_bodies`).
 pub fn start_poses(scene: &Scene) -> Result<(CameraPose, CameraPose)> {
     let world = World::from_scene(scene)?;
     let (_, law) = ScaleLaw::from_text(&scene.mission)?;
-    let uav = Uav::hovering(
-        &world,
-        scene.spawn.uav_m,
-        law.altitude_m,
-        scene.spawn.heading_rad,
-        law.camera_decline_rad,
-        UavParams::default(),
-    );
-    let ugv = Ugv::new(
-        &world,
-        scene.spawn.ugv_m,
-        scene.spawn.heading_rad,
-        UgvParams::default(),
-    );
+    let (uav, ugv) = spawn_bodies(&world, scene, &law);
     Ok((uav_camera(&uav), ugv_camera(&ugv)))
 }
 

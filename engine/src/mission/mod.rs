@@ -102,6 +102,26 @@ pub struct Mission {
 const UAV: usize = 0;
 const UGV: usize = 1;
 
+/// The team at mission start: the UGV at its spawn, the UAV already airborne, hovering at
+/// the scale law's altitude above its spawn with the law's camera decline.
+pub fn spawn_bodies(world: &World, scene: &Scene, law: &ScaleLaw) -> (Uav, Ugv) {
+    let uav = Uav::hovering(
+        world,
+        scene.spawn.uav_m,
+        law.altitude_m,
+        scene.spawn.heading_rad,
+        law.camera_decline_rad,
+        UavParams::default(),
+    );
+    let ugv = Ugv::new(
+        world,
+        scene.spawn.ugv_m,
+        scene.spawn.heading_rad,
+        UgvParams::default(),
+    );
+    (uav, ugv)
+}
+
 impl Mission {
     /// A mission on `scene` with perception `mode`; full mode renders on `gpu` (or a new
     /// headless device).
@@ -111,20 +131,7 @@ impl Mission {
         let goal = brief.goal.noun.clone();
         let seed = scene.seed ^ (u64::from(config.method as u8) << 56);
         let stage = sensing::Stage::new(mode, &scene, gpu, seed, &goal)?;
-        let uav = Uav::hovering(
-            &world,
-            scene.spawn.uav_m,
-            law.altitude_m,
-            scene.spawn.heading_rad,
-            law.camera_decline_rad,
-            UavParams::default(),
-        );
-        let ugv = Ugv::new(
-            &world,
-            scene.spawn.ugv_m,
-            scene.spawn.heading_rad,
-            UgvParams::default(),
-        );
+        let (uav, ugv) = spawn_bodies(&world, &scene, &law);
         let setup = |robot: Sender, brief: &MissionBrief| AgentSetup {
             robot,
             brief: brief.clone(),

@@ -186,6 +186,22 @@ pub fn respond(
     }
 }
 
+/// A goal-class phantom on an arbitrary object in view (`tight`, its visible box).
+pub fn phantom_on(
+    rng: &mut Rng,
+    goal: &str,
+    tight: super::PixelBox,
+    image: (f32, f32),
+) -> super::Detection {
+    let bbox = loosen(rng, tight, image.0, image.1);
+    let confidence = confidence(rng, tight.height_px(), false);
+    super::Detection {
+        label: goal.to_string(),
+        bbox,
+        confidence,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -218,13 +218,7 @@ impl LiteDetector {
         self.scratch = candidates;
         if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
             if let Some(tight) = self.rng.pick(&others).copied() {
-                let bbox = calibration::loosen(&mut self.rng, tight, image.0, image.1);
-                let confidence = calibration::confidence(&mut self.rng, tight.height_px(), false);
-                out.push(Detection {
-                    label: goal.to_string(),
-                    bbox,
-                    confidence,
-                });
+                out.push(calibration::phantom_on(&mut self.rng, goal, tight, image));
             }
         }
         out

@@ -71,13 +71,7 @@ impl Detector for RenderedDetector {
                     u1: s.u1 as f32,
                     v1: s.v1 as f32,
                 };
-                let bbox = calibration::loosen(&mut self.rng, tight, image.0, image.1);
-                let confidence = calibration::confidence(&mut self.rng, tight.height_px(), false);
-                out.push(Detection {
-                    label: goal.to_string(),
-                    bbox,
-                    confidence,
-                });
+                out.push(calibration::phantom_on(&mut self.rng, goal, tight, image));
             }
         }
         out

@@ -404,3 +404,38 @@ fn the_warehouse_is_entered_only_through_the_crack_or_the_collapsed_corner() {
         );
     }
 }
+
+#[test]
+fn the_fast_ray_cast_agrees_with_the_mesh_ray_cast() {
+    let mut rng = Rng::new(21, "fast");
+    for tier in [Tier::Hiker, Tier::Disaster, Tier::Farm] {
+        let scene = Scene::generate(tier, 2).unwrap();
+        let world = World::from_scene(&scene).unwrap();
+        let mut agree = 0;
+        let n = 400;
+        for _ in 0..n {
+            let o = rng
+                .in_disk(scene.search_disk.radius_m)
+                .extend(rng.range(0.5, 30.0));
+            let o = o + Vec3::Z * scene.terrain.height_at(o.truncate());
+            let d = Vec3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 0.1),
+            )
+            .normalize();
+            let a = world.cast_ray(o, d, 80.0);
+            let b = world.cast_ray_fast(o, d, 80.0);
+            let same = match (a, b) {
+                (None, None) => true,
+                (Some(a), Some(b)) => {
+                    a.entity_id == b.entity_id
+                        && (a.distance_m - b.distance_m).abs() < 0.05 + 0.01 * a.distance_m
+                }
+                _ => false,
+            };
+            agree += usize::from(same);
+        }
+        assert!(agree as f32 >= 0.97 * n as f32, "{tier}: {agree}/{n}");
+    }
+}

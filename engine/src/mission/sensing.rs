@@ -221,7 +221,7 @@ fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage
             let d_cam = pixel_ray_camera(&k, Vec2::new(u as f32 + 0.5, v as f32 + 0.5));
             let d = Vec3::from(m * glam::Vec3A::from(d_cam));
             let len = d.length();
-            if let Some(hit) = world.cast_ray(eye, d / len, 80.0 * len) {
+            if let Some(hit) = world.cast_ray_fast(eye, d / len, 80.0 * len) {
                 // z-depth: the range along the unnormalized ray whose z component is 1.
                 depth[(v * k.width_px + u) as usize] = hit.distance_m / len;
             }
@@ -251,7 +251,7 @@ fn lite_verify(
             continue;
         }
         let top = *base + Vec3::Z * (height - 0.1);
-        if !world.line_of_sight(eye, top, Some(*id)) {
+        if !world.line_of_sight_fast(eye, top, Some(*id)) {
             return Verdict::Unsure;
         }
         let px = k.pixel_extent(*visible_h, eye.distance(*base).max(0.1));

@@ -166,7 +166,7 @@ impl LiteDetector {
                 if px.x < 0.0 || px.y < 0.0 || px.x >= image.0 || px.y >= image.1 {
                     continue;
                 }
-                if world.line_of_sight(eye, p, Some(e.id)) {
+                if world.line_of_sight_fast(eye, p, Some(e.id)) {
                     z_lo = z_lo.min(z - 0.5 * step);
                     z_hi = z_hi.max(z + 0.5 * step);
                 }

@@ -42,6 +42,9 @@ pub struct RayHit {
 pub struct World {
     physics: PhysicsWorld,
     terrain: Terrain,
+    terrain_handle: ColliderHandle,
+    /// The terrain's steepest possible slope (sum of the waves' amplitude x wavenumber).
+    max_slope: f32,
     collider_count: usize,
 }
 
@@ -49,7 +52,7 @@ impl World {
     /// Builds colliders for the terrain and every solid part of every entity.
     pub fn from_scene(scene: &Scene) -> Result<Self> {
         let mut physics = PhysicsWorld::default();
-        physics.insert_collider(terrain_collider(&scene.terrain)?, None);
+        let terrain_handle = physics.insert_collider(terrain_collider(&scene.terrain)?, None);
         let mut collider_count = 1;
         for entity in &scene.entities {
             for part in entity.parts.iter().filter(|p| p.solid) {
@@ -77,6 +80,13 @@ impl World {
         Ok(Self {
             physics,
             terrain: scene.terrain.clone(),
+            terrain_handle,
+            max_slope: scene
+                .terrain
+                .waves
+                .iter()
+                .map(|w| w.amplitude_m.abs() * std::f32::consts::TAU / w.wavelength_m)
+                .sum(),
             collider_count,
         })
     }
@@ -136,6 +146,83 @@ impl World {
             None => true,
             Some(hit) => target.is_some() && hit.entity_id == target,
         }
+    }
+
+    /// A cheaper ray cast for batch (lite) sensing: parry against the objects, and the
+    /// terrain analytically (its sine sum, refined from the plane under the origin) instead
+    /// of its triangle mesh. Agrees with [`World::cast_ray`] to within the mesh's
+    /// interpolation error (centimetres).
+    pub fn cast_ray_fast(&self, origin_m: Vec3, direction: Vec3, max_m: f32) -> Option<RayHit> {
+        let dir = direction.try_normalize()?;
+        if !origin_m.is_finite() || !max_m.is_finite() {
+            return None;
+        }
+        let ground = self.terrain_hit(origin_m, dir, max_m);
+        let filter = QueryFilter::default().exclude_collider(self.terrain_handle);
+        let ray = Ray::new(origin_m, dir);
+        let limit = ground.map_or(max_m, |t| t.min(max_m));
+        let object = self
+            .physics
+            .query_pipeline_with_filter(filter)
+            .cast_ray_and_get_normal(&ray, limit, true);
+        match (object, ground) {
+            (Some((handle, hit)), _) => Some(RayHit {
+                distance_m: hit.time_of_impact,
+                point_m: origin_m + dir * hit.time_of_impact,
+                normal: hit.normal,
+                entity_id: self.entity_of(handle),
+            }),
+            (None, Some(t)) => {
+                let p = origin_m + dir * t;
+                let g = self.terrain.gradient_at(p.truncate());
+                Some(RayHit {
+                    distance_m: t,
+                    point_m: p,
+                    normal: Vec3::new(-g.x, -g.y, 1.0).normalize(),
+                    entity_id: None,
+                })
+            }
+            (None, None) => None,
+        }
+    }
+
+    /// Line of sight for batch sensing, by [`World::cast_ray_fast`].
+    pub fn line_of_sight_fast(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> bool {
+        let d = to_m - from_m;
+        let length = d.length();
+        if length < 1e-4 {
+            return true;
+        }
+        match self.cast_ray_fast(from_m, d / length, length - 1e-3) {
+            None => true,
+            Some(hit) => target.is_some() && hit.entity_id == target,
+        }
+    }
+
+    /// Where a ray meets the analytic terrain: conservative steps along the ray (never
+    /// farther than the height gap allows given the terrain's steepest slope), as sphere
+    /// tracing does for distance fields.
+    fn terrain_hit(&self, origin_m: Vec3, dir: Vec3, max_m: f32) -> Option<f32> {
+        let slope = self.max_slope;
+        let closing = -dir.z + slope * dir.truncate().length();
+        if closing <= 1e-6 {
+            return None;
+        }
+        let mut t = 0.0;
+        for _ in 0..48 {
+            let p = origin_m + dir * t;
+            let gap = p.z - self.terrain.height_at(p.truncate());
+            if gap < 0.005 {
+                let half = self.terrain.half_extent_m;
+                let inside = p.x.abs() <= half && p.y.abs() <= half;
+                return (t <= max_m && inside).then_some(t);
+            }
+            t += gap / closing;
+            if t > max_m {
+                return None;
+            }
+        }
+        None
     }
 
     /// The rapier query pipeline over the static colliders (for shape casts).

@@ -244,6 +244,7 @@ struct Investigation {
     next_orbit_s: f32,
     confirmed: u32,
     rejected: u32,
+    stalls: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -294,6 +295,12 @@ pub struct Agent {
     backoff_target: Vec2,
     detours: u32,
     route: Option<(Vec2, Vec<Vec2>)>,
+    /// Sites this UGV asked [HELP] for (once per site).
+    helped: Vec<Vec2>,
+    /// The UAV's route-guide task: the site and when it started.
+    guiding: Option<(Vec2, f32)>,
+    /// The UGV's advice from a [GUIDE]: waypoints and the next one.
+    guide: Option<(Vec<Vec2>, usize)>,
     /// Height the UAV added above its cruise altitude after stalling against obstacles
     /// (trees taller than the brief's canopy estimate), metres.
     climb_m: f32,
@@ -367,6 +374,9 @@ impl Agent {
             backoff_target: Vec2::ZERO,
             detours: 0,
             route: None,
+            helped: Vec::new(),
+            guiding: None,
+            guide: None,
             climb_m: 0.0,
             rng,
             pending_operator: Vec::new(),
@@ -553,10 +563,17 @@ impl Agent {
                         .retain(|c| c.site.distance(p) > paper::BLACKLIST_RADIUS_M);
                     self.inspected.push(p);
                 }
+                Some(Tag::Help) if self.setup.robot == Sender::Uav => {
+                    self.guiding = Some((p, t));
+                }
+                Some(Tag::Guide)
+                    if self.setup.robot == Sender::Ugv && !m.waypoints_m.is_empty() =>
+                {
+                    self.guide = Some((m.waypoints_m.clone(), 0));
+                }
                 _ => {}
             }
         }
-        let _ = t;
     }
 
     fn planner_turn(&mut self, t: f32, me: Vec2, act: &mut Act) {
@@ -679,6 +696,7 @@ impl Agent {
                 next_orbit_s: t,
                 confirmed: 0,
                 rejected: 0,
+                stalls: 0,
             };
             return self.investigate(inv, tick, act);
         }
@@ -836,6 +854,12 @@ impl Agent {
         }
         let dist = me.distance(inv.site);
         inv.closest_m = inv.closest_m.min(dist);
+        if tick.stalled {
+            inv.stalls += 1;
+            if inv.stalls == 2 && dist > paper::UNREACHED_RADIUS_M && self.can_ask_help(inv.site) {
+                return self.ask_help(inv, t, act, "the route stalled twice");
+            }
+        }
         let radius = self.arrival_radius();
         if dist <= radius && inv.arrived_s.is_none() {
             inv.arrived_s = Some(t);
@@ -952,7 +976,40 @@ impl Agent {
         (site + back * paper::HOLD_STANDOFF_M).extend(z)
     }
 
+    /// Whether this robot may ask a blind UAV partner for a route.
+    fn can_ask_help(&self, site: Vec2) -> bool {
+        self.setup.robot == Sender::Ugv
+            && self.law.blind
+            && self.setup.method == Method::Heroic
+            && !self
+                .helped
+                .iter()
+                .any(|h| h.distance(site) < paper::TRIAGE_GRID_M)
+    }
+
+    /// [HELP]: ask the UAV for a route to `site` and keep at it for another window.
+    fn ask_help(&mut self, mut inv: Investigation, t: f32, act: &mut Act, why: &str) -> Mode {
+        self.helped.push(inv.site);
+        act.outbox.push(self.say(
+            Tag::Help,
+            Some(inv.site),
+            format!(
+                "need a route to ({:.1}, {:.1}): {why}",
+                inv.site.x, inv.site.y
+            ),
+        ));
+        // One more, shorter try along the guide's route.
+        inv.started_s = t - 0.5 * LEAD_TIMEOUT_S;
+        inv.arrived_s = None;
+        inv.stalls = 0;
+        Mode::Investigate(inv)
+    }
+
     fn give_up(&mut self, inv: Investigation, t: f32, act: &mut Act, why: &str) -> Mode {
+        if inv.closest_m > paper::UNREACHED_RADIUS_M && self.can_ask_help(inv.site) {
+            return self.ask_help(inv, t, act, why);
+        }
+        self.guide = None;
         act.events.push(AgentEvent::Gate {
             site_m: inv.site,
             passed: false,
@@ -978,7 +1035,6 @@ impl Agent {
                 format!("nothing at ({:.1}, {:.1}): {why}", inv.site.x, inv.site.y),
             ));
         }
-        let _ = t;
         Mode::Sweep
     }
 
@@ -1123,6 +1179,10 @@ impl Agent {
         if matches!(self.mode, Mode::Hold(_) | Mode::Investigate(_)) {
             return;
         }
+        if let Some((site, since)) = self.guiding {
+            self.route_guide(site, since, tick, act);
+            return;
+        }
         let survey_done = self.lawn_next + 1 >= self.lawn.len() || self.lawn_laps > 0;
         if t - self.last_triage_s >= paper::TRIAGE_LEAD_PERIOD_S {
             let grid = paper::TRIAGE_GRID_M;
@@ -1191,6 +1251,47 @@ impl Agent {
         }
     }
 
+    /// The route guide: hover over the site while the depth camera fills the height map,
+    /// then plan from the UGV to the site and answer [GUIDE] with the waypoints.
+    fn route_guide(&mut self, site: Vec2, since: f32, tick: &Tick<'_>, act: &mut Act) {
+        let t = tick.t_s;
+        act.command.target_m = site.extend(self.target_z(tick));
+        let over = tick.state.position_m.truncate().distance(site) < 3.0;
+        if !(over && t - since >= 6.0) && t - since < 60.0 {
+            return;
+        }
+        self.guiding = None;
+        let Some(from) = self.partner_m else { return };
+        let Some(path) = route::plan(&self.belief.height_map, from, site) else {
+            act.events.push(AgentEvent::PlannerTool {
+                tool: "route_guide".into(),
+                detail: format!("no route to ({:.1}, {:.1})", site.x, site.y),
+            });
+            return;
+        };
+        let mut waypoints: Vec<Vec2> = path.iter().step_by(6).copied().collect();
+        if let Some(last) = path.last() {
+            waypoints.push(*last);
+        }
+        waypoints.truncate(16);
+        act.events.push(AgentEvent::PlannerTool {
+            tool: "route_guide".into(),
+            detail: format!(
+                "{} waypoints to ({:.1}, {:.1})",
+                waypoints.len(),
+                site.x,
+                site.y
+            ),
+        });
+        let mut m = self.say(
+            Tag::Guide,
+            waypoints.first().copied(),
+            format!("route to ({:.1}, {:.1}) around what I see", site.x, site.y),
+        );
+        m.waypoints_m = waypoints;
+        act.outbox.push(m);
+    }
+
     /// Stall watchdog and wedge back-off for the UGV; altitude for the UAV.
     fn drive_safely(&mut self, tick: &Tick<'_>, act: &mut Act) {
         let t = tick.t_s;
@@ -1225,8 +1326,19 @@ impl Agent {
             act.command.target_m = self.backoff_target.extend(pos.z);
             return;
         }
-        // Route around what the height map knows when the straight line is blocked.
         let me = pos.truncate();
+        // A [GUIDE] is advice: follow its waypoints while investigating, then our own route.
+        if let (Some((waypoints, next)), Mode::Investigate(_)) = (&mut self.guide, &self.mode) {
+            while waypoints.get(*next).is_some_and(|w| w.distance(me) < 1.0) {
+                *next += 1;
+            }
+            if let Some(w) = waypoints.get(*next) {
+                act.command.target_m = w.extend(pos.z);
+            } else {
+                self.guide = None;
+            }
+        }
+        // Route around what the height map knows when the straight line is blocked.
         let goal = act.command.target_m.truncate();
         let map = &self.belief.height_map;
         if goal.distance(me) < 1.0 || !route::segment_blocked(map, me, goal) {

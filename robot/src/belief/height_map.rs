@@ -1,6 +1,7 @@
 //! A height map from the robot's own depth (paper, Secs. "Ground Search Policy" and
 //! "Route guide"): 0.5 m cells keeping the maximum height seen, a cell an obstacle when it
-//! stands more than 0.4 m above the local ground.
+//! stands more than 0.4 m above the local ground. Stereo depth has outliers, so a cell's
+//! height is its second-highest point: one stray return does not raise a wall.
 
 use glam::Vec2;
 
@@ -24,6 +25,7 @@ pub struct HeightMap {
     origin_m: Vec2,
     side: usize,
     max_z: Vec<f32>,
+    second_z: Vec<f32>,
     min_z: Vec<f32>,
 }
 
@@ -40,6 +42,7 @@ impl HeightMap {
             origin_m: centre_m - Vec2::splat(half),
             side,
             max_z: vec![f32::NEG_INFINITY; side * side],
+            second_z: vec![f32::NEG_INFINITY; side * side],
             min_z: vec![f32::INFINITY; side * side],
         }
     }
@@ -70,7 +73,12 @@ impl HeightMap {
                     continue;
                 }
                 if let Some(k) = self.cell(p.truncate()) {
-                    self.max_z[k] = self.max_z[k].max(p.z);
+                    if p.z > self.max_z[k] {
+                        self.second_z[k] = self.max_z[k];
+                        self.max_z[k] = p.z;
+                    } else if p.z > self.second_z[k] {
+                        self.second_z[k] = p.z;
+                    }
                     self.min_z[k] = self.min_z[k].min(p.z);
                 }
             }
@@ -115,6 +123,7 @@ impl HeightMap {
             };
             self.min_z[k] = base;
             self.max_z[k] = base + 2.0 * paper::OBSTACLE_HEIGHT_M + 1.0;
+            self.second_z[k] = self.max_z[k];
         }
     }
 }

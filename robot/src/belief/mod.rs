@@ -22,8 +22,9 @@ use crate::perception::{backproject, Observation};
 
 /// Depth pixels sampled for negative evidence: every `NEGATIVE_STRIDE`-th in each axis.
 pub const NEGATIVE_STRIDE: u32 = 2;
-/// Height-map range from the camera, metres.
-pub const HEIGHT_MAP_RANGE_M: f32 = 20.0;
+/// Height-map range from the camera, metres: stereo error grows with z^2, so only close
+/// returns shape the routes.
+pub const HEIGHT_MAP_RANGE_M: f32 = 12.0;
 
 /// What one observation changed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -7,7 +7,49 @@ pub mod render;
 pub mod run;
 pub mod scene;
 
-use heroic_engine::scene::Tier;
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+use heroic_engine::scene::{Scene, Tier};
+
+/// Where a command's scene comes from: a tier and seed, or a scene file.
+#[derive(Debug, Args)]
+pub struct SceneSource {
+    /// Tier to generate: standard, forest, disaster, warehouse, hiker, farm.
+    #[arg(long, value_parser = parse_tier, conflicts_with = "input")]
+    pub tier: Option<Tier>,
+    /// Generator seed (a non-negative integer).
+    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "0")]
+    pub seed: u64,
+    /// Read a scene file (.json or .toml) instead of generating one.
+    #[arg(long = "in", value_name = "FILE")]
+    pub input: Option<PathBuf>,
+}
+
+impl SceneSource {
+    /// A tier and seed.
+    pub fn generated(tier: Tier, seed: u64) -> Self {
+        Self {
+            tier: Some(tier),
+            seed,
+            input: None,
+        }
+    }
+
+    /// Loads or generates the scene.
+    pub fn scene(&self) -> Result<Scene> {
+        Ok(match (&self.input, self.tier) {
+            (Some(path), _) => Scene::load(path)?,
+            (None, Some(tier)) => Scene::generate(tier, self.seed)?,
+            (None, None) => {
+                bail!(
+                    "give --tier (standard, forest, disaster, warehouse, hiker, farm) or --in FILE"
+                )
+            }
+        })
+    }
+}
 
 /// Parses a tier name for clap, with the engine's message on error.
 pub fn parse_tier(s: &str) -> Result<Tier, String> {

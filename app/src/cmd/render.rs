@@ -9,10 +9,10 @@ use heroic_engine::camera::Intrinsics;
 use heroic_engine::mission::spawn_bodies;
 use heroic_engine::render::{uav_camera, ugv_camera, CameraPose, Gpu, RenderConfig, Renderer};
 use heroic_engine::scale_law::ScaleLaw;
-use heroic_engine::scene::{Scene, Tier};
+use heroic_engine::scene::Scene;
 use heroic_engine::world::World;
 
-use super::{parse_seed, parse_tier};
+use super::SceneSource;
 
 /// Which robot's camera.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -28,15 +28,9 @@ pub enum Agent {
 /// Arguments of `heroic render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// Tier to generate.
-    #[arg(long, value_parser = parse_tier, conflicts_with = "input")]
-    pub tier: Option<Tier>,
-    /// Seed.
-    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "0")]
-    pub seed: u64,
-    /// Read a scene file instead of generating one.
-    #[arg(long = "in", value_name = "FILE")]
-    pub input: Option<PathBuf>,
+    /// The scene.
+    #[command(flatten)]
+    pub source: SceneSource,
     /// Whose camera.
     #[arg(long, value_enum, default_value = "uav")]
     pub agent: Agent,
@@ -73,13 +67,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if !(16..=4096).contains(&args.width) || !(16..=4096).contains(&args.height) {
         bail!("--width and --height must be between 16 and 4096 pixels");
     }
-    let scene = match (&args.input, args.tier) {
-        (Some(path), _) => Scene::load(path)?,
-        (None, Some(tier)) => Scene::generate(tier, args.seed)?,
-        (None, None) => {
-            bail!("give --tier (standard, forest, disaster, warehouse, hiker, farm) or --in FILE")
-        }
-    };
+    let scene = args.source.scene()?;
     let (uav, ugv) = start_poses(&scene)?;
     let gpu = Gpu::headless()?;
     let config = RenderConfig {

@@ -1,15 +1,13 @@
 //! `heroic run`: one mission, headless, with the message transcript as it happens and the
 //! outcome (success, T*, final distances); `--json` for machines.
 
-use std::path::PathBuf;
-
 use anyhow::{bail, Result};
 use clap::Args;
 use heroic_engine::agent::Method;
 use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode};
-use heroic_engine::scene::{Scene, Tier};
+use heroic_engine::scene::Tier;
 
-use super::{parse_seed, parse_tier};
+use super::SceneSource;
 
 fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
@@ -18,15 +16,9 @@ fn parse_method(s: &str) -> Result<Method, String> {
 /// Arguments of `heroic run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Tier.
-    #[arg(long, value_parser = parse_tier, conflicts_with = "input")]
-    pub tier: Option<Tier>,
-    /// Seed.
-    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "0")]
-    pub seed: u64,
-    /// Run on a scene file instead.
-    #[arg(long = "in", value_name = "FILE")]
-    pub input: Option<PathBuf>,
+    /// The scene.
+    #[command(flatten)]
+    pub source: SceneSource,
     /// Lite mode: the analytic detector, no rendering.
     #[arg(long)]
     pub lite: bool,
@@ -46,13 +38,7 @@ pub struct RunArgs {
 
 /// Runs `heroic run`.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let scene = match (&args.input, args.tier) {
-        (Some(path), _) => Scene::load(path)?,
-        (None, Some(tier)) => Scene::generate(tier, args.seed)?,
-        (None, None) => {
-            bail!("give --tier (standard, forest, disaster, warehouse, hiker, farm) or --in FILE")
-        }
-    };
+    let scene = args.source.scene()?;
     let mut said: Vec<(f32, String)> = Vec::new();
     for s in &args.say {
         let Some((t, text)) = s.split_once(':') else {
@@ -171,9 +157,7 @@ pub fn default_mission() -> Result<()> {
         }
     };
     run(&RunArgs {
-        tier: Some(Tier::Disaster),
-        seed: 7,
-        input: None,
+        source: SceneSource::generated(Tier::Disaster, 7),
         lite,
         method: Method::Heroic,
         json: false,

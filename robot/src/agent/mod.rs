@@ -921,6 +921,21 @@ impl Agent {
             if t - arrived > paper::REFINE_WINDOW_S {
                 return self.give_up(inv, t, act, "the refine window expired");
             }
+            // A sighting that does not recur on arrival was a phantom: rule it out once the
+            // verifier has rejected it and 25 s on site brought no fresh goal evidence.
+            let fresh = self.belief.rays.tracks().iter().any(|tr| {
+                tr.position_m().is_some_and(|p| {
+                    p.truncate().distance(inv.site) < paper::VETO_EVIDENCE_RADIUS_M
+                }) && tr.rays.iter().any(|r| r.t_s > t - 25.0)
+            });
+            if inv.source == Source::Own
+                && t - arrived > 25.0
+                && inv.rejected > 0
+                && inv.confirmed == 0
+                && !fresh
+            {
+                return self.give_up(inv, t, act, "the sighting did not recur on site");
+            }
         } else if t - inv.started_s > LEAD_TIMEOUT_S {
             return self.give_up(inv, t, act, "could not reach the site");
         }

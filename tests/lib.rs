@@ -36,6 +36,30 @@ pub fn entity(id: u32, label: &str, kind: EntityKind, position: Vec3, parts: Vec
     }
 }
 
+/// A 1.7 m person-sized box standing at (x, 0), entity `id`.
+pub fn person_at(id: u32, x: f32) -> Entity {
+    let part = cuboid(Vec3::new(x, 0.0, 0.85), Vec3::new(0.2, 0.25, 0.85), 0.0);
+    entity(
+        id,
+        "person",
+        EntityKind::Target,
+        Vec3::new(x, 0.0, 0.0),
+        vec![part],
+    )
+}
+
+/// A 3 m tall, 8 m wide wall across the x axis at `x`, entity `id`.
+pub fn wall_at(id: u32, x: f32) -> Entity {
+    let part = cuboid(Vec3::new(x, 0.0, 1.5), Vec3::new(0.15, 4.0, 1.5), 0.0);
+    entity(
+        id,
+        "wall",
+        EntityKind::Structure,
+        Vec3::new(x, 0.0, 0.0),
+        vec![part],
+    )
+}
+
 /// A flat scene holding `entities`; the first entity is the target.
 pub fn flat_scene(entities: Vec<Entity>) -> Scene {
     let first = entities.first().map_or(1, |e| e.id);

@@ -9,7 +9,7 @@ use heroic_engine::render::{CameraPose, Frame, Gpu, RenderConfig, Renderer, SKY_
 use heroic_engine::rng::Rng;
 use heroic_engine::scene::{EntityKind, Scene, Tier};
 use heroic_engine::world::World;
-use heroic_tests::{cuboid, entity, flat_scene};
+use heroic_tests::{cuboid, entity, flat_scene, person_at, wall_at};
 
 fn gpu() -> Gpu {
     Gpu::headless().unwrap_or_else(|e| panic!("{e}"))
@@ -151,28 +151,8 @@ fn pixel_height_follows_fy_h_over_r() {
 #[test]
 fn a_person_behind_a_wall_does_not_appear() {
     let gpu = gpu();
-    let person = entity(
-        1,
-        "person",
-        EntityKind::Target,
-        Vec3::new(10.0, 0.0, 0.0),
-        vec![cuboid(
-            Vec3::new(10.0, 0.0, 0.85),
-            Vec3::new(0.15, 0.25, 0.85),
-            0.0,
-        )],
-    );
-    let wall = entity(
-        2,
-        "wall",
-        EntityKind::Structure,
-        Vec3::new(6.0, 0.0, 0.0),
-        vec![cuboid(
-            Vec3::new(6.0, 0.0, 1.5),
-            Vec3::new(0.15, 4.0, 1.5),
-            0.0,
-        )],
-    );
+    let person = person_at(1, 10.0);
+    let wall = wall_at(2, 6.0);
     let scene = flat_scene(vec![person, wall]);
     let ground_view = CameraPose::from_yaw_decline(Vec3::new(0.0, 0.0, 0.7), 0.0, 0.0);
     let frame = render_one(&gpu, &scene, ground_view);

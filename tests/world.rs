@@ -6,7 +6,7 @@ use glam::{Mat3, Vec2, Vec3};
 use heroic_engine::rng::Rng;
 use heroic_engine::scene::{EntityKind, Scene, Shape, Tier};
 use heroic_engine::world::{Uav, UavParams, Ugv, UgvParams, World};
-use heroic_tests::{cuboid, drive_route, entity, flat_scene};
+use heroic_tests::{cuboid, drive_route, entity, flat_scene, person_at, wall_at};
 
 /// Distance along a unit ray to an oriented box, if it hits.
 fn ray_box(origin: Vec3, dir: Vec3, centre: Vec3, rot: glam::Quat, half: Vec3) -> Option<f32> {
@@ -139,28 +139,8 @@ fn stems_are_cylinders_of_their_radius() {
 
 #[test]
 fn a_wall_blocks_the_line_of_sight() {
-    let person = entity(
-        1,
-        "person",
-        EntityKind::Target,
-        Vec3::new(10.0, 0.0, 0.0),
-        vec![cuboid(
-            Vec3::new(10.0, 0.0, 0.85),
-            Vec3::new(0.2, 0.25, 0.85),
-            0.0,
-        )],
-    );
-    let wall = entity(
-        2,
-        "wall",
-        EntityKind::Structure,
-        Vec3::new(6.0, 0.0, 0.0),
-        vec![cuboid(
-            Vec3::new(6.0, 0.0, 1.5),
-            Vec3::new(0.15, 4.0, 1.5),
-            0.0,
-        )],
-    );
+    let person = person_at(1, 10.0);
+    let wall = wall_at(2, 6.0);
     let world = World::from_scene(&flat_scene(vec![person.clone(), wall])).unwrap();
     let eye = Vec3::new(0.0, 0.0, 0.7);
     assert!(!world.line_of_sight(eye, Vec3::new(10.0, 0.0, 1.0), Some(1)));

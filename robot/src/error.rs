@@ -66,6 +66,14 @@ pub enum EngineError {
 /// The engine's result type.
 pub type Result<T, E = EngineError> = std::result::Result<T, E>;
 
+/// Reads a text file, naming it in the error.
+pub fn read_text(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| EngineError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 impl EngineError {
     /// Shorthand for [`EngineError::InvalidValue`].
     pub fn invalid(

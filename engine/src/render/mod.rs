@@ -166,6 +166,8 @@ pub struct Renderer {
     slots: Vec<Slot>,
     /// Per mesh slot, (depth bits << 32 | instance index) of this frame's visible instances.
     visible_by_mesh: Vec<Vec<u64>>,
+    /// This frame's visible instance indices in draw order (kept to reuse its capacity).
+    flat: Vec<u32>,
     stats: RenderStats,
 }
 
@@ -338,6 +340,7 @@ impl Renderer {
             indices,
             meshes,
             visible_by_mesh: vec![Vec::new(); mesh_count],
+            flat: Vec::new(),
             stats: RenderStats {
                 instances: instances.len(),
                 ..Default::default()
@@ -534,7 +537,7 @@ impl Renderer {
             instances: self.instances.len(),
             ..Default::default()
         };
-        let mut flat: Vec<u32> = Vec::with_capacity(self.instances.len());
+        let mut flat = std::mem::take(&mut self.flat);
         for (i, pose) in poses.iter().enumerate() {
             let ranges = self.cull(pose, &mut flat);
             let Some(slot) = self.slots.get(i) else {
@@ -650,6 +653,7 @@ impl Renderer {
         }
         self.queue.submit([encoder.finish()]);
         self.stats = stats;
+        self.flat = flat;
 
         // Map every read-back buffer, wait once, copy out.
         let used = &self.slots[..poses.len()];

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 pub use preset::Preset;
 pub use terrain::{Terrain, TerrainWave};
 
-use crate::error::{EngineError, Result};
+use crate::error::{read_text, EngineError, Result};
 
 /// The scene file format version written into every scene.
 pub const FORMAT_VERSION: u32 = 1;
@@ -478,10 +478,7 @@ impl Scene {
 
     /// Reads a scene file (`.json` or `.toml`, by extension).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| EngineError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         match path.extension().and_then(|e| e.to_str()) {
             Some("toml") => Self::from_toml(&text, path),
             _ => Self::from_json(&text, path),

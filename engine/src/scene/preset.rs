@@ -8,7 +8,7 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
 use super::Tier;
-use crate::error::{EngineError, Result};
+use crate::error::{read_text, EngineError, Result};
 
 /// Terrain parameters.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -73,10 +73,7 @@ impl Preset {
 
     /// Reads a preset file.
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| EngineError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         Self::parse(&text, path)
     }
 

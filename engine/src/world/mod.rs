@@ -137,15 +137,7 @@ impl World {
     /// Whether `to_m` is visible from `from_m`: nothing solid in between, except the
     /// entity `target` itself (whose own surface may be hit first).
     pub fn line_of_sight(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> bool {
-        let d = to_m - from_m;
-        let length = d.length();
-        if length < 1e-4 {
-            return true;
-        }
-        match self.cast_ray(from_m, d / length, length - 1e-3) {
-            None => true,
-            Some(hit) => target.is_some() && hit.entity_id == target,
-        }
+        sight(from_m, to_m, target, |o, d, max| self.cast_ray(o, d, max))
     }
 
     /// A cheaper ray cast for batch (lite) sensing: parry against the objects, and the
@@ -188,15 +180,9 @@ impl World {
 
     /// Line of sight for batch sensing, by [`World::cast_ray_fast`].
     pub fn line_of_sight_fast(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> bool {
-        let d = to_m - from_m;
-        let length = d.length();
-        if length < 1e-4 {
-            return true;
-        }
-        match self.cast_ray_fast(from_m, d / length, length - 1e-3) {
-            None => true,
-            Some(hit) => target.is_some() && hit.entity_id == target,
-        }
+        sight(from_m, to_m, target, |o, d, max| {
+            self.cast_ray_fast(o, d, max)
+        })
     }
 
     /// Where a ray meets the analytic terrain: conservative steps along the ray (never
@@ -229,6 +215,24 @@ impl World {
     pub(crate) fn queries(&self) -> rapier3d::prelude::QueryPipeline<'_> {
         self.physics
             .query_pipeline_with_filter(QueryFilter::default())
+    }
+}
+
+/// Line of sight by a given ray cast: nothing hit before `to_m`, or only `target` itself.
+fn sight(
+    from_m: Vec3,
+    to_m: Vec3,
+    target: Option<u32>,
+    cast: impl Fn(Vec3, Vec3, f32) -> Option<RayHit>,
+) -> bool {
+    let d = to_m - from_m;
+    let length = d.length();
+    if length < 1e-4 {
+        return true;
+    }
+    match cast(from_m, d / length, length - 1e-3) {
+        None => true,
+        Some(hit) => target.is_some() && hit.entity_id == target,
     }
 }
 

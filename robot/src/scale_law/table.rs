@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{EngineError, Result};
+use crate::error::{read_text, EngineError, Result};
 
 /// The built-in table, compiled in from `assets/goal_heights.toml`.
 const BUILTIN_TOML: &str = include_str!("../../../assets/goal_heights.toml");
@@ -58,10 +58,7 @@ impl HeightTable {
 
     /// Reads a table from a TOML file.
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| EngineError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text(path)?;
         Self::parse(&text, path)
     }
 

@@ -23,6 +23,8 @@ enum Command {
     Scene(cmd::scene::SceneArgs),
     /// Derive the scale-law parameters and the role they imply from a mission brief.
     Law(cmd::law::LawArgs),
+    /// Open the operator console on a live mission.
+    Gui(cmd::gui::GuiArgs),
     /// Run one mission headless and print its transcript and outcome.
     Run(cmd::run::RunArgs),
     /// Render a robot's camera frame: color.png, depth.png, ids.png.
@@ -43,8 +45,18 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             let rendered = e.render().to_string();
-            let first = rendered.lines().next().unwrap_or("error: bad arguments");
-            eprintln!("{first}");
+            // clap's message up to its usage block, on one line.
+            let message: Vec<&str> = rendered
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.is_empty() && !l.starts_with("Usage:"))
+                .collect();
+            let line = if message.is_empty() {
+                "error: bad arguments".to_string()
+            } else {
+                message.join(" ")
+            };
+            eprintln!("{line}");
             return ExitCode::from(2);
         }
     };
@@ -55,7 +67,8 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cmd::render::run(&args),
         Some(Command::Run(args)) => cmd::run::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
-        None => cmd::run::default_mission(),
+        Some(Command::Gui(args)) => cmd::gui::run(&args),
+        None => default_job(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -64,6 +77,23 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// `heroic` with no arguments: the console on the default disaster mission where there is
+/// a display; otherwise (or if the window cannot open) the same mission headless.
+fn default_job() -> anyhow::Result<()> {
+    if cmd::gui::display_available() {
+        match cmd::gui::run(&cmd::gui::GuiArgs::default()) {
+            Ok(()) => return Ok(()),
+            Err(e) => eprintln!(
+                "note: {}; running the mission headless instead",
+                one_line(&e)
+            ),
+        }
+    } else {
+        eprintln!("note: no display; running the mission headless (the console needs a display)");
+    }
+    cmd::run::default_mission()
 }
 
 /// An error and its causes on one line.

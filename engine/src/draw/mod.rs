@@ -57,6 +57,25 @@ impl Canvas {
         Ok(Self { pixmap })
     }
 
+    /// A canvas holding an opaque RGBA8 picture (row-major from the top-left), for
+    /// example a screenshot to write as PNG.
+    pub fn from_rgba8(width: u32, height: u32, rgba: &[u8]) -> Result<Self> {
+        let mut canvas = Self::new(width, height, Rgba::rgb(0, 0, 0))?;
+        if rgba.len() != canvas.pixmap.data().len() {
+            return Err(EngineError::Image(format!(
+                "a {width}x{height} picture needs {} bytes, got {}",
+                canvas.pixmap.data().len(),
+                rgba.len()
+            )));
+        }
+        // Opaque pixels are the same premultiplied or not.
+        canvas.pixmap.data_mut().copy_from_slice(rgba);
+        for px in canvas.pixmap.data_mut().chunks_exact_mut(4) {
+            px[3] = 255;
+        }
+        Ok(canvas)
+    }
+
     /// Width in pixels.
     pub fn width(&self) -> u32 {
         self.pixmap.width()

@@ -16,7 +16,7 @@ pub use events::{log_hash, Event};
 pub use sensing::Mode;
 
 use heroic_robot::agent::{Agent, AgentSetup, Command, Method, RobotState, Tick};
-use heroic_robot::perception::{Observation, Verdict};
+use heroic_robot::perception::{Detection, Observation, Verdict};
 use heroic_robot::protocol::{
     self, Channel, ChannelConfig, Inbox, Keyring, Message, Sender, Signer,
 };
@@ -93,6 +93,7 @@ pub struct Mission {
     uav_stall_s: f32,
     verify: [Option<Vec3>; 2],
     verdicts: [Option<Verdict>; 2],
+    last_detections: [Vec<Detection>; 2],
     step_index: u64,
     dwell_s: Vec<(u32, f32)>,
     found: Vec<u32>,
@@ -191,6 +192,7 @@ impl Mission {
             uav_stall_s: 0.0,
             verify: [None; 2],
             verdicts: [None; 2],
+            last_detections: [Vec::new(), Vec::new()],
             step_index: 0,
             dwell_s,
             found: Vec::new(),
@@ -231,6 +233,31 @@ impl Mission {
     /// The last rendered frames (full mode), UAV first.
     pub fn last_frames(&self) -> &[crate::render::Frame] {
         self.stage.last_frames()
+    }
+
+    /// The detector's boxes of the last reflex tick, UAV first.
+    pub fn last_detections(&self) -> &[Vec<Detection>; 2] {
+        &self.last_detections
+    }
+
+    /// The perception mode.
+    pub fn mode(&self) -> Mode {
+        self.stage.mode()
+    }
+
+    /// The mission settings.
+    pub fn config(&self) -> &MissionConfig {
+        &self.config
+    }
+
+    /// The goal noun both robots search for.
+    pub fn goal(&self) -> &str {
+        &self.goal
+    }
+
+    /// The ground height under a planar point, metres (for drawing).
+    pub fn ground_height_m(&self, p: Vec2) -> f32 {
+        self.world.ground_height_m(p)
     }
 
     /// The outcome, once the mission has ended.
@@ -370,6 +397,7 @@ impl Mission {
                 });
             }
             self.verdicts[i] = s.verdict;
+            self.last_detections[i].clone_from(&s.detections);
             let observation = Observation {
                 pose: poses[i],
                 intrinsics: crate::camera::Intrinsics::PAPER,

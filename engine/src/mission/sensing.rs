@@ -200,6 +200,13 @@ impl Stage {
     }
 
     /// The last rendered frames (full mode), for the console and recorder.
+    pub(crate) fn mode(&self) -> Mode {
+        match self {
+            Stage::Full { .. } => Mode::Full,
+            Stage::Lite { .. } => Mode::Lite,
+        }
+    }
+
     pub(crate) fn last_frames(&self) -> &[Frame] {
         match self {
             Stage::Full { last, .. } => last,

@@ -316,6 +316,9 @@ const GATE_POSE_SEPARATION_M: f32 = 0.8;
 const LEAD_TIMEOUT_S: f32 = 90.0;
 /// Hold clock cap, seconds.
 const HOLD_CAP_S: f32 = 180.0;
+/// While an operator redirect is in force, partner leads farther than this from both the
+/// redirect target and the UGV wait, metres.
+const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
 /// Planner turn period, simulated seconds.
 const TURN_PERIOD_S: f32 = 5.0;
 
@@ -415,6 +418,25 @@ impl Agent {
             Mode::Hold(h) => Some(h.site),
             Mode::Sweep => self.redirect.or(self.goal),
         }
+    }
+
+    /// The operator's redirect target, while one is in force.
+    pub fn redirect_m(&self) -> Option<Vec2> {
+        self.redirect
+    }
+
+    /// The committed target, while the agent holds one.
+    pub fn committed_m(&self) -> Option<Vec2> {
+        match &self.mode {
+            Mode::Hold(h) => Some(h.site),
+            _ => None,
+        }
+    }
+
+    /// Operator messages waiting for the planner's next turn (the planner is locked out
+    /// while the reflex holds a motion target).
+    pub fn operator_pending(&self) -> usize {
+        self.pending_operator.len()
     }
 
     /// Planner turns taken.
@@ -667,10 +689,25 @@ impl Agent {
             }
         }
         if self.setup.robot == Sender::Ugv {
-            while !self.candidates.is_empty() {
-                let c = self.candidates.remove(0);
-                if !blacklisted(&self.belief, c.site) && !inspected(&self.inspected, c.site) {
-                    return Some(c);
+            // An operator redirect goes first: a partner's lead far from the redirect
+            // target (and from the UGV) waits in the queue until the redirect is done.
+            // (A console rule beyond the paper, which has no operator.)
+            let redirect = self.redirect;
+            let deferred = |c: &Candidate| {
+                redirect.is_some_and(|r| {
+                    c.site.distance(r) > REDIRECT_LEAD_RADIUS_M
+                        && c.site.distance(me) > REDIRECT_LEAD_RADIUS_M
+                })
+            };
+            let mut k = 0;
+            while k < self.candidates.len() {
+                let site = self.candidates[k].site;
+                if blacklisted(&self.belief, site) || inspected(&self.inspected, site) {
+                    self.candidates.remove(k);
+                } else if deferred(&self.candidates[k]) {
+                    k += 1;
+                } else {
+                    return Some(self.candidates.remove(k));
                 }
             }
         }

@@ -166,6 +166,9 @@ pub fn run_window(options: WindowOptions) -> Result<FrameSummary, ConsoleError> 
             .with_title("HEROIC mission control"),
         renderer: eframe::Renderer::Wgpu,
         wgpu_options: wgpu_configuration(),
+        // Flat panels and maps show no banding; dithering costs a software rasterizer
+        // (lavapipe) about a tenth of its frame time.
+        dithering: false,
         ..Default::default()
     };
     let shell_summary = Rc::clone(&summary);

@@ -34,6 +34,7 @@ pub struct ConsoleApp {
     marks: Vec<Mark>,
     tracks: [Vec<Vec3>; 2],
     last_warning: Option<String>,
+    notice: Option<String>,
     last_sent: u64,
     scene_view: SceneView,
     cameras: Cameras,
@@ -66,6 +67,7 @@ impl ConsoleApp {
             marks: Vec::new(),
             tracks: Default::default(),
             last_warning: None,
+            notice: None,
             last_sent: 0,
             scene_view: SceneView::new(gpu),
             cameras: Cameras::default(),
@@ -135,6 +137,34 @@ impl ConsoleApp {
     /// The outcome, once the mission has ended.
     pub fn outcome(&self) -> Option<&Outcome> {
         self.outcome.as_ref()
+    }
+
+    /// Writes every event received so far as JSON lines to `path`.
+    pub fn save_log(&self, path: &std::path::Path) -> std::io::Result<()> {
+        use std::io::Write;
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        for e in &self.events {
+            let line = serde_json::to_string(e).map_err(std::io::Error::other)?;
+            writeln!(out, "{line}")?;
+        }
+        out.flush()
+    }
+
+    fn save_log_here(&mut self) {
+        let Some(info) = self.info.as_ref() else {
+            return;
+        };
+        let name = format!(
+            "heroic-{}-{}-{}-events.jsonl",
+            info.spec.tier.name(),
+            info.spec.seed,
+            info.spec.method.name()
+        );
+        let path = std::path::PathBuf::from(name);
+        self.notice = Some(match self.save_log(&path) {
+            Ok(()) => format!("saved {} events to {}", self.events.len(), path.display()),
+            Err(e) => format!("could not save the log to {}: {e}", path.display()),
+        });
     }
 
     /// Frame times so far, after `warmup_frames`.
@@ -236,14 +266,22 @@ impl ConsoleApp {
         let mut commands = Vec::new();
         egui::Panel::top("top").show(ui, |ui| {
             let mut speed = self.speed;
+            let mut save = false;
             commands.extend(controls::top_bar(
                 ui,
                 &clock,
                 &mut speed,
                 &mut self.new_mission.open,
+                &mut save,
                 &title,
             ));
             self.speed = speed;
+            if save {
+                self.save_log_here();
+            }
+            if let Some(n) = &self.notice {
+                ui.label(egui::RichText::new(n).small());
+            }
             controls::banner(ui, self.outcome.as_ref(), self.error.as_deref());
         });
         egui::Panel::bottom("timeline").show(ui, |ui| {

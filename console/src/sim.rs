@@ -247,11 +247,16 @@ impl Worker {
             }
             if running {
                 self.advance();
+                // The step that ended the mission (or failed) is always published.
+                force |= self.error.is_some() || self.mission.as_ref().is_some_and(|m| m.done());
             } else {
                 self.clock = Instant::now();
                 self.debt_s = 0.0;
             }
-            self.publish(force);
+            // Paused with nothing asked: nothing changed, nothing to publish.
+            if running || force {
+                self.publish(force);
+            }
         }
     }
 

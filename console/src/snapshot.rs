@@ -319,6 +319,18 @@ fn box_shows_any(frame: &heroic_engine::render::Frame, rect: [f32; 4], ids: &[u3
     (v0..v1).any(|v| (u0..u1).any(|u| frame.id_at(u, v).is_some_and(|id| ids.contains(&id))))
 }
 
+/// Where `p` falls on a log scale from `max / 1000` (0) to `max` (1).
+pub fn log_scale(p: f32, max: f32) -> f32 {
+    let positive = |x: f32| x.is_finite() && x > 0.0;
+    if !positive(max) || !positive(p) {
+        return 0.0;
+    }
+    (1.0 + (p / max).log10() / POSTERIOR_DECADES).clamp(0.0, 1.0)
+}
+
+/// Decades of posterior the heatmap shows.
+pub const POSTERIOR_DECADES: f32 = 3.0;
+
 /// Both robots' beliefs as pictures.
 pub fn belief_views(mission: &Mission) -> Box<[BeliefView; 2]> {
     Box::new(std::array::from_fn(|i| {
@@ -353,14 +365,10 @@ pub fn belief_views(mission: &Mission) -> Box<[BeliefView; 2]> {
             }
             ColorImage::new([side, side], pixels)
         };
-        let posterior_img = picture(&|k| {
-            let t = if posterior_max > 0.0 {
-                posterior[k] / posterior_max
-            } else {
-                0.0
-            };
-            colours::sequential(t)
-        });
+        // Log scale over three decades below the maximum: ruled-out ground, untouched
+        // ground and evidence stay apart.
+        let posterior_img =
+            picture(&|k| colours::sequential(log_scale(posterior[k], posterior_max)));
         let negative_img = picture(&|k| {
             if observed[k] || log_odds[k] != 0.0 {
                 colours::diverging(log_odds[k] / 4.0)
@@ -404,4 +412,19 @@ pub fn belief_views(mission: &Mission) -> Box<[BeliefView; 2]> {
             unobserved_share,
         }
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_scale_spans_three_decades() {
+        assert_eq!(log_scale(1e-3, 1e-3), 1.0);
+        assert!((log_scale(1e-4, 1e-3) - 2.0 / 3.0).abs() < 1e-5);
+        assert_eq!(log_scale(1e-9, 1e-3), 0.0);
+        assert_eq!(log_scale(0.0, 1e-3), 0.0);
+        assert_eq!(log_scale(1.0, 0.0), 0.0);
+        assert_eq!(log_scale(f32::NAN, 1.0), 0.0);
+    }
 }

@@ -269,4 +269,14 @@ fn the_console_mission_is_the_headless_mission() {
     }
     assert!(!events.is_empty());
     assert_eq!(shown, events);
+
+    // "Save log" writes the same events as JSON lines.
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("console-log.jsonl");
+    app.save_log(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let read: Vec<Event> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(read, events);
 }

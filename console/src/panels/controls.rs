@@ -34,6 +34,7 @@ pub fn top_bar(
     clock: &ClockState,
     speed: &mut f32,
     dialog_open: &mut bool,
+    save_log: &mut bool,
     title: &str,
 ) -> Vec<SimCommand> {
     let mut out = Vec::new();
@@ -87,6 +88,13 @@ pub fn top_bar(
         ui.separator();
         if ui.button("New mission…").clicked() {
             *dialog_open = true;
+        }
+        if ui
+            .button("Save log")
+            .on_hover_text("write the event log as JSON lines in the current directory")
+            .clicked()
+        {
+            *save_log = true;
         }
     });
     out

@@ -199,9 +199,9 @@ impl Heatmaps {
             .fold(0.0_f32, f32::max);
         let (left, mid, right) = match self.layer {
             Layer::Posterior => (
-                "P(c) = 0".to_string(),
-                "posterior, scaled per robot".to_string(),
-                format!("max {max:.4}"),
+                format!("{:.1e} or less", max / 1000.0),
+                "posterior P(c), log scale".to_string(),
+                format!("{max:.1e} (max)"),
             ),
             Layer::Negative => (
                 "log-odds -4 (ruled out)".to_string(),

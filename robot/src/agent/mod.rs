@@ -182,7 +182,8 @@ pub enum AgentEvent {
         /// What it was about.
         detail: String,
     },
-    /// The UAV climbed over an obstacle it stalled against.
+    /// The UAV changed its cruise altitude: up over an obstacle it stalled against, or
+    /// back down toward the law's altitude after a clear spell.
     Climbed {
         /// The new cruise altitude above ground, metres.
         altitude_m: f32,
@@ -304,6 +305,8 @@ pub struct Agent {
     /// Height the UAV added above its cruise altitude after stalling against obstacles
     /// (trees taller than the brief's canopy estimate), metres.
     climb_m: f32,
+    /// When the UAV last stalled in flight, seconds.
+    uav_last_stall_s: f32,
     rng: Rng,
     pending_operator: Vec<Message>,
 }
@@ -319,6 +322,12 @@ const HOLD_CAP_S: f32 = 180.0;
 /// While an operator redirect is in force, partner leads farther than this from both the
 /// redirect target and the UGV wait, metres.
 const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
+/// The UAV's climb over an obstacle it stalled against, per stall, metres.
+const UAV_CLIMB_STEP_M: f32 = 4.0;
+/// The UAV never climbs above this height above ground, metres.
+const UAV_MAX_ALTITUDE_M: f32 = 38.0;
+/// After this long without a stall the UAV descends one climb step, seconds.
+const UAV_DESCEND_AFTER_S: f32 = 10.0;
 /// Planner turn period, simulated seconds.
 const TURN_PERIOD_S: f32 = 5.0;
 
@@ -381,6 +390,7 @@ impl Agent {
             guiding: None,
             guide: None,
             climb_m: 0.0,
+            uav_last_stall_s: f32::NEG_INFINITY,
             rng,
             pending_operator: Vec::new(),
             setup,
@@ -1349,14 +1359,32 @@ impl Agent {
         let t = tick.t_s;
         let pos = tick.state.position_m;
         if self.setup.robot == Sender::Uav {
-            // Blocked in flight: climb over it (a measured overhead above the brief's).
-            if tick.stalled && self.law.altitude_m + self.climb_m < 38.0 {
-                self.climb_m += 4.0;
+            if tick.stalled {
+                // Blocked in flight: back off a little (it may be wedged under a crown,
+                // where climbing alone cannot help) and climb over it.
+                self.uav_last_stall_s = t;
+                if self.law.altitude_m + self.climb_m < UAV_MAX_ALTITUDE_M {
+                    self.climb_m += UAV_CLIMB_STEP_M;
+                    act.events.push(AgentEvent::Climbed {
+                        altitude_m: self.law.altitude_m + self.climb_m,
+                    });
+                }
+                let back = Vec2::from_angle(tick.state.heading_rad + std::f32::consts::PI);
+                self.backoff_target = pos.truncate() + back * 3.0;
+                self.backoff_until_s = t + 2.0;
+            } else if self.climb_m > 0.0 && t - self.uav_last_stall_s >= UAV_DESCEND_AFTER_S {
+                // Clear for a while: come back down toward the law's altitude, where the
+                // detector resolves the goal (a climb is a detour, not a new cruise).
+                self.climb_m = (self.climb_m - UAV_CLIMB_STEP_M).max(0.0);
+                self.uav_last_stall_s = t;
                 act.events.push(AgentEvent::Climbed {
                     altitude_m: self.law.altitude_m + self.climb_m,
                 });
-                act.command.target_m.z = self.law.altitude_m + self.climb_m;
             }
+            if t < self.backoff_until_s {
+                act.command.target_m = self.backoff_target.extend(0.0);
+            }
+            act.command.target_m.z = self.law.altitude_m + self.climb_m;
             return;
         }
         if tick.stalled && t >= self.backoff_until_s {

@@ -158,6 +158,15 @@ pub fn decision_text(d: &AgentEvent) -> String {
         AgentEvent::HoldStarted { site_m } => {
             format!("committed hold at ({:.1}, {:.1})", site_m.x, site_m.y)
         }
+        AgentEvent::HoldMoved {
+            site_m,
+            bearing_rad,
+        } => format!(
+            "hold at ({:.1}, {:.1}) moved to bearing {:.0} deg",
+            site_m.x,
+            site_m.y,
+            bearing_rad.to_degrees()
+        ),
         AgentEvent::Vetoed { site_m, reason } => {
             format!(
                 "hold at ({:.1}, {:.1}) vetoed: {reason}",

@@ -168,6 +168,13 @@ pub enum AgentEvent {
         /// Where.
         site_m: Vec2,
     },
+    /// The UGV moved its hold to another side of the site.
+    HoldMoved {
+        /// The site.
+        site_m: Vec2,
+        /// The new park bearing from the site, radians.
+        bearing_rad: f32,
+    },
     /// A hold was vetoed.
     Vetoed {
         /// Where.
@@ -256,6 +263,12 @@ struct Hold {
     next_face_s: f32,
     partner_close_since: Option<f32>,
     complete_sent: bool,
+    /// The UGV's park bearing from the site after a move to another side, radians.
+    park_bearing_rad: Option<f32>,
+    /// The bearing it first parked at, radians.
+    first_bearing_rad: Option<f32>,
+    /// Sides tried after the first.
+    moves: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -328,6 +341,13 @@ const UAV_CLIMB_STEP_M: f32 = 4.0;
 const UAV_MAX_ALTITUDE_M: f32 = 38.0;
 /// After this long without a stall the UAV descends one climb step, seconds.
 const UAV_DESCEND_AFTER_S: f32 = 10.0;
+/// The other sides a UGV tries, as turns from the side it first parked on, before it
+/// releases a hold its partner shares without success: the far side, then both flanks.
+const HOLD_SIDES: [f32; 3] = [
+    std::f32::consts::PI,
+    std::f32::consts::FRAC_PI_2,
+    -std::f32::consts::FRAC_PI_2,
+];
 /// Planner turn period, simulated seconds.
 const TURN_PERIOD_S: f32 = 5.0;
 
@@ -1119,6 +1139,9 @@ impl Agent {
             next_face_s: t + 8.0,
             partner_close_since: None,
             complete_sent: false,
+            park_bearing_rad: None,
+            first_bearing_rad: None,
+            moves: 0,
         })
     }
 
@@ -1159,7 +1182,31 @@ impl Agent {
         } else {
             None
         };
-        if let Some(why) = veto {
+        // Co-located without success: the hold may stand off the wrong side of the goal (a
+        // church's centre lies across its nave from where the robots stand). The UGV first parks on the far side,
+        // then on either flank, with the UAV over it, before either gives the site up.
+        // (Beyond the paper.)
+        let colocated = veto.is_some_and(|why| why.starts_with("partner co-located"));
+        // With several victims named, a failed co-location is more likely another victim
+        // than a badly placed hold: move on.
+        let single = self.setup.brief.victim_count.is_none_or(|n| n <= 1);
+        if colocated && single && (h.moves as usize) < HOLD_SIDES.len() {
+            let first = *h
+                .first_bearing_rad
+                .get_or_insert((me - h.site).normalize_or(Vec2::X).to_angle());
+            let bearing = first + HOLD_SIDES[h.moves as usize];
+            h.moves += 1;
+            h.partner_close_since = None;
+            h.since_s = t;
+            // The UGV parks on another side; the UAV keeps station over the UGV.
+            if self.setup.robot == Sender::Ugv {
+                h.park_bearing_rad = Some(bearing);
+                act.events.push(AgentEvent::HoldMoved {
+                    site_m: h.site,
+                    bearing_rad: bearing,
+                });
+            }
+        } else if let Some(why) = veto {
             act.events.push(AgentEvent::Vetoed {
                 site_m: h.site,
                 reason: why.into(),
@@ -1186,9 +1233,15 @@ impl Agent {
         }
         // Park at the standoff on the ray from the target; turn to face it now and then.
         if self.setup.robot == Sender::Uav {
-            act.command.target_m = h.site.extend(z);
+            let over = match self.partner_m {
+                Some(p) if h.moves > 0 && p.distance(h.site) <= self.partner_radius() => p,
+                _ => h.site,
+            };
+            act.command.target_m = over.extend(z);
         } else {
-            let mut dir = (me - h.site).normalize_or(Vec2::X);
+            let mut dir = h
+                .park_bearing_rad
+                .map_or((me - h.site).normalize_or(Vec2::X), Vec2::from_angle);
             if t >= h.next_face_s {
                 h.faces += 1;
                 h.next_face_s = t + 8.0;

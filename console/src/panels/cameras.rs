@@ -130,25 +130,15 @@ impl Cameras {
             let (rect, _) =
                 ui.allocate_exact_size(UiVec2::new(width, height), egui::Sense::hover());
             let painter = ui.painter_at(rect);
-            match texture {
-                Some(t) => {
-                    painter.image(
-                        t.id(),
-                        rect,
-                        Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
-                        Color32::WHITE,
-                    );
-                }
-                None => {
-                    painter.rect_filled(rect, 0.0, Color32::from_rgb(30, 34, 40));
-                    painter.text(
-                        rect.center(),
-                        Align2::CENTER_CENTER,
-                        "waiting for the first frame",
-                        FontId::proportional(13.0),
-                        Color32::GRAY,
-                    );
-                }
+            super::picture(&painter, texture, rect);
+            if texture.is_none() {
+                painter.text(
+                    rect.center(),
+                    Align2::CENTER_CENTER,
+                    "waiting for the first frame",
+                    FontId::proportional(13.0),
+                    Color32::GRAY,
+                );
             }
             if w > 0 {
                 let s = width / w as f32;

@@ -188,19 +188,8 @@ impl SceneView {
         self.handle_input(ui, &response);
         self.render_if_needed(ui.ctx());
         let painter = ui.painter_at(rect);
-        match &self.texture {
-            Some(t) if self.renderer.is_some() => {
-                painter.image(
-                    t.id(),
-                    rect,
-                    Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)),
-                    Color32::WHITE,
-                );
-            }
-            _ => {
-                painter.rect_filled(rect, 0.0, Color32::from_rgb(30, 34, 40));
-            }
-        }
+        let texture = self.texture.as_ref().filter(|_| self.renderer.is_some());
+        super::picture(&painter, texture, rect);
         if let Some(e) = &self.error {
             painter.text(
                 rect.left_top() + UiVec2::new(8.0, 8.0),

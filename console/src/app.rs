@@ -324,6 +324,25 @@ impl ConsoleApp {
         if let Some(spec) = self.new_mission.ui(&ctx) {
             commands.push(SimCommand::New(spec));
         }
+        // Keys, unless the operator is typing: space plays or pauses, the right arrow steps.
+        if ctx.memory(|m| m.focused().is_none()) && self.outcome.is_none() {
+            let (space, right) = ctx.input(|i| {
+                (
+                    i.key_pressed(egui::Key::Space),
+                    i.key_pressed(egui::Key::ArrowRight),
+                )
+            });
+            if space {
+                commands.push(if self.playing {
+                    SimCommand::Pause
+                } else {
+                    SimCommand::Play
+                });
+            }
+            if right {
+                commands.push(SimCommand::Step(1.0));
+            }
+        }
         for c in commands {
             self.command(c);
         }

@@ -219,6 +219,26 @@ fn bad_operator_text_warns_and_never_imitates_a_robot() {
 }
 
 #[test]
+fn keys_play_pause_and_step_unless_the_operator_is_typing() {
+    let mut h = console(MissionSpec::default());
+    h.key_press(egui::Key::ArrowRight);
+    h.run_steps(1);
+    settle(&mut h);
+    assert!(
+        (h.state().t_s() - 1.0).abs() < 1e-3,
+        "t = {}",
+        h.state().t_s()
+    );
+    // Typing a space into the operator box is text, not a command.
+    h.get_by_label("Operator message to both robots").click();
+    h.run_steps(1);
+    h.key_press(egui::Key::ArrowRight);
+    h.run_steps(1);
+    settle(&mut h);
+    assert!((h.state().t_s() - 1.0).abs() < 1e-3, "stepped while typing");
+}
+
+#[test]
 fn the_new_mission_dialog_starts_another_mission() {
     let mut h = console(MissionSpec {
         tier: Tier::Farm,

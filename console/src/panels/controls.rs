@@ -49,13 +49,14 @@ pub fn top_bar(
         };
         if ui
             .add_enabled(!clock.done, egui::Button::new(text))
+            .on_hover_text("space")
             .clicked()
         {
             out.push(cmd);
         }
         if ui
             .add_enabled(!clock.done, egui::Button::new("Step 1 s"))
-            .on_hover_text("pause and advance one reflex period")
+            .on_hover_text("pause and advance one reflex period (right arrow)")
             .clicked()
         {
             out.push(SimCommand::Step(1.0));

@@ -270,6 +270,8 @@ fn mission(args: &MissionBench) -> Result<()> {
         gpu.describe(),
         args.lite_seeds
     );
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!("lite episodes run on {workers} threads, one episode per thread at a time\n");
     println!(
         "{:<10} | {:>14} | {:>14} {:>12}",
         "tier", "full RTF (x)", "lite ep/s", "lite success"
@@ -288,17 +290,8 @@ fn mission(args: &MissionBench) -> Result<()> {
         }
         let rtf = f64::from(full.t_s()) / t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let mut wins = 0;
-        for seed in 0..args.lite_seeds {
-            let mut m = Mission::new(
-                Scene::generate(tier, seed)?,
-                MissionConfig::default(),
-                Mode::Lite,
-                None,
-            )?;
-            let (outcome, _) = m.run()?;
-            wins += usize::from(outcome.success);
-        }
+        let outcomes = lite_episodes(tier, args.lite_seeds, workers)?;
+        let wins = outcomes.iter().filter(|s| **s).count();
         let secs = t.elapsed().as_secs_f64();
         let eps = args.lite_seeds as f64 / secs;
         total_lite += secs;
@@ -317,6 +310,42 @@ fn mission(args: &MissionBench) -> Result<()> {
         4500.0 * total_lite / (6 * args.lite_seeds) as f64
     );
     Ok(())
+}
+
+/// Runs lite episodes of seeds `0..seeds` on `workers` threads; returns each seed's
+/// success, in seed order (an episode is a pure function of its inputs, so the thread
+/// count changes the time, not the results).
+fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<Vec<bool>> {
+    let next = std::sync::atomic::AtomicU64::new(0);
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..workers.max(1) {
+            scope.spawn(|| loop {
+                let seed = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if seed >= seeds {
+                    break;
+                }
+                let outcome = Scene::generate(tier, seed)
+                    .and_then(|scene| {
+                        Mission::new(scene, MissionConfig::default(), Mode::Lite, None)
+                    })
+                    .and_then(|mut m| m.run())
+                    .map(|(o, _)| o.success);
+                results
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .push((seed, outcome));
+            });
+        }
+    });
+    let mut results = results
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    results.sort_by_key(|(seed, _)| *seed);
+    results
+        .into_iter()
+        .map(|(_, r)| r.map_err(anyhow::Error::from))
+        .collect()
 }
 
 /// Runs one window in a child process (a process opens one event loop) and reads its

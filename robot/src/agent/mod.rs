@@ -320,6 +320,9 @@ pub struct Agent {
     climb_m: f32,
     /// When the UAV last stalled in flight, seconds.
     uav_last_stall_s: f32,
+    /// Last tick the UGV's route ended where it stood, short of a goal it cannot reach
+    /// (inside rubble or behind a wall): the goal is given up rather than waited for.
+    parked_short: bool,
     rng: Rng,
     pending_operator: Vec<Message>,
 }
@@ -329,12 +332,17 @@ const GATE_CLOSE_RANGE_UGV_M: f32 = 10.0;
 /// Minimum distance between two poses supporting a gate, metres.
 const GATE_POSE_SEPARATION_M: f32 = 0.8;
 /// Give up on a lead never reached after this long, seconds.
-const LEAD_TIMEOUT_S: f32 = 90.0;
+const LEAD_TIMEOUT_S: f32 = 60.0;
 /// Hold clock cap, seconds.
 const HOLD_CAP_S: f32 = 180.0;
 /// While an operator redirect is in force, partner leads farther than this from both the
 /// redirect target and the UGV wait, metres.
 const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
+/// A UGV whose route moves it less than this toward a goal farther than
+/// [`PARKED_SHORT_GOAL_M`] is parked short of it, metres.
+const PARKED_SHORT_STEP_M: f32 = 0.3;
+/// See [`PARKED_SHORT_STEP_M`], metres.
+const PARKED_SHORT_GOAL_M: f32 = 0.5;
 /// The UAV's climb over an obstacle it stalled against, per stall, metres.
 const UAV_CLIMB_STEP_M: f32 = 4.0;
 /// The UAV never climbs above this height above ground, metres.
@@ -411,6 +419,7 @@ impl Agent {
             guide: None,
             climb_m: 0.0,
             uav_last_stall_s: f32::NEG_INFINITY,
+            parked_short: false,
             rng,
             pending_operator: Vec::new(),
             setup,
@@ -787,7 +796,7 @@ impl Agent {
         let uav = self.setup.robot == Sender::Uav;
         match self.setup.method {
             Method::Random => {
-                let reached = self.goal.is_none_or(|g| g.distance(me) < 3.0);
+                let reached = self.parked_short || self.goal.is_none_or(|g| g.distance(me) < 3.0);
                 if reached {
                     self.goal = Some(sweep::random_goal(
                         &mut self.rng,
@@ -807,7 +816,7 @@ impl Agent {
             return me;
         }
         if let Some(p) = self.lawn.get(self.lawn_next) {
-            if p.distance(me) < 3.0 {
+            if p.distance(me) < 3.0 || (self.parked_short && self.goal == Some(*p)) {
                 self.lawn_next += 1;
             }
         }
@@ -846,8 +855,9 @@ impl Agent {
     }
 
     fn value_ordered_goal(&mut self, me: Vec2) -> Vec2 {
+        let unreachable = self.goal.filter(|_| self.parked_short);
         for (i, p) in self.points.iter().enumerate() {
-            if p.distance(me) < 2.5 {
+            if p.distance(me) < 2.5 || Some(*p) == unreachable {
                 if let Some(v) = self.visited.get_mut(i) {
                     *v = true;
                 }
@@ -921,7 +931,8 @@ impl Agent {
         }
         let dist = me.distance(inv.site);
         inv.closest_m = inv.closest_m.min(dist);
-        if tick.stalled {
+        // Parked short of the approach point: as good as a stall (the site is walled in).
+        if tick.stalled || (self.parked_short && dist > 3.4) {
             inv.stalls += 1;
             if inv.stalls == 2 && dist > paper::UNREACHED_RADIUS_M && self.can_ask_help(inv.site) {
                 return self.ask_help(inv, t, act, "the route stalled twice");
@@ -1020,10 +1031,12 @@ impl Agent {
                 act.command.target_m =
                     (inv.site + Vec2::from_angle(inv.orbit_angle) * 4.0).extend(z);
             }
-        } else if dist > 3.4 {
+        } else if dist > 3.4 && !(self.parked_short && inv.arrived_s.is_some()) {
             act.command.target_m = self.approach(inv.site, me, z);
         } else {
-            if t >= inv.next_orbit_s {
+            // Close, or as close as the route gets (then orbit from here).
+            // An orbit point the route cannot reach is skipped, not waited for.
+            if t >= inv.next_orbit_s || self.parked_short {
                 inv.orbit_angle += 0.7;
                 inv.orbited += 0.7;
                 inv.next_orbit_s = t + 3.0;
@@ -1440,6 +1453,7 @@ impl Agent {
             act.command.target_m.z = self.law.altitude_m + self.climb_m;
             return;
         }
+        self.parked_short = false;
         if tick.stalled && t >= self.backoff_until_s {
             // Mark the cell ahead blocked, back off, then try to one side.
             let ahead = pos.truncate() + Vec2::from_angle(tick.state.heading_rad) * 0.8;
@@ -1492,6 +1506,8 @@ impl Agent {
                 act.command.target_m = next.extend(pos.z);
             }
         }
+        self.parked_short = goal.distance(me) > PARKED_SHORT_GOAL_M
+            && act.command.target_m.truncate().distance(me) < PARKED_SHORT_STEP_M;
     }
 }
 

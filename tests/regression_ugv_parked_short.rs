@@ -3,15 +3,18 @@
 //! cell ends, so the route ended where the UGV already stood: no motion, hence no stall,
 //! hence nothing to break the wait until the refine window ran out (disaster seed 101: 48 s
 //! motionless at one spot). A route that parks the UGV short of its goal now skips that
-//! orbit point, counts as a stall on the approach, and retires a sweep goal.
+//! orbit point, counts as a stall on the approach, and retires a sweep goal. The same wait
+//! hit the approach to a partner's [CONVERGE] at a hut ringed by trees (forest seed 109:
+//! 180 s still, until the UAV's hold ran out): the approach bearing now turns until the
+//! route gets somewhere.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use heroic_engine::mission::{Mission, MissionConfig, Mode};
 use heroic_engine::scene::{Scene, Tier};
 
-#[test]
-fn an_investigating_ugv_does_not_stand_still_for_long() {
-    let scene = Scene::generate(Tier::Disaster, 101).unwrap();
+/// The longest time the UGV stood still while investigating, seconds.
+fn longest_standstill_s(tier: Tier, seed: u64) -> f32 {
+    let scene = Scene::generate(tier, seed).unwrap();
     let config = MissionConfig {
         budget_s: 400.0,
         ..MissionConfig::default()
@@ -34,8 +37,17 @@ fn an_investigating_ugv_does_not_stand_still_for_long() {
         longest_s = longest_s.max(still_s);
         last = p;
     }
-    assert!(
-        longest_s <= 30.0,
-        "the UGV stood still for {longest_s} s while investigating"
-    );
+    longest_s
+}
+
+#[test]
+fn an_investigating_ugv_does_not_stand_still_for_long() {
+    for (tier, seed) in [(Tier::Disaster, 101), (Tier::Forest, 109)] {
+        let longest_s = longest_standstill_s(tier, seed);
+        assert!(
+            longest_s <= 30.0,
+            "{} seed {seed}: the UGV stood still for {longest_s} s while investigating",
+            tier.name()
+        );
+    }
 }

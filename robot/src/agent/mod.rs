@@ -253,6 +253,9 @@ struct Investigation {
     confirmed: u32,
     rejected: u32,
     stalls: u32,
+    /// Turn of the approach bearing away from the straight line in, radians (grows while
+    /// the route parks the UGV short: come in from another side).
+    approach_turn_rad: f32,
 }
 
 #[derive(Clone, Debug)]
@@ -343,6 +346,8 @@ const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
 const PARKED_SHORT_STEP_M: f32 = 0.3;
 /// See [`PARKED_SHORT_STEP_M`], metres.
 const PARKED_SHORT_GOAL_M: f32 = 0.5;
+/// How far the UGV's approach bearing turns each tick its route parks it short, radians.
+const APPROACH_TURN_STEP_RAD: f32 = 0.6;
 /// The UAV's climb over an obstacle it stalled against, per stall, metres.
 const UAV_CLIMB_STEP_M: f32 = 4.0;
 /// The UAV never climbs above this height above ground, metres.
@@ -773,6 +778,7 @@ impl Agent {
                 confirmed: 0,
                 rejected: 0,
                 stalls: 0,
+                approach_turn_rad: 0.0,
             };
             return self.investigate(inv, tick, act);
         }
@@ -948,11 +954,17 @@ impl Agent {
             _ => {}
         }
         // A partner's verified arrival is trusted: go and hold.
+        // Parked short on the way in: come in from another side. (Where a blind UAV can
+        // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
+        if self.parked_short && (inv.source == Source::Converge || !self.law.blind) {
+            inv.approach_turn_rad += APPROACH_TURN_STEP_RAD;
+        }
         if inv.source == Source::Converge {
             if dist <= 0.8 * radius {
                 return self.start_hold(inv.site, t, act, false);
             }
-            act.command.target_m = self.approach(inv.site, me, self.target_z(tick));
+            act.command.target_m =
+                self.approach(inv.site, me, self.target_z(tick), inv.approach_turn_rad);
             return Mode::Investigate(inv);
         }
         // The arrival gate: (i) within radius, (ii) close-range support from two poses,
@@ -1032,7 +1044,7 @@ impl Agent {
                     (inv.site + Vec2::from_angle(inv.orbit_angle) * 4.0).extend(z);
             }
         } else if dist > 3.4 && !(self.parked_short && inv.arrived_s.is_some()) {
-            act.command.target_m = self.approach(inv.site, me, z);
+            act.command.target_m = self.approach(inv.site, me, z, inv.approach_turn_rad);
         } else {
             // Close, or as close as the route gets (then orbit from here).
             // An orbit point the route cannot reach is skipped, not waited for.
@@ -1062,12 +1074,13 @@ impl Agent {
         Mode::Investigate(inv)
     }
 
-    /// Where a goal-directed route ends: the point 2.5 m short of the site on the way in.
-    fn approach(&self, site: Vec2, me: Vec2, z: f32) -> Vec3 {
+    /// Where a goal-directed route ends: the point 2.5 m short of the site on the way in,
+    /// or on a bearing turned `turn_rad` from it when the way in is blocked.
+    fn approach(&self, site: Vec2, me: Vec2, z: f32, turn_rad: f32) -> Vec3 {
         if self.setup.robot == Sender::Uav {
             return site.extend(z);
         }
-        let back = (me - site).normalize_or(Vec2::X);
+        let back = Vec2::from_angle(turn_rad).rotate((me - site).normalize_or(Vec2::X));
         (site + back * paper::HOLD_STANDOFF_M).extend(z)
     }
 

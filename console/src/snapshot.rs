@@ -418,6 +418,34 @@ pub fn belief_views(mission: &Mission) -> Box<[BeliefView; 2]> {
 mod tests {
     use super::*;
 
+    fn message(t_s: f32) -> Event {
+        Event::OperatorWarning {
+            t_s,
+            warning: format!("at {t_s}"),
+        }
+    }
+
+    #[test]
+    fn an_unread_snapshot_is_folded_into_the_next_in_order() {
+        let older = Snapshot {
+            new_events: vec![message(1.0), message(2.0)],
+            new_track: [vec![Vec3::X], vec![Vec3::Y]],
+            error: Some("first failure".into()),
+            ..Snapshot::default()
+        };
+        let mut newer = Snapshot {
+            new_events: vec![message(3.0)],
+            new_track: [vec![Vec3::Z], Vec::new()],
+            ..Snapshot::default()
+        };
+        newer.absorb_older(older);
+        let times: Vec<f32> = newer.new_events.iter().map(Event::t_s).collect();
+        assert_eq!(times, [1.0, 2.0, 3.0]);
+        assert_eq!(newer.new_track[0], [Vec3::X, Vec3::Z]);
+        assert_eq!(newer.new_track[1], [Vec3::Y]);
+        assert_eq!(newer.error.as_deref(), Some("first failure"));
+    }
+
     #[test]
     fn log_scale_spans_three_decades() {
         assert_eq!(log_scale(1e-3, 1e-3), 1.0);

@@ -30,6 +30,26 @@ pub struct Terrain {
     pub waves: Vec<TerrainWave>,
 }
 
+/// A [`Terrain`] prepared for fast height queries (see [`Terrain::field`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TerrainField {
+    /// Per wave: cos and sin of its direction, wavelength, amplitude, phase.
+    waves: Vec<[f32; 5]>,
+}
+
+impl TerrainField {
+    /// Ground height at a planar point, metres: exactly what [`Terrain::height_at`] gives.
+    pub fn height_at(&self, p: Vec2) -> f32 {
+        self.waves
+            .iter()
+            .map(|[cos, sin, wavelength_m, amplitude_m, phase_rad]| {
+                let along = p.x * cos + p.y * sin;
+                amplitude_m * (std::f32::consts::TAU * along / wavelength_m + phase_rad).sin()
+            })
+            .sum()
+    }
+}
+
 impl Terrain {
     /// Flat ground at z = 0.
     pub fn flat(half_extent_m: f32) -> Self {
@@ -77,6 +97,26 @@ impl Terrain {
             .sum()
     }
 
+    /// The same height field with each wave's direction worked out once, for hot loops
+    /// (ray marching): [`TerrainField::height_at`] equals [`Terrain::height_at`] bit for bit.
+    pub fn field(&self) -> TerrainField {
+        TerrainField {
+            waves: self
+                .waves
+                .iter()
+                .map(|w| {
+                    [
+                        w.direction_rad.cos(),
+                        w.direction_rad.sin(),
+                        w.wavelength_m,
+                        w.amplitude_m,
+                        w.phase_rad,
+                    ]
+                })
+                .collect(),
+        }
+    }
+
     /// Ground gradient (dz/dx, dz/dy) at a planar point.
     pub fn gradient_at(&self, p: Vec2) -> Vec2 {
         self.waves
@@ -120,6 +160,26 @@ impl Terrain {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_prepared_field_gives_the_same_heights_bit_for_bit() {
+        for seed in 0..8 {
+            let mut rng = Rng::new(seed, "t");
+            let t = Terrain::random(&mut rng, 100.0, 1.5, [20.0, 80.0], 4);
+            let field = t.field();
+            for i in -40..=40 {
+                for j in -40..=40 {
+                    let p = Vec2::new(i as f32 * 2.37, j as f32 * 2.41);
+                    assert_eq!(
+                        field.height_at(p).to_bits(),
+                        t.height_at(p).to_bits(),
+                        "{p}"
+                    );
+                }
+            }
+        }
+        assert_eq!(Terrain::flat(10.0).field().height_at(Vec2::ONE), 0.0);
+    }
 
     #[test]
     fn gradient_matches_finite_difference() {

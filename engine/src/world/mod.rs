@@ -17,6 +17,7 @@ pub use uav::{FlyReport, Uav, UavParams};
 pub use ugv::{DriveReport, Ugv, UgvParams};
 
 use crate::error::{EngineError, Result};
+use crate::scene::terrain::TerrainField;
 use crate::scene::{Scene, Shape, Terrain};
 
 /// Terrain triangles are laid on this grid, metres.
@@ -42,6 +43,7 @@ pub struct RayHit {
 pub struct World {
     physics: PhysicsWorld,
     terrain: Terrain,
+    terrain_field: TerrainField,
     terrain_handle: ColliderHandle,
     /// The terrain's steepest possible slope (sum of the waves' amplitude x wavenumber).
     max_slope: f32,
@@ -80,6 +82,7 @@ impl World {
         Ok(Self {
             physics,
             terrain: scene.terrain.clone(),
+            terrain_field: scene.terrain.field(),
             terrain_handle,
             max_slope: scene
                 .terrain
@@ -98,7 +101,7 @@ impl World {
 
     /// The terrain height at a planar point, metres.
     pub fn ground_height_m(&self, p: Vec2) -> f32 {
-        self.terrain.height_at(p)
+        self.terrain_field.height_at(p)
     }
 
     /// Half the side of the terrain square, metres.
@@ -197,7 +200,7 @@ impl World {
         let mut t = 0.0;
         for _ in 0..48 {
             let p = origin_m + dir * t;
-            let gap = p.z - self.terrain.height_at(p.truncate());
+            let gap = p.z - self.terrain_field.height_at(p.truncate());
             if gap < 0.005 {
                 let half = self.terrain.half_extent_m;
                 let inside = p.x.abs() <= half && p.y.abs() <= half;

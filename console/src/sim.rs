@@ -176,7 +176,6 @@ struct Worker {
     last_beliefs: Instant,
     cameras_t_s: f32,
     track_t_s: f32,
-    step_left_s: f32,
     debt_s: f32,
     clock: Instant,
     rate: (Instant, f32),
@@ -205,7 +204,6 @@ impl Worker {
             last_beliefs: long_ago,
             cameras_t_s: f32::NEG_INFINITY,
             track_t_s: f32::NEG_INFINITY,
-            step_left_s: 0.0,
             debt_s: 0.0,
             clock: Instant::now(),
             rate: (Instant::now(), 0.0),
@@ -219,8 +217,7 @@ impl Worker {
         self.start(spec);
         self.publish(true);
         loop {
-            let running = self.mission.as_ref().is_some_and(|m| !m.done())
-                && (self.playing || self.step_left_s > 0.0);
+            let running = self.mission.as_ref().is_some_and(|m| !m.done()) && self.playing;
             let received = if running {
                 match rx.try_recv() {
                     Ok(e) => Some(e),
@@ -267,7 +264,6 @@ impl Worker {
         self.error = None;
         self.cameras_t_s = f32::NEG_INFINITY;
         self.track_t_s = f32::NEG_INFINITY;
-        self.step_left_s = 0.0;
         self.pending = Snapshot::default();
         self.new_mission = true;
         let mode = if self.gpu.is_some() {
@@ -306,11 +302,8 @@ impl Worker {
             SimCommand::Pause => self.playing = false,
             SimCommand::Step(s) => {
                 self.playing = false;
-                if s.is_finite() && s > 0.0 {
-                    // Carried out before the command is acknowledged: a step is atomic.
-                    self.step_left_s = s.min(60.0);
-                    self.run_step_now();
-                }
+                // Carried out before the command is acknowledged: a step is atomic.
+                self.run_step(s);
             }
             SimCommand::Speed(x) => {
                 if x.is_finite() {
@@ -326,18 +319,20 @@ impl Worker {
         }
     }
 
-    /// Steps through `step_left_s` (a Step command): a whole number of physics steps.
-    fn run_step_now(&mut self) {
+    /// A Step command: `seconds` (at most a minute) as a whole number of physics steps.
+    fn run_step(&mut self, seconds: f32) {
         let Some(dt) = self.mission.as_ref().map(|m| m.config().dt_s) else {
             return;
         };
-        let steps = (self.step_left_s / dt).round() as u64;
+        if !(seconds.is_finite() && seconds > 0.0) {
+            return;
+        }
+        let steps = (seconds.min(60.0) / dt).round() as u64;
         for _ in 0..steps {
             if !self.step_once() {
                 break;
             }
         }
-        self.step_left_s = 0.0;
     }
 
     /// One mission step; false when the mission cannot go on.

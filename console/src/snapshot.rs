@@ -79,6 +79,10 @@ pub struct RobotView {
     pub redirect_m: Option<Vec2>,
     /// The committed target, while holding.
     pub committed_m: Option<Vec2>,
+    /// Sim time of this view, seconds.
+    pub now_s: f32,
+    /// While holding: when the hold began, and since when the partner is on station.
+    pub hold_times_s: Option<(f32, Option<f32>)>,
     /// Operator messages waiting for the planner.
     pub operator_pending: usize,
     /// Planner turns taken.
@@ -236,6 +240,8 @@ pub fn robot_views(mission: &Mission) -> [RobotView; 2] {
             goal_m: agent.goal_m(),
             redirect_m: agent.redirect_m(),
             committed_m: agent.committed_m(),
+            now_s: mission.t_s(),
+            hold_times_s: agent.hold_times_s(),
             operator_pending: agent.operator_pending(),
             turns: agent.turns(),
             last_tool: agent.last_tool().to_string(),

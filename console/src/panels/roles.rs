@@ -39,7 +39,7 @@ pub fn ui(ui: &mut egui::Ui, robots: &[RobotView; 2]) {
             ui.label(RichText::new("UAV").color(colours::UAV).strong());
             ui.label(RichText::new("UGV").color(colours::UGV).strong());
             ui.end_row();
-            let rows: [Row; 11] = [
+            let rows: [Row; 12] = [
                 ("role", |r| role_text(r.role).to_string()),
                 ("blind bit", |r| {
                     if r.blind {
@@ -60,6 +60,15 @@ pub fn ui(ui: &mut egui::Ui, robots: &[RobotView; 2]) {
                     } else {
                         point(r.goal_m)
                     }
+                }),
+                ("hold", |r| match r.hold_times_s {
+                    None => "-".into(),
+                    Some((since, None)) => format!("{:.0} s, partner away", r.now_s - since),
+                    Some((since, Some(p))) => format!(
+                        "{:.0} s, partner on station {:.0} s",
+                        r.now_s - since,
+                        r.now_s - p
+                    ),
                 }),
                 ("leads", |r| r.leads_m.len().to_string()),
                 ("planner turns", |r| r.turns.to_string()),

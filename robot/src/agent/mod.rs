@@ -477,6 +477,15 @@ impl Agent {
         }
     }
 
+    /// While holding: when the hold (or its latest side) began, and since when the partner
+    /// has been on station, sim seconds.
+    pub fn hold_times_s(&self) -> Option<(f32, Option<f32>)> {
+        match &self.mode {
+            Mode::Hold(h) => Some((h.since_s, h.partner_close_since)),
+            _ => None,
+        }
+    }
+
     /// Operator messages waiting for the planner's next turn (the planner is locked out
     /// while the reflex holds a motion target).
     pub fn operator_pending(&self) -> usize {

@@ -192,7 +192,6 @@ impl ConsoleApp {
             self.log.clear();
             self.cameras.clear();
             self.heatmaps.clear();
-            self.outcome = None;
             self.scene_view.set_mission(&info);
             self.new_mission.spec = info.spec;
             self.info = Some(info);

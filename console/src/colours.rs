@@ -9,6 +9,8 @@ use heroic_engine::protocol::{Sender, Tag};
 pub const UAV: Color32 = Color32::from_rgb(90, 200, 250);
 /// The UGV's colour.
 pub const UGV: Color32 = Color32::from_rgb(250, 160, 60);
+/// Both robots' colours, UAV first (the order of every per-robot array in the console).
+pub const ROBOTS: [Color32; 2] = [UAV, UGV];
 /// The operator's colour.
 pub const OPERATOR: Color32 = Color32::from_rgb(240, 240, 240);
 /// Warnings.

@@ -167,7 +167,7 @@ struct Worker {
     playing: bool,
     speed: f32,
     mission: Option<Mission>,
-    info: Option<std::sync::Arc<MissionInfo>>,
+    info: Option<Arc<MissionInfo>>,
     missions_started: u64,
     pending: Snapshot,
     new_mission: bool,
@@ -280,10 +280,10 @@ impl Worker {
         });
         match built {
             Ok(mission) => {
-                self.info = Some(std::sync::Arc::new(MissionInfo {
+                self.info = Some(Arc::new(MissionInfo {
                     id: self.missions_started,
                     spec,
-                    scene: std::sync::Arc::new(mission.scene().clone()),
+                    scene: Arc::new(mission.scene().clone()),
                     goal: mission.goal().to_string(),
                     mode: mission.mode(),
                     budget_s: mission.config().budget_s,

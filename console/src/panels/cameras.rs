@@ -94,11 +94,7 @@ impl Cameras {
         });
         for (i, name) in ["UAV", "UGV"].into_iter().enumerate() {
             ui.horizontal(|ui| {
-                ui.label(
-                    egui::RichText::new(name)
-                        .color(if i == 0 { colours::UAV } else { colours::UGV })
-                        .strong(),
-                );
+                ui.label(egui::RichText::new(name).color(colours::ROBOTS[i]).strong());
                 ui.selectable_value(&mut self.layer[i], Layer::Colour, "colour");
                 ui.selectable_value(&mut self.layer[i], Layer::Depth, "depth");
                 let goal = self.boxes[i]

@@ -91,7 +91,7 @@ impl Heatmaps {
         ui.horizontal(|ui| {
             for (i, name) in ["UAV", "UGV"].into_iter().enumerate() {
                 ui.vertical(|ui| {
-                    let colour = if i == 0 { colours::UAV } else { colours::UGV };
+                    let colour = colours::ROBOTS[i];
                     let summary = self.maps[i].as_ref().map_or(String::new(), |m| {
                         format!(
                             " · {:.0}% of the disk seen · {} rays · {:.0}% of P unseen",
@@ -164,7 +164,7 @@ impl Heatmaps {
         for lead in &robots[i].leads_m {
             painter.circle_stroke(to_screen(*lead), 4.0, Stroke::new(1.5, colours::LEAD));
         }
-        for (robot, colour) in robots.iter().zip([colours::UAV, colours::UGV]) {
+        for (robot, colour) in robots.iter().zip(colours::ROBOTS) {
             painter.circle_filled(to_screen(robot.position_m.truncate()), 3.5, colour);
         }
     }

@@ -12,6 +12,7 @@ use glam::{Vec2, Vec3};
 use heroic_engine::agent::Role;
 use heroic_engine::camera::{project, CameraPose, Intrinsics};
 use heroic_engine::render::{Gpu, RenderConfig, Renderer};
+use heroic_engine::scene::terrain::TerrainField;
 
 use crate::colours;
 use crate::snapshot::{MissionInfo, RobotView};
@@ -77,6 +78,8 @@ pub struct SceneView {
     pub orbit: Orbit,
     rendered: Option<(u64, Orbit)>,
     mission_id: u64,
+    /// The mission's ground, for placing overlays (flat until a mission arrives).
+    ground: TerrainField,
     error: Option<String>,
     /// Draw the sweep swath along the UAV's track.
     pub show_swath: bool,
@@ -92,6 +95,7 @@ impl SceneView {
             orbit: Orbit::overview(Vec3::ZERO, 60.0),
             rendered: None,
             mission_id: 0,
+            ground: TerrainField::default(),
             error: None,
             show_swath: true,
         }
@@ -100,8 +104,9 @@ impl SceneView {
     /// Uploads a new mission's scene and resets the camera.
     pub fn set_mission(&mut self, info: &MissionInfo) {
         self.mission_id = info.id;
+        self.ground = info.scene.terrain.field();
         let disk = &info.scene.search_disk;
-        let ground = info.scene.terrain.height_at(disk.centre_m);
+        let ground = self.ground.height_at(disk.centre_m);
         self.orbit = Orbit::overview(disk.centre_m.extend(ground), disk.radius_m);
         self.rendered = None;
         self.renderer = None;
@@ -160,7 +165,7 @@ impl SceneView {
             if ui.small_button("overview").clicked() {
                 if let Some(info) = state.info {
                     let disk = &info.scene.search_disk;
-                    let ground = info.scene.terrain.height_at(disk.centre_m);
+                    let ground = self.ground.height_at(disk.centre_m);
                     self.orbit = Orbit::overview(disk.centre_m.extend(ground), disk.radius_m);
                 }
             }
@@ -204,7 +209,7 @@ impl SceneView {
             intrinsics: view_intrinsics(),
             rect,
         };
-        draw_overlays(&painter, &projector, state, self.show_swath);
+        draw_overlays(&painter, &projector, &self.ground, state, self.show_swath);
     }
 
     fn follow(&mut self, p: Vec3, distance_m: f32) {
@@ -269,9 +274,8 @@ impl Projector {
     }
 }
 
-fn ground_point(info: Option<&Arc<MissionInfo>>, p: Vec2, lift_m: f32) -> Vec3 {
-    let z = info.map_or(0.0, |i| i.scene.terrain.height_at(p));
-    p.extend(z + lift_m)
+fn ground_point(ground: &TerrainField, p: Vec2, lift_m: f32) -> Vec3 {
+    p.extend(ground.height_at(p) + lift_m)
 }
 
 fn polyline(painter: &egui::Painter, pr: &Projector, points: &[Vec3], stroke: Stroke) {
@@ -285,7 +289,7 @@ fn polyline(painter: &egui::Painter, pr: &Projector, points: &[Vec3], stroke: St
 fn ground_circle(
     painter: &egui::Painter,
     pr: &Projector,
-    info: Option<&Arc<MissionInfo>>,
+    ground: &TerrainField,
     centre: Vec2,
     radius_m: f32,
     stroke: Stroke,
@@ -294,7 +298,7 @@ fn ground_circle(
     let points: Vec<Vec3> = (0..=n)
         .map(|k| {
             let a = k as f32 / n as f32 * std::f32::consts::TAU;
-            ground_point(info, centre + radius_m * Vec2::new(a.cos(), a.sin()), 0.3)
+            ground_point(ground, centre + radius_m * Vec2::new(a.cos(), a.sin()), 0.3)
         })
         .collect();
     polyline(painter, pr, &points, stroke);
@@ -317,15 +321,20 @@ fn cross(painter: &egui::Painter, at: Pos2, r: f32, stroke: Stroke) {
     painter.line_segment([at + UiVec2::new(-r, r), at + UiVec2::new(r, -r)], stroke);
 }
 
-fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>, swath: bool) {
-    let info = state.info;
+fn draw_overlays(
+    painter: &egui::Painter,
+    pr: &Projector,
+    ground: &TerrainField,
+    state: &ViewState<'_>,
+    swath: bool,
+) {
     let [uav, ugv] = state.robots;
-    if let Some(info) = info {
+    if let Some(info) = state.info {
         let disk = &info.scene.search_disk;
         ground_circle(
             painter,
             pr,
-            Some(info),
+            ground,
             disk.centre_m,
             disk.radius_m,
             Stroke::new(1.0, Color32::from_white_alpha(140)),
@@ -345,7 +354,7 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
             let corners = [a + side, b + side, b - side, a - side];
             let screen: Option<Vec<Pos2>> = corners
                 .iter()
-                .map(|c| pr.screen(ground_point(info, *c, 0.2)))
+                .map(|c| pr.screen(ground_point(ground, *c, 0.2)))
                 .collect();
             if let Some(points) = screen {
                 painter.add(Shape::convex_polygon(points, fill, Stroke::NONE));
@@ -353,7 +362,7 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
         }
     }
     // Trajectories.
-    for (track, colour) in state.tracks.iter().zip([colours::UAV, colours::UGV]) {
+    for (track, colour) in state.tracks.iter().zip(colours::ROBOTS) {
         polyline(painter, pr, track, Stroke::new(2.0, colour));
     }
     // The R_max ring: the ground the UAV's detector resolves from where it flies.
@@ -366,7 +375,7 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
         ground_circle(
             painter,
             pr,
-            info,
+            ground,
             uav.position_m.truncate(),
             ring,
             Stroke::new(1.5, colours::UAV),
@@ -374,7 +383,7 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
     }
     for robot in state.robots {
         for lead in &robot.leads_m {
-            if let Some(p) = pr.screen(ground_point(info, *lead, 0.5)) {
+            if let Some(p) = pr.screen(ground_point(ground, *lead, 0.5)) {
                 painter.add(Shape::convex_polygon(
                     vec![
                         p + UiVec2::new(0.0, -6.0),
@@ -388,12 +397,12 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
             }
         }
         for site in &robot.blacklist_m {
-            if let Some(p) = pr.screen(ground_point(info, *site, 0.5)) {
+            if let Some(p) = pr.screen(ground_point(ground, *site, 0.5)) {
                 cross(painter, p, 5.0, Stroke::new(2.0, colours::BLACKLIST));
             }
         }
         if let Some(c) = robot.committed_m {
-            if let Some(p) = pr.screen(ground_point(info, c, 0.5)) {
+            if let Some(p) = pr.screen(ground_point(ground, c, 0.5)) {
                 painter.circle_stroke(p, 10.0, Stroke::new(2.5, colours::SUCCESS));
                 painter.text(
                     p + UiVec2::new(12.0, 0.0),
@@ -405,7 +414,7 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
             }
         }
         if let Some(r) = robot.redirect_m {
-            if let Some(p) = pr.screen(ground_point(info, r, 0.5)) {
+            if let Some(p) = pr.screen(ground_point(ground, r, 0.5)) {
                 cross(painter, p, 8.0, Stroke::new(3.0, colours::REDIRECT));
                 painter.text(
                     p + UiVec2::new(10.0, 4.0),
@@ -418,10 +427,10 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
         }
     }
     // Each robot's current goal: a thin line from the robot.
-    for (robot, colour) in state.robots.iter().zip([colours::UAV, colours::UGV]) {
+    for (robot, colour) in state.robots.iter().zip(colours::ROBOTS) {
         if let Some(goal) = robot.goal_m {
             let from = robot.position_m;
-            let to = ground_point(info, goal, 0.5);
+            let to = ground_point(ground, goal, 0.5);
             if let (Some(a), Some(b)) = (pr.screen(from), pr.screen(to)) {
                 painter.add(Shape::dashed_line(
                     &[a, b],
@@ -438,7 +447,7 @@ fn draw_overlays(painter: &egui::Painter, pr: &Projector, state: &ViewState<'_>,
     }
     if let Some(p) = pr.screen(uav.position_m) {
         // A stalk down to the ground shows the UAV's height.
-        if let Some(g) = pr.screen(ground_point(info, uav.position_m.truncate(), 0.0)) {
+        if let Some(g) = pr.screen(ground_point(ground, uav.position_m.truncate(), 0.0)) {
             painter.line_segment([p, g], Stroke::new(1.0, colours::UAV.gamma_multiply(0.6)));
         }
         marker(painter, p, colours::UAV, "UAV");

@@ -255,11 +255,6 @@ impl Mission {
         &self.goal
     }
 
-    /// The ground height under a planar point, metres (for drawing).
-    pub fn ground_height_m(&self, p: Vec2) -> f32 {
-        self.world.ground_height_m(p)
-    }
-
     /// The outcome, once the mission has ended.
     pub fn outcome(&self) -> Option<&Outcome> {
         self.outcome.as_ref()

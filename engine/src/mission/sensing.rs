@@ -199,7 +199,7 @@ impl Stage {
         }
     }
 
-    /// The last rendered frames (full mode), for the console and recorder.
+    /// Full or lite.
     pub(crate) fn mode(&self) -> Mode {
         match self {
             Stage::Full { .. } => Mode::Full,
@@ -207,6 +207,7 @@ impl Stage {
         }
     }
 
+    /// The last rendered frames (full mode), for the console and recorder.
     pub(crate) fn last_frames(&self) -> &[Frame] {
         match self {
             Stage::Full { last, .. } => last,

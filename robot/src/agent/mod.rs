@@ -266,12 +266,18 @@ struct Hold {
     next_face_s: f32,
     partner_close_since: Option<f32>,
     complete_sent: bool,
-    /// The UGV's park bearing from the site after a move to another side, radians.
-    park_bearing_rad: Option<f32>,
-    /// The bearing it first parked at, radians.
+    /// The bearing the UGV first parked at, radians (set at the first move).
     first_bearing_rad: Option<f32>,
     /// Sides tried after the first.
     moves: u32,
+}
+
+impl Hold {
+    /// The bearing the UGV parks at after moving to another side, radians.
+    fn park_bearing_rad(&self) -> Option<f32> {
+        let side = HOLD_SIDES.get((self.moves as usize).checked_sub(1)?)?;
+        self.first_bearing_rad.map(|first| first + side)
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -962,12 +968,12 @@ impl Agent {
             Some(Verdict::Rejected) => inv.rejected += 1,
             _ => {}
         }
-        // A partner's verified arrival is trusted: go and hold.
         // Parked short on the way in: come in from another side. (Where a blind UAV can
         // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
         if self.parked_short && (inv.source == Source::Converge || !self.law.blind) {
             inv.approach_turn_rad += APPROACH_TURN_STEP_RAD;
         }
+        // A partner's verified arrival is trusted: go and hold.
         if inv.source == Source::Converge {
             if dist <= 0.8 * radius {
                 return self.start_hold(inv.site, t, act, false);
@@ -1174,7 +1180,6 @@ impl Agent {
             next_face_s: t + 8.0,
             partner_close_since: None,
             complete_sent: false,
-            park_bearing_rad: None,
             first_bearing_rad: None,
             moves: 0,
         })
@@ -1218,9 +1223,9 @@ impl Agent {
             None
         };
         // Co-located without success: the hold may stand off the wrong side of the goal (a
-        // church's centre lies across its nave from where the robots stand). The UGV first parks on the far side,
-        // then on either flank, with the UAV over it, before either gives the site up.
-        // (Beyond the paper.)
+        // church's centre lies across its nave from where the robots stand). The UGV first
+        // parks on the far side, then on either flank, with the UAV over it, before either
+        // gives the site up. (Beyond the paper.)
         let colocated = veto.is_some_and(|why| why.starts_with("partner co-located"));
         // With several victims named, a failed co-location is more likely another victim
         // than a badly placed hold: move on.
@@ -1235,7 +1240,6 @@ impl Agent {
             h.since_s = t;
             // The UGV parks on another side; the UAV keeps station over the UGV.
             if self.setup.robot == Sender::Ugv {
-                h.park_bearing_rad = Some(bearing);
                 act.events.push(AgentEvent::HoldMoved {
                     site_m: h.site,
                     bearing_rad: bearing,
@@ -1275,7 +1279,7 @@ impl Agent {
             act.command.target_m = over.extend(z);
         } else {
             let mut dir = h
-                .park_bearing_rad
+                .park_bearing_rad()
                 .map_or((me - h.site).normalize_or(Vec2::X), Vec2::from_angle);
             if t >= h.next_face_s {
                 h.faces += 1;

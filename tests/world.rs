@@ -388,7 +388,7 @@ fn the_warehouse_is_entered_only_through_the_crack_or_the_collapsed_corner() {
 #[test]
 fn the_fast_ray_cast_agrees_with_the_mesh_ray_cast() {
     let mut rng = Rng::new(21, "fast");
-    for tier in [Tier::Hiker, Tier::Disaster, Tier::Farm] {
+    for tier in Tier::ALL {
         let scene = Scene::generate(tier, 2).unwrap();
         let world = World::from_scene(&scene).unwrap();
         let mut agree = 0;
@@ -408,6 +408,8 @@ fn the_fast_ray_cast_agrees_with_the_mesh_ray_cast() {
             let b = world.cast_ray_fast(o, d, 80.0);
             let same = match (a, b) {
                 (None, None) => true,
+                // Starting inside overlapping solids (a stem in its crown): either will do.
+                (Some(a), Some(b)) if a.distance_m == 0.0 && b.distance_m == 0.0 => true,
                 (Some(a), Some(b)) => {
                     a.entity_id == b.entity_id
                         && (a.distance_m - b.distance_m).abs() < 0.05 + 0.01 * a.distance_m
@@ -416,6 +418,6 @@ fn the_fast_ray_cast_agrees_with_the_mesh_ray_cast() {
             };
             agree += usize::from(same);
         }
-        assert!(agree as f32 >= 0.97 * n as f32, "{tier}: {agree}/{n}");
+        assert!(agree as f32 >= 0.99 * n as f32, "{tier}: {agree}/{n}");
     }
 }

@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
-use heroic_engine::mission::{Mission, MissionConfig, Mode};
+use heroic_engine::mission::{Mission, MissionConfig, Mode, StageTimes};
 use heroic_engine::perception::{
     ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation, RenderedDetector,
     Vocabulary,
@@ -58,7 +58,7 @@ pub struct MissionBench {
     /// Lite episodes (seeds) per tier.
     #[arg(long, default_value = "20")]
     pub lite_seeds: u64,
-    /// Simulated seconds of the full-mode mission per tier.
+    /// Simulated seconds of the full-mode mission per tier (0 skips full mode).
     #[arg(long, default_value = "120")]
     pub full_s: f32,
 }
@@ -273,8 +273,8 @@ fn mission(args: &MissionBench) -> Result<()> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("lite episodes run on {workers} threads, one episode per thread at a time\n");
     println!(
-        "{:<10} | {:>14} | {:>14} {:>12}",
-        "tier", "full RTF (x)", "lite ep/s", "lite success"
+        "{:<10} | {:>14} | {:>14} {:>12} | {:>28}",
+        "tier", "full RTF (x)", "lite ep/s", "lite success", "lite ms/ep: setup phys sense agent"
     );
     let mut total_lite = 0.0;
     for tier in Tier::ALL {
@@ -282,26 +282,35 @@ fn mission(args: &MissionBench) -> Result<()> {
             budget_s: args.full_s,
             ..MissionConfig::default()
         };
-        let mut full = Mission::new(Scene::generate(tier, 0)?, config, Mode::Full, Some(&gpu))?;
+        let rtf = if args.full_s > 0.0 {
+            let mut full = Mission::new(Scene::generate(tier, 0)?, config, Mode::Full, Some(&gpu))?;
+            let t = Instant::now();
+            let mut events = Vec::new();
+            while !full.done() {
+                full.step(&mut events)?;
+            }
+            f64::from(full.t_s()) / t.elapsed().as_secs_f64()
+        } else {
+            f64::NAN
+        };
         let t = Instant::now();
-        let mut events = Vec::new();
-        while !full.done() {
-            full.step(&mut events)?;
-        }
-        let rtf = f64::from(full.t_s()) / t.elapsed().as_secs_f64();
-        let t = Instant::now();
-        let outcomes = lite_episodes(tier, args.lite_seeds, workers)?;
+        let (outcomes, times) = lite_episodes(tier, args.lite_seeds, workers)?;
         let wins = outcomes.iter().filter(|s| **s).count();
         let secs = t.elapsed().as_secs_f64();
         let eps = args.lite_seeds as f64 / secs;
         total_lite += secs;
+        let ms = |s: f64| 1e3 * s / args.lite_seeds.max(1) as f64;
         println!(
-            "{:<10} | {:>14.1} | {:>14.1} {:>9}/{}",
+            "{:<10} | {:>14.1} | {:>14.1} {:>9}/{} | {:>10.1} {:>5.1} {:>5.1} {:>5.1}",
             tier.name(),
             rtf,
             eps,
             wins,
-            args.lite_seeds
+            args.lite_seeds,
+            ms(times.setup_s),
+            ms(times.physics_s),
+            ms(times.sensing_s),
+            ms(times.agents_s),
         );
     }
     println!(
@@ -315,7 +324,7 @@ fn mission(args: &MissionBench) -> Result<()> {
 /// Runs lite episodes of seeds `0..seeds` on `workers` threads; returns each seed's
 /// success, in seed order (an episode is a pure function of its inputs, so the thread
 /// count changes the time, not the results).
-fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<Vec<bool>> {
+fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<(Vec<bool>, StageTimes)> {
     let next = std::sync::atomic::AtomicU64::new(0);
     let results = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|scope| {
@@ -329,8 +338,7 @@ fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<Vec<bool>> {
                     .and_then(|scene| {
                         Mission::new(scene, MissionConfig::default(), Mode::Lite, None)
                     })
-                    .and_then(|mut m| m.run())
-                    .map(|(o, _)| o.success);
+                    .and_then(|mut m| m.run().map(|(o, _)| (o.success, *m.times())));
                 results
                     .lock()
                     .unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -342,10 +350,14 @@ fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<Vec<bool>> {
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     results.sort_by_key(|(seed, _)| *seed);
-    results
-        .into_iter()
-        .map(|(_, r)| r.map_err(anyhow::Error::from))
-        .collect()
+    let mut times = StageTimes::default();
+    let mut wins = Vec::with_capacity(results.len());
+    for (_, r) in results {
+        let (success, t) = r?;
+        times += t;
+        wins.push(success);
+    }
+    Ok((wins, times))
 }
 
 /// Runs one window in a child process (a process opens one event loop) and reads its

@@ -8,12 +8,14 @@
 
 mod events;
 mod sensing;
+mod timing;
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 pub use events::{log_hash, Event};
 pub use sensing::Mode;
+pub use timing::StageTimes;
 
 use heroic_robot::agent::{Agent, AgentSetup, Command, Method, RobotState, Tick};
 use heroic_robot::perception::{Detection, Observation, Verdict};
@@ -98,6 +100,7 @@ pub struct Mission {
     dwell_s: Vec<(u32, f32)>,
     found: Vec<u32>,
     outcome: Option<Outcome>,
+    times: StageTimes,
 }
 
 const UAV: usize = 0;
@@ -127,6 +130,7 @@ impl Mission {
     /// A mission on `scene` with perception `mode`; full mode renders on `gpu` (or a new
     /// headless device).
     pub fn new(scene: Scene, config: MissionConfig, mode: Mode, gpu: Option<&Gpu>) -> Result<Self> {
+        let started = std::time::Instant::now();
         let world = World::from_scene(&scene)?;
         let (brief, law) = ScaleLaw::from_text(&scene.mission)?;
         let goal = brief.goal.noun.clone();
@@ -197,6 +201,10 @@ impl Mission {
             dwell_s,
             found: Vec::new(),
             outcome: None,
+            times: StageTimes {
+                setup_s: started.elapsed().as_secs_f64(),
+                ..StageTimes::default()
+            },
         })
     }
 
@@ -260,6 +268,11 @@ impl Mission {
         self.outcome.as_ref()
     }
 
+    /// Wall time spent so far in each stage (for benchmarks; never part of the event log).
+    pub fn times(&self) -> &StageTimes {
+        &self.times
+    }
+
     /// Whether the mission has ended.
     pub fn done(&self) -> bool {
         self.outcome.is_some()
@@ -318,6 +331,7 @@ impl Mission {
         let dt = self.config.dt_s;
 
         // Physics: each robot toward its command.
+        let clock = std::time::Instant::now();
         let target = self.commands[UGV].target_m.truncate();
         let report = self
             .ugv
@@ -338,6 +352,7 @@ impl Mission {
             self.uav_stall_s = 0.0;
         }
         self.stalled[UAV] |= self.uav_stall_s >= 1.0;
+        self.times.physics_s += clock.elapsed().as_secs_f64();
 
         // Messages in flight.
         for (to, envelope) in self.channel.deliver(t) {
@@ -371,9 +386,12 @@ impl Mission {
 
     fn reflex(&mut self, t: f32, events: &mut Vec<Event>) -> Result<()> {
         let poses = [uav_camera(&self.uav), ugv_camera(&self.ugv)];
+        let clock = std::time::Instant::now();
         let sensed = self
             .stage
             .sense(&self.world, poses, &self.goal, self.verify)?;
+        self.times.sensing_s += clock.elapsed().as_secs_f64();
+        let clock = std::time::Instant::now();
         for (i, s) in sensed.into_iter().enumerate() {
             let robot = if i == UAV { Sender::Uav } else { Sender::Ugv };
             let goal = s.detections.iter().filter(|d| d.label == self.goal).count() as u32;
@@ -441,6 +459,7 @@ impl Mission {
             self.commands[i] = act.command;
             self.verify[i] = act.verify_at;
         }
+        self.times.agents_s += clock.elapsed().as_secs_f64();
         Ok(())
     }
 

@@ -5,6 +5,8 @@
 //! passed with the world into its step, rapier style:
 //! `ugv.drive(&world, velocity_xy_mps, dt_s)`.
 
+mod ground;
+mod occluders;
 mod uav;
 mod ugv;
 
@@ -45,6 +47,8 @@ pub struct World {
     terrain: Terrain,
     terrain_field: TerrainField,
     terrain_handle: ColliderHandle,
+    occluders: occluders::Occluders,
+    ground: ground::GroundRaster,
     /// The terrain's steepest possible slope (sum of the waves' amplitude x wavenumber).
     max_slope: f32,
     collider_count: usize,
@@ -84,6 +88,8 @@ impl World {
             terrain: scene.terrain.clone(),
             terrain_field: scene.terrain.field(),
             terrain_handle,
+            occluders: occluders::Occluders::from_scene(scene),
+            ground: ground::GroundRaster::new(&scene.terrain.field(), scene.terrain.half_extent_m),
             max_slope: scene
                 .terrain
                 .waves
@@ -143,37 +149,37 @@ impl World {
         sight(from_m, to_m, target, |o, d, max| self.cast_ray(o, d, max))
     }
 
-    /// A cheaper ray cast for batch (lite) sensing: parry against the objects, and the
-    /// terrain analytically (its sine sum, refined from the plane under the origin) instead
-    /// of its triangle mesh. Agrees with [`World::cast_ray`] to within the mesh's
+    /// A cheaper ray cast for batch (lite) sensing: the same solid primitives the
+    /// colliders are built from, intersected in closed form along a planar grid walk, and
+    /// the terrain on a fine raster of its analytic surface instead of its 2 m triangle
+    /// mesh. Agrees with [`World::cast_ray`] to within the mesh's
     /// interpolation error (centimetres).
     pub fn cast_ray_fast(&self, origin_m: Vec3, direction: Vec3, max_m: f32) -> Option<RayHit> {
         let dir = direction.try_normalize()?;
         if !origin_m.is_finite() || !max_m.is_finite() {
             return None;
         }
-        let ground = self.terrain_hit(origin_m, dir, max_m);
-        let filter = QueryFilter::default().exclude_collider(self.terrain_handle);
-        let ray = Ray::new(origin_m, dir);
-        let limit = ground.map_or(max_m, |t| t.min(max_m));
-        let object = self
-            .physics
-            .query_pipeline_with_filter(filter)
-            .cast_ray_and_get_normal(&ray, limit, true);
-        match (object, ground) {
-            (Some((handle, hit)), _) => Some(RayHit {
-                distance_m: hit.time_of_impact,
-                point_m: origin_m + dir * hit.time_of_impact,
+        // Nothing is met below the terrain's lowest point: the walk among the objects
+        // stops there, and the terrain is marched only up to the first object.
+        let mut limit = max_m;
+        if dir.z < 0.0 && origin_m.z > self.ground.bottom_m {
+            limit = limit.min((self.ground.bottom_m - origin_m.z) / dir.z);
+        }
+        let object = self.occluders.cast(origin_m, dir, limit);
+        let ground = self.terrain_hit(origin_m, dir, object.map_or(max_m, |h| h.distance_m));
+        match (object.filter(|_| ground.is_none()), ground) {
+            (Some(hit), _) => Some(RayHit {
+                distance_m: hit.distance_m,
+                point_m: origin_m + dir * hit.distance_m,
                 normal: hit.normal,
-                entity_id: self.entity_of(handle),
+                entity_id: Some(hit.entity_id),
             }),
             (None, Some(t)) => {
                 let p = origin_m + dir * t;
-                let g = self.terrain.gradient_at(p.truncate());
                 Some(RayHit {
                     distance_m: t,
                     point_m: p,
-                    normal: Vec3::new(-g.x, -g.y, 1.0).normalize(),
+                    normal: self.ground.normal_at(p.truncate()),
                     entity_id: None,
                 })
             }
@@ -188,36 +194,63 @@ impl World {
         })
     }
 
-    /// Where a ray meets the analytic terrain: conservative steps along the ray (never
-    /// farther than the height gap allows given the terrain's steepest slope), as sphere
-    /// tracing does for distance fields.
+    /// Where a ray meets the terrain (its 1 m raster): conservative steps along the ray
+    /// (never farther than the height gap allows given the terrain's steepest slope), as
+    /// sphere tracing does for distance fields, from where the ray drops below the
+    /// terrain's highest point.
     fn terrain_hit(&self, origin_m: Vec3, dir: Vec3, max_m: f32) -> Option<f32> {
         let slope = self.max_slope;
         let closing = -dir.z + slope * dir.truncate().length();
         if closing <= 1e-6 {
             return None;
         }
-        let mut t = 0.0;
-        for _ in 0..48 {
-            let p = origin_m + dir * t;
-            let gap = p.z - self.terrain_field.height_at(p.truncate());
-            if gap < 0.005 {
-                let half = self.terrain.half_extent_m;
-                let inside = p.x.abs() <= half && p.y.abs() <= half;
-                return (t <= max_m && inside).then_some(t);
+        let mut t = if origin_m.z > self.ground.top_m {
+            if dir.z >= 0.0 {
+                return None;
             }
-            t += gap / closing;
+            (self.ground.top_m - origin_m.z) / dir.z
+        } else {
+            0.0
+        };
+        for _ in 0..64 {
             if t > max_m {
                 return None;
             }
+            let p = origin_m + dir * t;
+            let gap = p.z - self.ground.height_at(p.truncate());
+            if gap < 0.005 {
+                let half = self.terrain.half_extent_m;
+                let inside = p.x.abs() <= half && p.y.abs() <= half;
+                return inside.then_some(t);
+            }
+            t += gap / closing;
         }
         None
     }
 
-    /// The rapier query pipeline over the static colliders (for shape casts).
-    pub(crate) fn queries(&self) -> rapier3d::prelude::QueryPipeline<'_> {
-        self.physics
-            .query_pipeline_with_filter(QueryFilter::default())
+    /// The rapier query pipeline over the objects' colliders, terrain left out: the
+    /// bodies' character controllers collide with objects there and follow the terrain
+    /// analytically (a smooth height field needs no contact search).
+    pub(crate) fn object_queries(&self) -> rapier3d::prelude::QueryPipeline<'_> {
+        self.physics.query_pipeline_with_filter(
+            QueryFilter::default().exclude_collider(self.terrain_handle),
+        )
+    }
+
+    /// Whether any object's collider bounds come within the box `[min_m, max_m]`: where
+    /// none do, a character controller has nothing to collide with and a body's motion is
+    /// its commanded motion.
+    pub(crate) fn objects_near(&self, min_m: Vec3, max_m: Vec3) -> bool {
+        let aabb = rapier3d::prelude::Aabb::new(min_m, max_m);
+        self.object_queries()
+            .intersect_aabb_conservative(aabb)
+            .next()
+            .is_some()
+    }
+
+    /// The terrain's gradient (dz/dx, dz/dy) at a planar point.
+    pub fn ground_gradient(&self, p: Vec2) -> Vec2 {
+        self.terrain.gradient_at(p)
     }
 }
 

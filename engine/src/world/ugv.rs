@@ -1,5 +1,8 @@
 //! The legged UGV: a capsule under rapier's kinematic character controller, with a step
-//! height and slope limit, that stalls (and reports it) when driven into geometry.
+//! height and slope limit, that stalls (and reports it) when driven into geometry. The
+//! controller collides with the objects' colliders; the terrain, a smooth sum of waves, is
+//! followed analytically (height and slope), which costs a few sines instead of a contact
+//! search against its triangles.
 //!
 //! Speeds are ours to choose (the paper leaves them open): 1.2 m/s cruise, about a
 //! Spot-class legged robot's comfortable walking pace on rubble-free ground.
@@ -62,6 +65,20 @@ pub struct DriveReport {
     pub stalled: bool,
 }
 
+/// The foot's height above the terrain while standing on it (the controller's skin on
+/// objects), metres.
+const GROUND_CLEARANCE_M: f32 = 0.02;
+
+/// Objects closer below the foot than this are stepped down onto, metres.
+const SNAP_M: f32 = 0.35;
+
+/// Beyond its shape, farther than the controller looks (skin, snapping, step height),
+/// metres.
+pub(super) const CONTROLLER_REACH_M: f32 = 0.5;
+
+/// A foot this close above the terrain stands on it, metres.
+const ON_TERRAIN_M: f32 = 0.05;
+
 /// The ground robot's state.
 #[derive(Clone, Debug)]
 pub struct Ugv {
@@ -93,12 +110,12 @@ impl Ugv {
             }),
             max_slope_climb_angle: params.max_slope_rad,
             min_slope_slide_angle: params.max_slope_rad,
-            snap_to_ground: Some(CharacterLength::Absolute(0.35)),
+            snap_to_ground: Some(CharacterLength::Absolute(SNAP_M)),
             ..KinematicCharacterController::default()
         };
         Self {
             params,
-            position_m: xy.extend(world.ground_height_m(xy) + 0.03),
+            position_m: xy.extend(world.ground_height_m(xy) + GROUND_CLEARANCE_M),
             heading_rad,
             stall_time_s: 0.0,
             grounded: false,
@@ -140,24 +157,63 @@ impl Ugv {
             let max = self.params.max_turn_rate_rps * dt;
             self.heading_rad = wrap_angle(self.heading_rad + err.clamp(-max, max));
         }
-        // Fall only when airborne: on the ground, snapping follows the terrain, and a
-        // constant push into a slope would make the body creep sideways.
-        let fall = if self.grounded { 0.0 } else { -2.0 * dt };
-        let desired = (velocity * dt).extend(fall);
-        let centre = self.position_m + self.centre_offset();
-        let movement = self.controller.move_shape(
-            dt,
-            &world.queries(),
-            &*self.shape,
-            &Pose::from_translation(centre),
-            desired,
-            |_| {},
-        );
-        let moved = movement.translation;
-        self.grounded = movement.grounded;
-        if moved.is_finite() {
-            self.position_m += moved;
+        let mut step = velocity * dt;
+        // The terrain's slope limit, analytically: no climbing a face steeper than it.
+        let here = self.position_m.truncate();
+        let rise = world
+            .ground_gradient(here + 0.5 * step)
+            .dot(step.normalize_or_zero());
+        if rise > self.params.max_slope_rad.tan() {
+            step = Vec2::ZERO;
         }
+        // Vertically: on the terrain, follow it (the controller still stops the body on
+        // any object in the way); on an object, the controller's own snapping keeps it
+        // there; airborne, fall.
+        let ground_next = world.ground_height_m(here + step) + GROUND_CLEARANCE_M;
+        let on_terrain =
+            self.position_m.z - (world.ground_height_m(here) + GROUND_CLEARANCE_M) <= ON_TERRAIN_M;
+        let dz = if on_terrain {
+            ground_next - self.position_m.z
+        } else if self.grounded {
+            0.0
+        } else {
+            -2.0 * dt
+        };
+        let desired = step.extend(dz);
+        let centre = self.position_m + self.centre_offset();
+        let reach = Vec3::new(
+            self.params.radius_m,
+            self.params.radius_m,
+            self.params.radius_m + self.params.half_segment_m,
+        ) + Vec3::splat(CONTROLLER_REACH_M);
+        let (lo, hi) = (centre.min(centre + desired), centre.max(centre + desired));
+        let (mut moved, on_object) = if world.objects_near(lo - reach, hi + reach) {
+            let movement = self.controller.move_shape(
+                dt,
+                &world.object_queries(),
+                &*self.shape,
+                &Pose::from_translation(centre),
+                desired,
+                |_| {},
+            );
+            let moved = if movement.translation.is_finite() {
+                movement.translation
+            } else {
+                Vec3::ZERO
+            };
+            (moved, movement.grounded)
+        } else {
+            // Nothing within the controller's reach: the motion is the commanded one.
+            (desired, false)
+        };
+        // Never below the terrain (a lift of millimetres on a rise).
+        let next = self.position_m + moved;
+        let ground = world.ground_height_m(next.truncate()) + GROUND_CLEARANCE_M;
+        if next.z < ground {
+            moved.z += ground - next.z;
+        }
+        self.grounded = on_object || next.z.max(ground) - ground <= ON_TERRAIN_M;
+        self.position_m += moved;
         let commanded_m = velocity.length() * dt;
         let moved_m = moved.truncate().length();
         if commanded_m > 1e-4 {
@@ -172,7 +228,7 @@ impl Ugv {
         DriveReport {
             commanded_m,
             moved_m,
-            grounded: movement.grounded,
+            grounded: self.grounded,
             stalled: self.stall_time_s >= self.params.stall_after_s,
         }
     }

@@ -1,0 +1,111 @@
+//! The terrain sampled on a 1 m raster with bilinear interpolation, for ray marching in
+//! batch sensing: a lookup and a blend per step instead of a sine per wave. On the
+//! scenes' long, gentle waves the raster is within millimetres of the analytic surface
+//! (the bilinear error is about `amplitude * (2 pi / wavelength)^2 / 8` per square metre).
+
+use glam::{Vec2, Vec3};
+
+use crate::scene::terrain::TerrainField;
+
+/// Raster spacing, metres.
+const SPACING_M: f32 = 1.0;
+
+/// The terrain's heights on a square raster.
+#[derive(Clone, Debug)]
+pub(crate) struct GroundRaster {
+    half_m: f32,
+    n: usize,
+    heights_m: Vec<f32>,
+    /// The highest sample, metres.
+    pub top_m: f32,
+    /// The lowest sample, metres.
+    pub bottom_m: f32,
+}
+
+impl GroundRaster {
+    /// Samples `field` over the square of half side `half_m`.
+    pub(crate) fn new(field: &TerrainField, half_m: f32) -> Self {
+        let n = ((2.0 * half_m / SPACING_M).ceil() as usize).clamp(1, 8192) + 1;
+        let mut heights_m = Vec::with_capacity(n * n);
+        for j in 0..n {
+            for i in 0..n {
+                let p = Vec2::new(i as f32, j as f32) * SPACING_M - Vec2::splat(half_m);
+                heights_m.push(field.height_at(p));
+            }
+        }
+        let top_m = heights_m.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let bottom_m = heights_m.iter().copied().fold(f32::INFINITY, f32::min);
+        Self {
+            half_m,
+            n,
+            heights_m,
+            top_m,
+            bottom_m,
+        }
+    }
+
+    /// The cell of `p` and the position inside it, in [0, 1]^2.
+    fn locate(&self, p: Vec2) -> (usize, usize, Vec2) {
+        let last = (self.n - 2) as f32;
+        // Clamped to the raster first, so truncation is the floor (no libm call).
+        let g =
+            ((p + Vec2::splat(self.half_m)) / SPACING_M).clamp(Vec2::ZERO, Vec2::splat(last + 1.0));
+        let (i, j) = (
+            (g.x as usize).min(self.n - 2),
+            (g.y as usize).min(self.n - 2),
+        );
+        let f = (g - Vec2::new(i as f32, j as f32)).min(Vec2::ONE);
+        (i, j, f)
+    }
+
+    fn corners(&self, i: usize, j: usize) -> [f32; 4] {
+        let at = |i: usize, j: usize| self.heights_m.get(j * self.n + i).copied().unwrap_or(0.0);
+        [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)]
+    }
+
+    /// Bilinear height at a planar point, metres.
+    pub(crate) fn height_at(&self, p: Vec2) -> f32 {
+        if self.n < 2 {
+            return self.heights_m.first().copied().unwrap_or(0.0);
+        }
+        let (i, j, f) = self.locate(p);
+        let [h00, h10, h01, h11] = self.corners(i, j);
+        let low = h00 + (h10 - h00) * f.x;
+        let high = h01 + (h11 - h01) * f.x;
+        low + (high - low) * f.y
+    }
+
+    /// The bilinear surface's upward normal at a planar point.
+    pub(crate) fn normal_at(&self, p: Vec2) -> Vec3 {
+        if self.n < 2 {
+            return Vec3::Z;
+        }
+        let (i, j, f) = self.locate(p);
+        let [h00, h10, h01, h11] = self.corners(i, j);
+        let dx = ((h10 - h00) * (1.0 - f.y) + (h11 - h01) * f.y) / SPACING_M;
+        let dy = ((h01 - h00) * (1.0 - f.x) + (h11 - h10) * f.x) / SPACING_M;
+        Vec3::new(-dx, -dy, 1.0).normalize()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::scene::Terrain;
+
+    #[test]
+    fn the_raster_stays_within_millimetres_of_the_waves() {
+        let terrain = Terrain::random(&mut Rng::new(3, "terrain"), 60.0, 1.0, [30.0, 80.0], 3);
+        let field = terrain.field();
+        let raster = GroundRaster::new(&field, 60.0);
+        let mut rng = Rng::new(4, "points");
+        let mut worst = 0.0f32;
+        for _ in 0..2000 {
+            let p = Vec2::new(rng.range(-59.0, 59.0), rng.range(-59.0, 59.0));
+            worst = worst.max((raster.height_at(p) - field.height_at(p)).abs());
+        }
+        assert!(worst < 0.01, "worst {worst} m");
+        assert!(worst > 0.0, "the raster should interpolate, not copy");
+    }
+}

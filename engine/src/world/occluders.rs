@@ -1,0 +1,470 @@
+//! Analytic ray casts against the scene's solid parts, for batch sensing (lite depth,
+//! lite visibility): the same boxes, cylinders, cones and spheres the rapier colliders
+//! are built from, bucketed in a uniform planar grid and intersected in closed form
+//! (slabs and quadrics) instead of by GJK. The grid is walked cell by cell along the ray
+//! (Amanatides-Woo), so a cast stops at the first cell that holds its nearest hit.
+//!
+//! Agreement with parry's ray casts on the colliders is a test (`tests/world.rs`).
+
+use glam::{Mat3, Vec2, Vec3};
+
+use crate::scene::{Scene, Shape};
+
+/// Planar grid cell, metres: about a tree crown's width.
+const CELL_M: f32 = 2.5;
+
+/// Directions closer than this to a plane count as parallel to it.
+const PARALLEL: f32 = 1e-9;
+
+/// One solid primitive in its own frame.
+#[derive(Clone, Copy, Debug)]
+struct Primitive {
+    centre_m: Vec3,
+    part_from_world: Mat3,
+    kind: Kind,
+    entity_id: u32,
+    min_m: Vec3,
+    max_m: Vec3,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Cuboid { half_m: Vec3 },
+    Cylinder { radius_m: f32, half_height_m: f32 },
+    Cone { radius_m: f32, half_height_m: f32 },
+    Sphere { radius_m: f32 },
+}
+
+/// A grid cell: a run of primitive indices and the highest point of what it holds.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cell {
+    start: u32,
+    len: u32,
+    top_m: f32,
+}
+
+/// The first primitive a ray meets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PrimitiveHit {
+    /// Distance along the unit ray, metres (0 when the ray starts inside).
+    pub distance_m: f32,
+    /// Outward surface normal, world frame.
+    pub normal: Vec3,
+    /// The entity the primitive belongs to.
+    pub entity_id: u32,
+}
+
+/// The solid parts of a scene in a planar grid, for analytic ray casts.
+#[derive(Clone, Debug)]
+pub(crate) struct Occluders {
+    primitives: Vec<Primitive>,
+    origin_m: Vec2,
+    cols: usize,
+    rows: usize,
+    cells: Vec<Cell>,
+    items: Vec<u32>,
+    top_m: f32,
+}
+
+impl Occluders {
+    /// Buckets every solid part of `scene`.
+    pub(crate) fn from_scene(scene: &Scene) -> Self {
+        let mut primitives = Vec::new();
+        for entity in &scene.entities {
+            for part in entity.parts.iter().filter(|p| p.solid) {
+                let kind = match part.shape {
+                    Shape::Cuboid { half_extents_m } => Kind::Cuboid {
+                        half_m: half_extents_m,
+                    },
+                    Shape::Cylinder {
+                        radius_m,
+                        half_height_m,
+                    } => Kind::Cylinder {
+                        radius_m,
+                        half_height_m,
+                    },
+                    Shape::Cone {
+                        radius_m,
+                        half_height_m,
+                    } => Kind::Cone {
+                        radius_m,
+                        half_height_m,
+                    },
+                    Shape::Sphere { radius_m } => Kind::Sphere { radius_m },
+                };
+                let (min_m, max_m) = part.world_aabb();
+                if !(min_m.is_finite() && max_m.is_finite()) {
+                    continue;
+                }
+                primitives.push(Primitive {
+                    centre_m: part.centre_m,
+                    part_from_world: Mat3::from_quat(part.rotation.inverse()),
+                    kind,
+                    entity_id: entity.id,
+                    min_m,
+                    max_m,
+                });
+            }
+        }
+        let (lo, hi) = primitives.iter().fold(
+            (
+                Vec2::splat(-scene.terrain.half_extent_m),
+                Vec2::splat(scene.terrain.half_extent_m),
+            ),
+            |(lo, hi), p| (lo.min(p.min_m.truncate()), hi.max(p.max_m.truncate())),
+        );
+        let cols = (((hi.x - lo.x) / CELL_M).ceil() as usize).clamp(1, 4096);
+        let rows = (((hi.y - lo.y) / CELL_M).ceil() as usize).clamp(1, 4096);
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
+        let mut tops = vec![f32::NEG_INFINITY; cols * rows];
+        let cell_of =
+            |x: f32, n: usize, o: f32| (((x - o) / CELL_M).floor().max(0.0) as usize).min(n - 1);
+        for (k, p) in primitives.iter().enumerate() {
+            for j in cell_of(p.min_m.y, rows, lo.y)..=cell_of(p.max_m.y, rows, lo.y) {
+                for i in cell_of(p.min_m.x, cols, lo.x)..=cell_of(p.max_m.x, cols, lo.x) {
+                    buckets[j * cols + i].push(k as u32);
+                    tops[j * cols + i] = tops[j * cols + i].max(p.max_m.z);
+                }
+            }
+        }
+        let mut cells = Vec::with_capacity(buckets.len());
+        let mut items = Vec::new();
+        for (bucket, top_m) in buckets.into_iter().zip(tops) {
+            cells.push(Cell {
+                start: items.len() as u32,
+                len: bucket.len() as u32,
+                top_m,
+            });
+            items.extend(bucket);
+        }
+        let top_m = primitives
+            .iter()
+            .map(|p| p.max_m.z)
+            .fold(f32::NEG_INFINITY, f32::max);
+        Self {
+            primitives,
+            origin_m: lo,
+            cols,
+            rows,
+            cells,
+            items,
+            top_m,
+        }
+    }
+
+    /// The nearest primitive along the unit ray `origin_m + t * dir` with `t <= max_m`.
+    pub(crate) fn cast(&self, origin_m: Vec3, dir: Vec3, max_m: f32) -> Option<PrimitiveHit> {
+        if self.primitives.is_empty() {
+            return None;
+        }
+        // Clip to the grid's planar bounds and below the highest primitive.
+        let size = Vec2::new(self.cols as f32, self.rows as f32) * CELL_M;
+        let (mut t0, mut t1) = (0.0f32, max_m);
+        for axis in 0..2 {
+            let (o, d, lo) = (origin_m[axis], dir[axis], self.origin_m[axis]);
+            let hi = lo + size[axis];
+            if d.abs() < PARALLEL {
+                if o < lo || o > hi {
+                    return None;
+                }
+            } else {
+                let (a, b) = ((lo - o) / d, (hi - o) / d);
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+        }
+        if origin_m.z > self.top_m {
+            if dir.z >= 0.0 {
+                return None;
+            }
+            t0 = t0.max((self.top_m - origin_m.z) / dir.z);
+        } else if dir.z > 0.0 {
+            t1 = t1.min((self.top_m - origin_m.z) / dir.z);
+        }
+        if t0 > t1 {
+            return None;
+        }
+
+        // Walk the cells from t0.
+        let start = origin_m + dir * t0;
+        let local = (start.truncate() - self.origin_m) / CELL_M;
+        let mut i = (local.x.floor().max(0.0) as usize).min(self.cols - 1) as isize;
+        let mut j = (local.y.floor().max(0.0) as usize).min(self.rows - 1) as isize;
+        let step = |d: f32| if d > 0.0 { 1isize } else { -1 };
+        let (si, sj) = (step(dir.x), step(dir.y));
+        let next = |cell: isize, s: isize, o: f32, d: f32, lo: f32| {
+            if d.abs() < PARALLEL {
+                f32::INFINITY
+            } else {
+                let edge = lo + (cell + isize::from(s > 0)) as f32 * CELL_M;
+                (edge - o) / d
+            }
+        };
+        let mut tx = next(i, si, origin_m.x, dir.x, self.origin_m.x);
+        let mut ty = next(j, sj, origin_m.y, dir.y, self.origin_m.y);
+        let dtx = if dir.x.abs() < PARALLEL {
+            f32::INFINITY
+        } else {
+            CELL_M / dir.x.abs()
+        };
+        let dty = if dir.y.abs() < PARALLEL {
+            f32::INFINITY
+        } else {
+            CELL_M / dir.y.abs()
+        };
+        let inv = dir.recip();
+
+        let mut best: Option<PrimitiveHit> = None;
+        let mut best_t = t1;
+        let mut enter = t0;
+        loop {
+            let exit = tx.min(ty).min(t1);
+            let cell = self.cells[j as usize * self.cols + i as usize];
+            let low_z = origin_m.z + dir.z * if dir.z < 0.0 { exit } else { enter };
+            if cell.len > 0 && low_z <= cell.top_m {
+                let run = &self.items[cell.start as usize..(cell.start + cell.len) as usize];
+                for &k in run {
+                    let p = &self.primitives[k as usize];
+                    if !slab(origin_m, inv, p.min_m, p.max_m, best_t) {
+                        continue;
+                    }
+                    if let Some(hit) = p.intersect(origin_m, dir) {
+                        if hit.distance_m <= best_t {
+                            best_t = hit.distance_m;
+                            best = Some(hit);
+                        }
+                    }
+                }
+            }
+            if best_t <= exit || exit >= t1 {
+                break;
+            }
+            enter = exit;
+            if tx < ty {
+                i += si;
+                tx += dtx;
+            } else {
+                j += sj;
+                ty += dty;
+            }
+            if i < 0 || j < 0 || i as usize >= self.cols || j as usize >= self.rows {
+                break;
+            }
+        }
+        best
+    }
+}
+
+/// Whether the ray meets the box within `[0, max_t]` (`inv` is the direction's reciprocal).
+fn slab(origin: Vec3, inv: Vec3, lo: Vec3, hi: Vec3, max_t: f32) -> bool {
+    let a = (lo - origin) * inv;
+    let b = (hi - origin) * inv;
+    let near = a.min(b).max_element().max(0.0);
+    let far = a.max(b).min_element().min(max_t);
+    // NaN (a zero direction component on a face) compares false: treat it as a hit and let
+    // the exact test decide.
+    near <= far || near.is_nan() || far.is_nan()
+}
+
+impl Primitive {
+    /// The exact hit of the unit ray with this primitive, if any.
+    fn intersect(&self, origin_m: Vec3, dir: Vec3) -> Option<PrimitiveHit> {
+        let o = self.part_from_world * (origin_m - self.centre_m);
+        let d = self.part_from_world * dir;
+        let (t, n) = match self.kind {
+            Kind::Cuboid { half_m } => cuboid(o, d, half_m)?,
+            Kind::Sphere { radius_m } => sphere(o, d, radius_m)?,
+            Kind::Cylinder {
+                radius_m,
+                half_height_m,
+            } => cylinder(o, d, radius_m, half_height_m)?,
+            Kind::Cone {
+                radius_m,
+                half_height_m,
+            } => cone(o, d, radius_m, half_height_m)?,
+        };
+        Some(PrimitiveHit {
+            distance_m: t,
+            normal: self.part_from_world.transpose() * n,
+            entity_id: self.entity_id,
+        })
+    }
+}
+
+/// A box of half extents `h` about the origin; (t, normal), t = 0 from inside.
+fn cuboid(o: Vec3, d: Vec3, h: Vec3) -> Option<(f32, Vec3)> {
+    let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
+    let mut axis = 0;
+    for k in 0..3 {
+        if d[k].abs() < PARALLEL {
+            if o[k].abs() > h[k] {
+                return None;
+            }
+            continue;
+        }
+        let a = (-h[k] - o[k]) / d[k];
+        let b = (h[k] - o[k]) / d[k];
+        let (a, b) = (a.min(b), a.max(b));
+        if a > near {
+            near = a;
+            axis = k;
+        }
+        far = far.min(b);
+    }
+    if near > far || far < 0.0 {
+        return None;
+    }
+    if near < 0.0 {
+        return Some((0.0, -d));
+    }
+    let mut n = Vec3::ZERO;
+    n[axis] = -d[axis].signum();
+    Some((near, n))
+}
+
+/// A sphere of radius `r` about the origin.
+fn sphere(o: Vec3, d: Vec3, r: f32) -> Option<(f32, Vec3)> {
+    let c = o.length_squared() - r * r;
+    if c <= 0.0 {
+        return Some((0.0, -d));
+    }
+    let b = o.dot(d);
+    let disc = b * b - c;
+    if disc < 0.0 || b > 0.0 {
+        return None;
+    }
+    let t = -b - disc.sqrt();
+    (t >= 0.0).then(|| (t, (o + d * t) / r))
+}
+
+/// A cylinder of radius `r` along z from `-hh` to `hh`.
+fn cylinder(o: Vec3, d: Vec3, r: f32, hh: f32) -> Option<(f32, Vec3)> {
+    let radial = o.truncate().length_squared() - r * r;
+    if radial <= 0.0 && o.z.abs() <= hh {
+        return Some((0.0, -d));
+    }
+    let mut best: Option<(f32, Vec3)> = None;
+    let mut keep = |t: f32, n: Vec3| {
+        if t >= 0.0 && best.is_none_or(|(b, _)| t < b) {
+            best = Some((t, n));
+        }
+    };
+    let a = d.truncate().length_squared();
+    if a > PARALLEL {
+        let b = o.truncate().dot(d.truncate());
+        let disc = b * b - a * radial;
+        if disc >= 0.0 {
+            let t = (-b - disc.sqrt()) / a;
+            let p = o + d * t;
+            if p.z.abs() <= hh {
+                keep(t, (p.truncate() / r).extend(0.0));
+            }
+        }
+    }
+    if d.z.abs() > PARALLEL {
+        for cap in [-hh, hh] {
+            let t = (cap - o.z) / d.z;
+            let p = o + d * t;
+            if p.truncate().length_squared() <= r * r {
+                keep(t, Vec3::Z * cap.signum());
+            }
+        }
+    }
+    best
+}
+
+/// A cone along z: base of radius `r` at `-hh`, apex at `hh`.
+fn cone(o: Vec3, d: Vec3, r: f32, hh: f32) -> Option<(f32, Vec3)> {
+    if hh <= 0.0 {
+        return None;
+    }
+    let k2 = (r / (2.0 * hh)).powi(2);
+    // w = hh - z: the distance below the apex, where the radius is sqrt(k2) * w.
+    let w = hh - o.z;
+    let dw = -d.z;
+    let c = o.truncate().length_squared() - k2 * w * w;
+    if c <= 0.0 && (0.0..=2.0 * hh).contains(&w) {
+        return Some((0.0, -d));
+    }
+    let mut best: Option<(f32, Vec3)> = None;
+    let mut keep = |t: f32, n: Vec3| {
+        if t >= 0.0 && best.is_none_or(|(b, _)| t < b) {
+            best = Some((t, n));
+        }
+    };
+    let a = d.truncate().length_squared() - k2 * dw * dw;
+    let b = o.truncate().dot(d.truncate()) - k2 * w * dw;
+    let mut side = |t: f32| {
+        let p = o + d * t;
+        let wp = hh - p.z;
+        if (0.0..=2.0 * hh).contains(&wp) {
+            let n = Vec3::new(p.x, p.y, k2 * wp).normalize_or_zero();
+            keep(t, n);
+        }
+    };
+    if a.abs() > PARALLEL {
+        let disc = b * b - a * c;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            side((-b - s) / a);
+            side((-b + s) / a);
+        }
+    } else if b.abs() > PARALLEL {
+        side(-c / (2.0 * b));
+    }
+    if d.z.abs() > PARALLEL {
+        let t = (-hh - o.z) / d.z;
+        let p = o + d * t;
+        if p.truncate().length_squared() <= r * r {
+            keep(t, -Vec3::Z);
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_is_met_on_its_near_face() {
+        let (t, n) = cuboid(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, Vec3::ONE).unwrap_or_default();
+        assert!((t - 4.0).abs() < 1e-6 && n == -Vec3::X, "{t} {n}");
+        assert!(cuboid(Vec3::new(-5.0, 2.0, 0.0), Vec3::X, Vec3::ONE).is_none());
+        assert_eq!(
+            cuboid(Vec3::ZERO, Vec3::X, Vec3::ONE).map(|h| h.0),
+            Some(0.0)
+        );
+    }
+
+    #[test]
+    fn a_cylinder_is_met_on_its_side_and_caps() {
+        let side = cylinder(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 1.0, 2.0).unwrap_or_default();
+        assert!((side.0 - 4.0).abs() < 1e-6, "{side:?}");
+        let cap = cylinder(Vec3::new(0.5, 0.0, 5.0), -Vec3::Z, 1.0, 2.0).unwrap_or_default();
+        assert!((cap.0 - 3.0).abs() < 1e-6 && cap.1 == Vec3::Z, "{cap:?}");
+        assert!(cylinder(Vec3::new(-5.0, 0.0, 2.5), Vec3::X, 1.0, 2.0).is_none());
+    }
+
+    #[test]
+    fn a_cone_narrows_toward_its_apex() {
+        // Radius 1 at z = -1, 0.5 at z = 0, 0 at z = 1.
+        let mid = cone(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 1.0, 1.0).unwrap_or_default();
+        assert!((mid.0 - 4.5).abs() < 1e-5, "{mid:?}");
+        let base = cone(Vec3::new(0.9, 0.0, -5.0), Vec3::Z, 1.0, 1.0).unwrap_or_default();
+        assert!(
+            (base.0 - 4.0).abs() < 1e-5 && base.1 == -Vec3::Z,
+            "{base:?}"
+        );
+        assert!(cone(Vec3::new(-5.0, 0.0, 0.9), Vec3::X + Vec3::Y * 0.5, 1.0, 1.0).is_none());
+        let top = cone(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z, 1.0, 1.0).unwrap_or_default();
+        assert!((top.0 - 4.0).abs() < 1e-4, "{top:?}");
+    }
+
+    #[test]
+    fn a_sphere_behind_the_ray_is_missed() {
+        assert!(sphere(Vec3::new(5.0, 0.0, 0.0), Vec3::X, 1.0).is_none());
+        let hit = sphere(Vec3::new(-5.0, 0.0, 0.0), Vec3::X, 1.0).unwrap_or_default();
+        assert!((hit.0 - 4.0).abs() < 1e-6 && hit.1 == -Vec3::X);
+    }
+}

@@ -216,11 +216,17 @@ impl Stage {
     }
 }
 
-/// Lite mode's depth: a coarse 24x18 image by parry ray casts against the world (walls,
-/// rubble and stems occlude as they do), so negative evidence and the height map see what
-/// the camera could. The lite detector's boxes are in the full image's pixels.
+/// Lite mode's depth resolution: one ray per 53x53 camera pixels. The belief reads every
+/// pixel of so coarse an image (its strides are in camera pixels), so each ray cast is
+/// used; this is lite's simplification, the full stack senses all 640x480.
+pub const LITE_DEPTH_PX: (u32, u32) = (12, 9);
+
+/// Lite mode's depth: a coarse image by ray casts against the world's solid primitives
+/// and terrain (walls, rubble and stems occlude as they do), so negative evidence and the
+/// height map see what the camera could. The lite detector's boxes are in the full image's
+/// pixels.
 fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage {
-    let k = full.at_resolution(24, 18);
+    let k = full.at_resolution(LITE_DEPTH_PX.0, LITE_DEPTH_PX.1);
     let eye = pose.position_m();
     let mut depth = vec![0.0f32; (k.width_px * k.height_px) as usize];
     let m = pose.world_from_camera.matrix3;

@@ -131,6 +131,38 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
         }
     }
     let mut k = reached?;
+    if !target_free {
+        // The first cell reached inside the end radius is the cheapest to reach, not the
+        // nearest the target: walk on inside the radius (only there) to the reachable cell
+        // nearest it, so a UGV at a building stands as close to it as the walls allow.
+        let inside = |q: Vec2| q.distance(to) <= paper::ROUTE_END_RADIUS_M;
+        let mut frontier = std::collections::VecDeque::from([k]);
+        let mut seen = vec![false; cols * rows];
+        seen[k] = true;
+        let mut best = (centre(k).distance(to), k);
+        while let Some(c) = frontier.pop_front() {
+            let (i, j) = ((c % cols) as i64, (c / cols) as i64);
+            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                let (ni, nj) = (i + di, j + dj);
+                if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
+                    continue;
+                }
+                let nk = nj as usize * cols + ni as usize;
+                let q = centre(nk);
+                if seen[nk] || !inside(q) || cost_of(q).is_none() {
+                    continue;
+                }
+                seen[nk] = true;
+                parent[nk] = c;
+                let d = q.distance(to);
+                if d < best.0 {
+                    best = (d, nk);
+                }
+                frontier.push_back(nk);
+            }
+        }
+        k = best.1;
+    }
     let mut path = vec![centre(k)];
     while parent[k] != usize::MAX {
         k = parent[k];
@@ -188,5 +220,7 @@ mod tests {
             end.distance(Vec2::new(17.0, 0.0)) <= 4.5 && end.x < 14.0,
             "{end}"
         );
+        // ... at the reachable cell nearest the target: beside the wall, not at the rim.
+        assert!(end.x > 13.0, "{end}");
     }
 }

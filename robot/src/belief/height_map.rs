@@ -27,6 +27,9 @@ pub struct HeightMap {
     max_z: Vec<f32>,
     second_z: Vec<f32>,
     min_z: Vec<f32>,
+    /// The lowest point seen in each cell's 5x5 neighbourhood (the local ground), kept up
+    /// to date as points arrive: `min_z` only ever falls, so a running minimum is exact.
+    ground_z: Vec<f32>,
 }
 
 impl HeightMap {
@@ -44,6 +47,7 @@ impl HeightMap {
             max_z: vec![f32::NEG_INFINITY; side * side],
             second_z: vec![f32::NEG_INFINITY; side * side],
             min_z: vec![f32::INFINITY; side * side],
+            ground_z: vec![f32::INFINITY; side * side],
         }
     }
 
@@ -79,7 +83,10 @@ impl HeightMap {
                     } else if p.z > self.second_z[k] {
                         self.second_z[k] = p.z;
                     }
-                    self.min_z[k] = self.min_z[k].min(p.z);
+                    if p.z < self.min_z[k] {
+                        self.min_z[k] = p.z;
+                        self.lower_ground(k, p.z);
+                    }
                 }
             }
         }
@@ -95,21 +102,23 @@ impl HeightMap {
         if !top.is_finite() {
             return CellState::Unknown;
         }
-        let (i, j) = ((k % self.side) as i64, (k / self.side) as i64);
-        let mut ground = f32::INFINITY;
-        for dj in -2..=2 {
-            for di in -2..=2 {
-                let (x, y) = (i + di, j + dj);
-                if x < 0 || y < 0 || x >= self.side as i64 || y >= self.side as i64 {
-                    continue;
-                }
-                ground = ground.min(self.min_z[(y as usize) * self.side + x as usize]);
-            }
-        }
+        let ground = self.ground_z[k];
         if top - ground > paper::OBSTACLE_HEIGHT_M {
             CellState::Obstacle
         } else {
             CellState::Free
+        }
+    }
+
+    /// A new lowest point `z` in cell `k`: the local ground of its 5x5 neighbourhood.
+    fn lower_ground(&mut self, k: usize, z: f32) {
+        let side = self.side as i64;
+        let (i, j) = ((k % self.side) as i64, (k / self.side) as i64);
+        for y in (j - 2).max(0)..=(j + 2).min(side - 1) {
+            for x in (i - 2).max(0)..=(i + 2).min(side - 1) {
+                let n = (y * side + x) as usize;
+                self.ground_z[n] = self.ground_z[n].min(z);
+            }
         }
     }
 
@@ -122,6 +131,7 @@ impl HeightMap {
                 0.0
             };
             self.min_z[k] = base;
+            self.lower_ground(k, base);
             self.max_z[k] = base + 2.0 * paper::OBSTACLE_HEIGHT_M + 1.0;
             self.second_z[k] = self.max_z[k];
         }

@@ -20,11 +20,21 @@ pub use rays::{RayTracker, Track, TrackRay};
 use crate::paper;
 use crate::perception::{backproject, Observation};
 
-/// Depth pixels sampled for negative evidence: every `NEGATIVE_STRIDE`-th in each axis.
+/// Camera pixels between negative-evidence samples, in each axis (in the camera image's
+/// pixels; a coarser depth image is sampled proportionally denser in its own pixels).
 pub const NEGATIVE_STRIDE: u32 = 2;
+/// Camera pixels between height-map samples, in each axis (as [`NEGATIVE_STRIDE`]).
+pub const HEIGHT_MAP_STRIDE: u32 = 4;
 /// Height-map range from the camera, metres: stereo error grows with z^2, so only close
 /// returns shape the routes.
 pub const HEIGHT_MAP_RANGE_M: f32 = 12.0;
+
+/// A stride of `camera_px` camera pixels in the observation's depth image's own pixels
+/// (at least 1): a full-resolution depth image keeps it, a coarse one is sampled whole.
+fn depth_stride(camera_px: u32, obs: &Observation) -> u32 {
+    let scale = obs.depth.width() as f32 / obs.intrinsics.width_px.max(1) as f32;
+    ((camera_px as f32 * scale).round() as u32).max(1)
+}
 
 /// What one observation changed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -113,10 +123,16 @@ impl Belief {
                 out.context += 1;
             }
         }
-        out.negative_cells = self
-            .grid
-            .observe(&obs.depth, sensing_radius_m, NEGATIVE_STRIDE);
-        self.height_map.integrate(&obs.depth, HEIGHT_MAP_RANGE_M, 4);
+        out.negative_cells = self.grid.observe(
+            &obs.depth,
+            sensing_radius_m,
+            depth_stride(NEGATIVE_STRIDE, obs),
+        );
+        self.height_map.integrate(
+            &obs.depth,
+            HEIGHT_MAP_RANGE_M,
+            depth_stride(HEIGHT_MAP_STRIDE, obs),
+        );
         out
     }
 

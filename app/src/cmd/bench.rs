@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
+use heroic_engine::agent::Method;
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
 use heroic_engine::mission::{Mission, MissionConfig, Mode, StageTimes};
@@ -61,6 +62,9 @@ pub struct MissionBench {
     /// Simulated seconds of the full-mode mission per tier (0 skips full mode).
     #[arg(long, default_value = "120")]
     pub full_s: f32,
+    /// Also run the paper's Lite table workload (its three tiers x every method).
+    #[arg(long)]
+    pub table: bool,
 }
 
 /// Arguments of `heroic bench perception`.
@@ -265,7 +269,7 @@ fn perception(args: &PerceptionBench) -> Result<()> {
 fn mission(args: &MissionBench) -> Result<()> {
     let gpu = Gpu::headless()?;
     println!(
-        "mission benchmark: full mode {} s simulated per tier (renderer + rendered detector on {}); lite mode {} full-length episodes per tier\n",
+        "mission benchmark: full mode {} s simulated per tier (renderer + rendered detector on {}); lite mode {} episodes per tier (each to success or the budget)\n",
         args.full_s,
         gpu.describe(),
         args.lite_seeds
@@ -294,7 +298,7 @@ fn mission(args: &MissionBench) -> Result<()> {
             f64::NAN
         };
         let t = Instant::now();
-        let (outcomes, times) = lite_episodes(tier, args.lite_seeds, workers)?;
+        let (outcomes, times) = lite_episodes(tier, Method::Heroic, args.lite_seeds, workers)?;
         let wins = outcomes.iter().filter(|s| **s).count();
         let secs = t.elapsed().as_secs_f64();
         let eps = args.lite_seeds as f64 / secs;
@@ -314,9 +318,55 @@ fn mission(args: &MissionBench) -> Result<()> {
         );
     }
     println!(
-        "\nlite: {:.1} episodes/s overall; the paper's Lite table (4,500 episodes) would take {:.0} s",
+        "\nlite, HEROIC: {:.1} episodes/s over the six tiers",
         (6 * args.lite_seeds) as f64 / total_lite,
-        4500.0 * total_lite / (6 * args.lite_seeds) as f64
+    );
+    if args.table {
+        lite_table(args.lite_seeds, workers)?;
+    }
+    Ok(())
+}
+
+/// The paper's Lite table workload: its three shared tiers x every method, `seeds` paired
+/// episodes per cell, and the time 300 per cell (4,500 in all) would take at that rate.
+fn lite_table(seeds: u64, workers: usize) -> Result<()> {
+    const TIERS: [Tier; 3] = [Tier::Standard, Tier::Forest, Tier::Disaster];
+    println!(
+        "\nthe Lite table's workload: {} x {} methods, {seeds} seeds per cell\n",
+        TIERS.map(|t| t.name()).join(", "),
+        Method::ALL.len()
+    );
+    println!(
+        "{:<10} {:<10} | {:>9} {:>8} | {:>28}",
+        "tier", "method", "ep/s", "success", "ms/ep: setup phys sense agent"
+    );
+    let (mut episodes, mut secs) = (0u64, 0.0f64);
+    for tier in TIERS {
+        for method in Method::ALL {
+            let t = Instant::now();
+            let (outcomes, times) = lite_episodes(tier, method, seeds, workers)?;
+            let elapsed = t.elapsed().as_secs_f64();
+            let ms = |s: f64| 1e3 * s / seeds.max(1) as f64;
+            println!(
+                "{:<10} {:<10} | {:>9.1} {:>5}/{} | {:>13.1} {:>5.1} {:>5.1} {:>5.1}",
+                tier.name(),
+                method.name(),
+                seeds as f64 / elapsed,
+                outcomes.iter().filter(|s| **s).count(),
+                seeds,
+                ms(times.setup_s),
+                ms(times.physics_s),
+                ms(times.sensing_s),
+                ms(times.agents_s),
+            );
+            episodes += seeds;
+            secs += elapsed;
+        }
+    }
+    let rate = episodes as f64 / secs;
+    println!(
+        "\n{rate:.1} episodes/s on {workers} threads: the paper's Lite table (3 tiers x 5 methods x 300 seeds = 4,500 episodes) would take {:.0} s at this rate (goal: 60 s)",
+        4500.0 / rate
     );
     Ok(())
 }
@@ -324,7 +374,16 @@ fn mission(args: &MissionBench) -> Result<()> {
 /// Runs lite episodes of seeds `0..seeds` on `workers` threads; returns each seed's
 /// success, in seed order (an episode is a pure function of its inputs, so the thread
 /// count changes the time, not the results).
-fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<(Vec<bool>, StageTimes)> {
+fn lite_episodes(
+    tier: Tier,
+    method: Method,
+    seeds: u64,
+    workers: usize,
+) -> Result<(Vec<bool>, StageTimes)> {
+    let config = MissionConfig {
+        method,
+        ..MissionConfig::default()
+    };
     let next = std::sync::atomic::AtomicU64::new(0);
     let results = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|scope| {
@@ -335,9 +394,7 @@ fn lite_episodes(tier: Tier, seeds: u64, workers: usize) -> Result<(Vec<bool>, S
                     break;
                 }
                 let outcome = Scene::generate(tier, seed)
-                    .and_then(|scene| {
-                        Mission::new(scene, MissionConfig::default(), Mode::Lite, None)
-                    })
+                    .and_then(|scene| Mission::new(scene, config, Mode::Lite, None))
                     .and_then(|mut m| m.run().map(|(o, _)| (o.success, *m.times())));
                 results
                     .lock()

@@ -11,9 +11,12 @@ mod uav;
 mod ugv;
 
 use std::f32::consts::FRAC_PI_2;
+use std::sync::OnceLock;
 
 use glam::{Quat, Vec2, Vec3};
-use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, QueryFilter, Ray};
+use rapier3d::parry::query::RayCast;
+use rapier3d::parry::shape::TriMesh;
+use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, Ray};
 
 pub use uav::{FlyReport, Uav, UavParams};
 pub use ugv::{DriveReport, Ugv, UgvParams};
@@ -24,9 +27,6 @@ use crate::scene::{Scene, Shape, Terrain};
 
 /// Terrain triangles are laid on this grid, metres.
 pub const TERRAIN_CELL_M: f32 = 2.0;
-
-/// `user_data` of the terrain collider (entity ids start at 1).
-const TERRAIN_USER_DATA: u128 = 0;
 
 /// The first thing a ray meets.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,7 +46,9 @@ pub struct World {
     physics: PhysicsWorld,
     terrain: Terrain,
     terrain_field: TerrainField,
-    terrain_handle: ColliderHandle,
+    /// The terrain as parry's triangle mesh on a [`TERRAIN_CELL_M`] grid, built on the first
+    /// exact ray cast (the bodies and batch sensing never need it).
+    terrain_mesh: OnceLock<Option<TriMesh>>,
     occluders: occluders::Occluders,
     ground: ground::GroundRaster,
     /// The terrain's steepest possible slope (sum of the waves' amplitude x wavenumber).
@@ -58,7 +60,6 @@ impl World {
     /// Builds colliders for the terrain and every solid part of every entity.
     pub fn from_scene(scene: &Scene) -> Result<Self> {
         let mut physics = PhysicsWorld::default();
-        let terrain_handle = physics.insert_collider(terrain_collider(&scene.terrain)?, None);
         let mut collider_count = 1;
         for entity in &scene.entities {
             for part in entity.parts.iter().filter(|p| p.solid) {
@@ -87,7 +88,7 @@ impl World {
             physics,
             terrain: scene.terrain.clone(),
             terrain_field: scene.terrain.field(),
-            terrain_handle,
+            terrain_mesh: OnceLock::new(),
             occluders: occluders::Occluders::from_scene(scene),
             ground: ground::GroundRaster::new(&scene.terrain.field(), scene.terrain.half_extent_m),
             max_slope: scene
@@ -117,29 +118,47 @@ impl World {
 
     fn entity_of(&self, handle: ColliderHandle) -> Option<u32> {
         let data = self.physics.colliders.get(handle)?.user_data;
-        if data == TERRAIN_USER_DATA {
-            None
-        } else {
-            u32::try_from(data).ok()
-        }
+        u32::try_from(data).ok()
     }
 
-    /// Casts a ray from `origin_m` along `direction` (normalized here) up to `max_m`.
+    fn terrain_mesh(&self) -> Option<&TriMesh> {
+        self.terrain_mesh
+            .get_or_init(|| match terrain_mesh(&self.terrain) {
+                Ok(mesh) => Some(mesh),
+                Err(e) => {
+                    log::error!("world: {e}; exact ray casts see no terrain");
+                    None
+                }
+            })
+            .as_ref()
+    }
+
+    /// Casts a ray from `origin_m` along `direction` (normalized here) up to `max_m`, by
+    /// parry against the colliders and the terrain's triangle mesh.
     pub fn cast_ray(&self, origin_m: Vec3, direction: Vec3, max_m: f32) -> Option<RayHit> {
         let dir = direction.try_normalize()?;
         if !origin_m.is_finite() || !max_m.is_finite() {
             return None;
         }
         let ray = Ray::new(origin_m, dir);
-        let (handle, hit) = self
+        let ground = self
+            .terrain_mesh()
+            .and_then(|mesh| mesh.cast_ray_and_get_normal(&Pose::IDENTITY, &ray, max_m, true));
+        let limit = ground.map_or(max_m, |g| g.time_of_impact);
+        let object = self
             .physics
             .query_pipeline()
-            .cast_ray_and_get_normal(&ray, max_m, true)?;
+            .cast_ray_and_get_normal(&ray, limit, true);
+        let (hit, entity_id) = match (object, ground) {
+            (Some((handle, hit)), _) => (hit, self.entity_of(handle)),
+            (None, Some(hit)) => (hit, None),
+            (None, None) => return None,
+        };
         Some(RayHit {
             distance_m: hit.time_of_impact,
             point_m: origin_m + dir * hit.time_of_impact,
             normal: hit.normal,
-            entity_id: self.entity_of(handle),
+            entity_id,
         })
     }
 
@@ -232,9 +251,7 @@ impl World {
     /// bodies' character controllers collide with objects there and follow the terrain
     /// analytically (a smooth height field needs no contact search).
     pub(crate) fn object_queries(&self) -> rapier3d::prelude::QueryPipeline<'_> {
-        self.physics.query_pipeline_with_filter(
-            QueryFilter::default().exclude_collider(self.terrain_handle),
-        )
+        self.physics.query_pipeline()
     }
 
     /// Whether any object's collider bounds come within the box `[min_m, max_m]`: where
@@ -281,8 +298,9 @@ fn z_axis_from_y(rotation: Quat) -> Quat {
     rotation * Quat::from_rotation_x(FRAC_PI_2)
 }
 
-/// The terrain as a triangle mesh on a [`TERRAIN_CELL_M`] grid.
-fn terrain_collider(terrain: &Terrain) -> Result<ColliderBuilder> {
+/// The terrain as a triangle mesh on a [`TERRAIN_CELL_M`] grid (the renderer's terrain
+/// chunks use the same grid).
+fn terrain_mesh(terrain: &Terrain) -> Result<TriMesh> {
     let half = terrain.half_extent_m;
     let n = ((2.0 * half / TERRAIN_CELL_M).ceil() as u32).max(1);
     let step = 2.0 * half / n as f32;
@@ -301,7 +319,5 @@ fn terrain_collider(terrain: &Terrain) -> Result<ColliderBuilder> {
             indices.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
         }
     }
-    ColliderBuilder::trimesh(vertices, indices)
-        .map(|b| b.user_data(TERRAIN_USER_DATA))
-        .map_err(|e| EngineError::World(format!("terrain mesh: {e:?}")))
+    TriMesh::new(vertices, indices).map_err(|e| EngineError::World(format!("terrain mesh: {e:?}")))
 }

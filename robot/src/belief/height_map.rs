@@ -1,7 +1,11 @@
 //! A height map from the robot's own depth (paper, Secs. "Ground Search Policy" and
-//! "Route guide"): 0.5 m cells keeping the maximum height seen, a cell an obstacle when it
-//! stands more than 0.4 m above the local ground. Stereo depth has outliers, so a cell's
-//! height is its second-highest point: one stray return does not raise a wall.
+//! "Route guide"): 0.5 m cells keeping the highest and lowest points seen, a cell an
+//! obstacle when its highest point stands more than 0.4 m above the local ground (the
+//! lowest point seen in its 5x5 neighbourhood).
+//!
+//! The map covers the whole search area but stores it in 16 m tiles allocated on first
+//! write: a robot sees a small part of the area, and a mission starts without touching
+//! megabytes it may never use.
 
 use glam::Vec2;
 
@@ -19,17 +23,45 @@ pub enum CellState {
     Obstacle,
 }
 
+/// Cells along a tile's side.
+const TILE: usize = 32;
+
+/// One tile's cells, row-major.
+#[derive(Clone, Debug)]
+struct Tile {
+    max_z: [f32; TILE * TILE],
+    min_z: [f32; TILE * TILE],
+    /// The lowest point seen in each cell's 5x5 neighbourhood (the local ground), kept up
+    /// to date as points arrive: `min_z` only ever falls, so a running minimum is exact.
+    ground_z: [f32; TILE * TILE],
+}
+
+impl Tile {
+    fn unseen() -> Box<Self> {
+        Box::new(Self {
+            max_z: [f32::NEG_INFINITY; TILE * TILE],
+            min_z: [f32::INFINITY; TILE * TILE],
+            ground_z: [f32::INFINITY; TILE * TILE],
+        })
+    }
+}
+
+/// A cell: its tile and its place in the tile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct CellRef {
+    tile: usize,
+    at: usize,
+}
+
 /// The height map.
 #[derive(Clone, Debug)]
 pub struct HeightMap {
     origin_m: Vec2,
+    /// Cells along the map's side.
     side: usize,
-    max_z: Vec<f32>,
-    second_z: Vec<f32>,
-    min_z: Vec<f32>,
-    /// The lowest point seen in each cell's 5x5 neighbourhood (the local ground), kept up
-    /// to date as points arrive: `min_z` only ever falls, so a running minimum is exact.
-    ground_z: Vec<f32>,
+    /// Tiles along the map's side.
+    tiles_across: usize,
+    tiles: Vec<Option<Box<Tile>>>,
 }
 
 impl HeightMap {
@@ -41,23 +73,35 @@ impl HeightMap {
             50.0
         };
         let side = (2.0 * half / paper::HEIGHT_MAP_CELL_M).ceil() as usize;
+        let tiles_across = side.div_ceil(TILE);
         Self {
             origin_m: centre_m - Vec2::splat(half),
             side,
-            max_z: vec![f32::NEG_INFINITY; side * side],
-            second_z: vec![f32::NEG_INFINITY; side * side],
-            min_z: vec![f32::INFINITY; side * side],
-            ground_z: vec![f32::INFINITY; side * side],
+            tiles_across,
+            tiles: vec![None; tiles_across * tiles_across],
         }
     }
 
-    fn cell(&self, p: Vec2) -> Option<usize> {
+    /// The cell at grid coordinates (i, j), if inside the map.
+    fn at(&self, i: usize, j: usize) -> Option<CellRef> {
+        (i < self.side && j < self.side).then(|| CellRef {
+            tile: (j / TILE) * self.tiles_across + i / TILE,
+            at: (j % TILE) * TILE + i % TILE,
+        })
+    }
+
+    fn grid(&self, p: Vec2) -> Option<(usize, usize)> {
         let g = (p - self.origin_m) / paper::HEIGHT_MAP_CELL_M;
         if !(g.x >= 0.0 && g.y >= 0.0) {
             return None;
         }
         let (i, j) = (g.x as usize, g.y as usize);
-        (i < self.side && j < self.side).then_some(j * self.side + i)
+        (i < self.side && j < self.side).then_some((i, j))
+    }
+
+    fn tile_mut(&mut self, c: CellRef) -> Option<&mut Tile> {
+        let slot = self.tiles.get_mut(c.tile)?;
+        Some(slot.get_or_insert_with(Tile::unseen))
     }
 
     /// Adds the surface points of a depth image within `max_range_m`, sampling every
@@ -76,64 +120,95 @@ impl HeightMap {
                 if eye.distance(p) > max_range_m {
                     continue;
                 }
-                if let Some(k) = self.cell(p.truncate()) {
-                    if p.z > self.max_z[k] {
-                        self.second_z[k] = self.max_z[k];
-                        self.max_z[k] = p.z;
-                    } else if p.z > self.second_z[k] {
-                        self.second_z[k] = p.z;
-                    }
-                    if p.z < self.min_z[k] {
-                        self.min_z[k] = p.z;
-                        self.lower_ground(k, p.z);
-                    }
-                }
+                self.add_point(p.truncate(), p.z);
             }
+        }
+    }
+
+    fn add_point(&mut self, p: Vec2, z: f32) {
+        let Some((i, j)) = self.grid(p) else { return };
+        let Some(c) = self.at(i, j) else { return };
+        let Some(tile) = self.tile_mut(c) else { return };
+        tile.max_z[c.at] = tile.max_z[c.at].max(z);
+        if z < tile.min_z[c.at] {
+            tile.min_z[c.at] = z;
+            self.lower_ground(i, j, z);
         }
     }
 
     /// The state of the cell containing `p`: an obstacle when its highest point stands
     /// more than 0.4 m above the lowest point seen in its 5x5 neighbourhood.
     pub fn state(&self, p: Vec2) -> CellState {
-        let Some(k) = self.cell(p) else {
+        let Some(c) = self.grid(p).and_then(|(i, j)| self.at(i, j)) else {
             return CellState::Unknown;
         };
-        let top = self.max_z[k];
+        let Some(tile) = self.tiles.get(c.tile).and_then(Option::as_deref) else {
+            return CellState::Unknown;
+        };
+        let top = tile.max_z[c.at];
         if !top.is_finite() {
             return CellState::Unknown;
         }
-        let ground = self.ground_z[k];
-        if top - ground > paper::OBSTACLE_HEIGHT_M {
+        if top - tile.ground_z[c.at] > paper::OBSTACLE_HEIGHT_M {
             CellState::Obstacle
         } else {
             CellState::Free
         }
     }
 
-    /// A new lowest point `z` in cell `k`: the local ground of its 5x5 neighbourhood.
-    fn lower_ground(&mut self, k: usize, z: f32) {
-        let side = self.side as i64;
-        let (i, j) = ((k % self.side) as i64, (k / self.side) as i64);
-        for y in (j - 2).max(0)..=(j + 2).min(side - 1) {
-            for x in (i - 2).max(0)..=(i + 2).min(side - 1) {
-                let n = (y * side + x) as usize;
-                self.ground_z[n] = self.ground_z[n].min(z);
+    /// A new lowest point `z` in cell (i, j): the local ground of its 5x5 neighbourhood.
+    fn lower_ground(&mut self, i: usize, j: usize, z: f32) {
+        let last = self.side - 1;
+        for y in j.saturating_sub(2)..=(j + 2).min(last) {
+            for x in i.saturating_sub(2)..=(i + 2).min(last) {
+                let Some(c) = self.at(x, y) else { continue };
+                if let Some(tile) = self.tile_mut(c) {
+                    tile.ground_z[c.at] = tile.ground_z[c.at].min(z);
+                }
             }
         }
     }
 
     /// Marks the cell at `p` an obstacle (a stalled route's cell ahead).
     pub fn mark_blocked(&mut self, p: Vec2) {
-        if let Some(k) = self.cell(p) {
-            let base = if self.min_z[k].is_finite() {
-                self.min_z[k]
-            } else {
-                0.0
-            };
-            self.min_z[k] = base;
-            self.lower_ground(k, base);
-            self.max_z[k] = base + 2.0 * paper::OBSTACLE_HEIGHT_M + 1.0;
-            self.second_z[k] = self.max_z[k];
-        }
+        let Some((i, j)) = self.grid(p) else { return };
+        let Some(c) = self.at(i, j) else { return };
+        let Some(tile) = self.tile_mut(c) else { return };
+        let base = if tile.min_z[c.at].is_finite() {
+            tile.min_z[c.at]
+        } else {
+            0.0
+        };
+        tile.min_z[c.at] = base;
+        tile.max_z[c.at] = base + 2.0 * paper::OBSTACLE_HEIGHT_M + 1.0;
+        self.lower_ground(i, j, base);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_wall_beside_seen_ground_is_an_obstacle_across_a_tile_edge() {
+        let mut map = HeightMap::new(Vec2::ZERO, 40.0);
+        // Tiles are 16 m: x = -24 m is a tile edge (the map starts at -40 m).
+        let ground = Vec2::new(-24.3, 5.0);
+        let wall = Vec2::new(-23.8, 5.0);
+        assert_eq!(map.state(wall), CellState::Unknown);
+        map.add_point(ground, 0.1);
+        map.add_point(wall, 0.3);
+        assert_eq!(map.state(wall), CellState::Free);
+        map.add_point(wall, 1.2);
+        assert_eq!(map.state(wall), CellState::Obstacle);
+        assert_eq!(map.state(ground), CellState::Free);
+        // Beyond the 5x5 neighbourhood the ground does not count.
+        let far = Vec2::new(-21.0, 5.0);
+        map.add_point(far, 1.2);
+        assert_eq!(map.state(far), CellState::Free);
+        // Outside the map, and never written, it is unknown.
+        assert_eq!(map.state(Vec2::new(100.0, 0.0)), CellState::Unknown);
+        map.mark_blocked(Vec2::new(30.0, 30.0));
+        assert_eq!(map.state(Vec2::new(30.0, 30.0)), CellState::Obstacle);
     }
 }

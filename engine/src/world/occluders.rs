@@ -58,6 +58,8 @@ pub(crate) struct PrimitiveHit {
 #[derive(Clone, Debug)]
 pub(crate) struct Occluders {
     primitives: Vec<Primitive>,
+    /// Each primitive's bounds (min, max), apart from the rest for the walk's quick test.
+    bounds: Vec<[Vec3; 2]>,
     origin_m: Vec2,
     cols: usize,
     rows: usize,
@@ -142,6 +144,7 @@ impl Occluders {
             .map(|p| p.max_m.z)
             .fold(f32::NEG_INFINITY, f32::max);
         Self {
+            bounds: primitives.iter().map(|p| [p.min_m, p.max_m]).collect(),
             primitives,
             origin_m: lo,
             cols,
@@ -224,10 +227,15 @@ impl Occluders {
             if cell.len > 0 && low_z <= cell.top_m {
                 let run = &self.items[cell.start as usize..(cell.start + cell.len) as usize];
                 for &k in run {
-                    let p = &self.primitives[k as usize];
-                    if !slab(origin_m, inv, p.min_m, p.max_m, best_t) {
+                    let Some([lo, hi]) = self.bounds.get(k as usize) else {
+                        continue;
+                    };
+                    if !slab(origin_m, inv, *lo, *hi, best_t) {
                         continue;
                     }
+                    let Some(p) = self.primitives.get(k as usize) else {
+                        continue;
+                    };
                     if let Some(hit) = p.intersect(origin_m, dir) {
                         if hit.distance_m <= best_t {
                             best_t = hit.distance_m;
@@ -256,14 +264,23 @@ impl Occluders {
 }
 
 /// Whether the ray meets the box within `[0, max_t]` (`inv` is the direction's reciprocal).
+/// Plain comparisons, not `min`/`max`: a NaN bound (a zero direction component on a face)
+/// never narrows the interval, so the test passes and the exact test decides.
+#[inline]
 fn slab(origin: Vec3, inv: Vec3, lo: Vec3, hi: Vec3, max_t: f32) -> bool {
-    let a = (lo - origin) * inv;
-    let b = (hi - origin) * inv;
-    let near = a.min(b).max_element().max(0.0);
-    let far = a.max(b).min_element().min(max_t);
-    // NaN (a zero direction component on a face) compares false: treat it as a hit and let
-    // the exact test decide.
-    near <= far || near.is_nan() || far.is_nan()
+    let (mut near, mut far) = (0.0f32, max_t);
+    for k in 0..3 {
+        let a = (lo[k] - origin[k]) * inv[k];
+        let b = (hi[k] - origin[k]) * inv[k];
+        let (a, b) = if a < b { (a, b) } else { (b, a) };
+        if a > near {
+            near = a;
+        }
+        if b < far {
+            far = b;
+        }
+    }
+    near <= far
 }
 
 impl Primitive {

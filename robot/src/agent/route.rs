@@ -66,6 +66,16 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
             }
         }
     };
+    // Each cell's cost, computed once (a cell is the neighbour of up to eight expanded
+    // cells): NaN not yet known, infinity an obstacle.
+    let mut costs = vec![f32::NAN; cols * rows];
+    let mut cost_at = |k: usize| -> Option<f32> {
+        let c = costs.get_mut(k)?;
+        if c.is_nan() {
+            *c = cost_of(centre(k)).unwrap_or(f32::INFINITY);
+        }
+        c.is_finite().then_some(*c)
+    };
     let start = index(from)?;
     let target_free = map.state(to) != CellState::Obstacle;
     let goal_ok = |p: Vec2| {
@@ -85,7 +95,12 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
     });
     let mut expansions = 0;
     let mut reached = None;
+    let mut closed = vec![false; cols * rows];
     while let Some(Node { k, .. }) = open.pop() {
+        // A cell is queued again whenever its cost improves: expand it once, at its best.
+        if std::mem::replace(&mut closed[k], true) {
+            continue;
+        }
         let p = centre(k);
         if goal_ok(p) {
             reached = Some(k);
@@ -112,7 +127,7 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
             }
             let nk = nj as usize * cols + ni as usize;
             let q = centre(nk);
-            let Some(c) = cost_of(q) else { continue };
+            let Some(c) = cost_at(nk) else { continue };
             let step = if di != 0 && dj != 0 {
                 std::f32::consts::SQRT_2
             } else {
@@ -149,7 +164,7 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
                 }
                 let nk = nj as usize * cols + ni as usize;
                 let q = centre(nk);
-                if seen[nk] || !inside(q) || cost_of(q).is_none() {
+                if seen[nk] || !inside(q) || cost_at(nk).is_none() {
                     continue;
                 }
                 seen[nk] = true;

@@ -14,8 +14,9 @@ use std::f32::consts::FRAC_PI_2;
 use std::sync::OnceLock;
 
 use glam::{Quat, Vec2, Vec3};
+use rapier3d::control::KinematicCharacterController;
 use rapier3d::parry::query::RayCast;
-use rapier3d::parry::shape::TriMesh;
+use rapier3d::parry::shape::{Shape as ColliderShape, TriMesh};
 use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, Ray};
 
 pub use uav::{FlyReport, Uav, UavParams};
@@ -24,6 +25,10 @@ pub use ugv::{DriveReport, Ugv, UgvParams};
 use crate::error::{EngineError, Result};
 use crate::scene::terrain::TerrainField;
 use crate::scene::{Scene, Shape, Terrain};
+
+/// How far beyond a body's shape its character controller looks (skin, snapping, step
+/// height), with a margin, metres.
+pub const CONTROLLER_REACH_M: f32 = 0.5;
 
 /// Terrain triangles are laid on this grid, metres.
 pub const TERRAIN_CELL_M: f32 = 2.0;
@@ -263,6 +268,42 @@ impl World {
             .intersect_aabb_conservative(aabb)
             .next()
             .is_some()
+    }
+
+    /// Moves a body under `controller` by `desired` among the objects: the motion it
+    /// makes and whether it ends standing on an object. Where no collider comes within
+    /// reach of the swept box (the body's `half_extent_m` plus [`CONTROLLER_REACH_M`]) the
+    /// controller is not asked: the motion is the commanded one.
+    pub(crate) fn move_body(
+        &self,
+        controller: &KinematicCharacterController,
+        shape: &dyn ColliderShape,
+        centre_m: Vec3,
+        half_extent_m: Vec3,
+        desired: Vec3,
+        dt_s: f32,
+    ) -> (Vec3, bool) {
+        let reach = half_extent_m + Vec3::splat(CONTROLLER_REACH_M);
+        let (lo, hi) = (
+            centre_m.min(centre_m + desired),
+            centre_m.max(centre_m + desired),
+        );
+        if !self.objects_near(lo - reach, hi + reach) {
+            return (desired, false);
+        }
+        let movement = controller.move_shape(
+            dt_s,
+            &self.object_queries(),
+            shape,
+            &Pose::from_translation(centre_m),
+            desired,
+            |_| {},
+        );
+        if movement.translation.is_finite() {
+            (movement.translation, movement.grounded)
+        } else {
+            (Vec3::ZERO, movement.grounded)
+        }
     }
 
     /// The terrain's gradient (dz/dx, dz/dy) at a planar point.

@@ -6,9 +6,9 @@
 
 use glam::{Vec2, Vec3};
 use rapier3d::control::{CharacterLength, KinematicCharacterController};
-use rapier3d::prelude::{Pose, SharedShape};
+use rapier3d::prelude::SharedShape;
 
-use super::ugv::{wrap_angle, CONTROLLER_REACH_M};
+use super::ugv::wrap_angle;
 use super::World;
 
 /// The UAV's body and limits.
@@ -144,26 +144,15 @@ impl Uav {
             self.yaw_rad = wrap_angle(self.yaw_rad + err.clamp(-max, max));
         }
         let desired = horizontal.extend(vertical);
-        let p = self.position_m;
-        let reach = Vec3::splat(self.params.radius_m + CONTROLLER_REACH_M);
-        let moved = if world.objects_near(p.min(p + desired) - reach, p.max(p + desired) + reach) {
-            let movement = self.controller.move_shape(
-                dt,
-                &world.object_queries(),
-                &*self.shape,
-                &Pose::from_translation(p),
-                desired,
-                |_| {},
-            );
-            if movement.translation.is_finite() {
-                movement.translation
-            } else {
-                Vec3::ZERO
-            }
-        } else {
-            // Nothing within the controller's reach: the motion is the commanded one.
-            desired
-        };
+        let half = Vec3::splat(self.params.radius_m);
+        let (moved, _) = world.move_body(
+            &self.controller,
+            &*self.shape,
+            self.position_m,
+            half,
+            desired,
+            dt,
+        );
         self.position_m += moved;
         // The terrain is not among the controller's colliders: keep the body above it.
         let floor = world.ground_height_m(self.position_m.truncate()) + self.params.radius_m;

@@ -9,7 +9,7 @@
 
 use glam::{Vec2, Vec3};
 use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
-use rapier3d::prelude::{Pose, SharedShape};
+use rapier3d::prelude::SharedShape;
 
 use super::World;
 
@@ -71,10 +71,6 @@ const GROUND_CLEARANCE_M: f32 = 0.02;
 
 /// Objects closer below the foot than this are stepped down onto, metres.
 const SNAP_M: f32 = 0.35;
-
-/// Beyond its shape, farther than the controller looks (skin, snapping, step height),
-/// metres.
-pub(super) const CONTROLLER_REACH_M: f32 = 0.5;
 
 /// A foot this close above the terrain stands on it, metres.
 const ON_TERRAIN_M: f32 = 0.05;
@@ -180,32 +176,14 @@ impl Ugv {
             -2.0 * dt
         };
         let desired = step.extend(dz);
-        let centre = self.position_m + self.centre_offset();
-        let reach = Vec3::new(
+        let half = Vec3::new(
             self.params.radius_m,
             self.params.radius_m,
             self.params.radius_m + self.params.half_segment_m,
-        ) + Vec3::splat(CONTROLLER_REACH_M);
-        let (lo, hi) = (centre.min(centre + desired), centre.max(centre + desired));
-        let (mut moved, on_object) = if world.objects_near(lo - reach, hi + reach) {
-            let movement = self.controller.move_shape(
-                dt,
-                &world.object_queries(),
-                &*self.shape,
-                &Pose::from_translation(centre),
-                desired,
-                |_| {},
-            );
-            let moved = if movement.translation.is_finite() {
-                movement.translation
-            } else {
-                Vec3::ZERO
-            };
-            (moved, movement.grounded)
-        } else {
-            // Nothing within the controller's reach: the motion is the commanded one.
-            (desired, false)
-        };
+        );
+        let centre = self.position_m + self.centre_offset();
+        let (mut moved, on_object) =
+            world.move_body(&self.controller, &*self.shape, centre, half, desired, dt);
         // Never below the terrain (a lift of millimetres on a rise).
         let next = self.position_m + moved;
         let ground = world.ground_height_m(next.truncate()) + GROUND_CLEARANCE_M;

@@ -245,6 +245,7 @@ fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage
         intrinsics: k,
         pose: *pose,
         depth_m: Arc::from(depth),
+        sigma_k_per_m: 0.0,
     }
 }
 

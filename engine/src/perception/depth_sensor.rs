@@ -89,6 +89,7 @@ pub fn sense(frame: &Frame, noise: &DepthNoise, seed: u64) -> DepthImage {
         intrinsics: frame.intrinsics,
         pose: frame.pose,
         depth_m,
+        sigma_k_per_m: noise.k_per_m,
     }
 }
 

@@ -3,6 +3,11 @@
 //! obstacle when its highest point stands more than 0.4 m above the local ground (the
 //! lowest point seen in its 5x5 neighbourhood).
 //!
+//! Only returns the sensor states accurate to a quarter of the obstacle height count
+//! (`DepthImage::sigma_at_m`): a stereo camera's error grows with the square of depth
+//! (0.5 m at 5 m for the full stack's), and the extremes of noisier returns raise walls and
+//! dig pits on open ground. Lite's depth is exact and counts to the full range.
+//!
 //! The map covers the whole search area but stores it in 16 m tiles allocated on first
 //! write: a robot sees a small part of the area, and a mission starts without touching
 //! megabytes it may never use.
@@ -22,6 +27,10 @@ pub enum CellState {
     /// Seen, taller than the obstacle threshold above the local ground.
     Obstacle,
 }
+
+/// Returns whose stated error exceeds this are left out, metres: a quarter of the obstacle
+/// height (a cell's local ground is the lowest of 25 cells, about two sigma low).
+pub const MAX_SIGMA_M: f32 = 0.25 * paper::OBSTACLE_HEIGHT_M;
 
 /// Cells along a tile's side.
 const TILE: usize = 32;
@@ -118,6 +127,10 @@ impl HeightMap {
                     continue;
                 };
                 if eye.distance(p) > max_range_m {
+                    continue;
+                }
+                let z_cam = depth.depth_at(u, v).unwrap_or(f32::INFINITY);
+                if depth.sigma_at_m(z_cam) > MAX_SIGMA_M {
                     continue;
                 }
                 self.add_point(p.truncate(), p.z);

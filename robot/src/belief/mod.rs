@@ -262,6 +262,7 @@ mod tests {
             intrinsics: k,
             pose,
             depth_m: Arc::from(depth),
+            sigma_k_per_m: 0.0,
         }
     }
 

@@ -16,9 +16,17 @@ pub struct DepthImage {
     pub pose: CameraPose,
     /// z-depth per pixel, metres; 0 = no return.
     pub depth_m: Arc<[f32]>,
+    /// The sensor's stated error, sigma_z = k z^2, per metre (0 for an exact sensor): what
+    /// the robot's calibration says of its camera, not the error of any one image.
+    pub sigma_k_per_m: f32,
 }
 
 impl DepthImage {
+    /// The stated z-error at z-depth `z_m`, metres.
+    pub fn sigma_at_m(&self, z_m: f32) -> f32 {
+        self.sigma_k_per_m * z_m * z_m
+    }
+
     /// Width in pixels.
     pub fn width(&self) -> u32 {
         self.intrinsics.width_px

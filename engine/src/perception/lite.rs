@@ -154,26 +154,25 @@ impl LiteDetector {
             {
                 continue;
             }
-            // Visible samples up the object's axis give the visible part of its height.
-            let (mut z_lo, mut z_hi) = (f32::INFINITY, f32::NEG_INFINITY);
+            // Visible samples up the object's axis give the visible part of its height:
+            // the lowest visible sample from below, the highest from above (the ones
+            // between do not change it, so they are not cast).
             let step = e.height_m / HEIGHT_SAMPLES as f32;
-            for s in 0..HEIGHT_SAMPLES {
-                let z = step * (s as f32 + 0.5);
-                let p = e.base_m + Vec3::Z * z;
-                let Some((px, _)) = project(pose, intrinsics, p) else {
-                    continue;
-                };
-                if px.x < 0.0 || px.y < 0.0 || px.x >= image.0 || px.y >= image.1 {
-                    continue;
-                }
-                if world.line_of_sight_fast(eye, p, Some(e.id)) {
-                    z_lo = z_lo.min(z - 0.5 * step);
-                    z_hi = z_hi.max(z + 0.5 * step);
-                }
-            }
-            if z_lo > z_hi {
+            let visible = |s: usize| {
+                let p = e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
+                project(pose, intrinsics, p).is_some_and(|(px, _)| {
+                    px.x >= 0.0 && px.y >= 0.0 && px.x < image.0 && px.y < image.1
+                }) && world.line_of_sight_fast(eye, p, Some(e.id))
+            };
+            let Some(lowest) = (0..HEIGHT_SAMPLES).find(|s| visible(*s)) else {
                 continue;
-            }
+            };
+            let highest = (lowest + 1..HEIGHT_SAMPLES)
+                .rev()
+                .find(|s| visible(*s))
+                .unwrap_or(lowest);
+            let z_lo = step * (lowest as f32 + 0.5) - 0.5 * step;
+            let z_hi = step * (highest as f32 + 0.5) + 0.5 * step;
             // The box is the projection of the visible slab of the object's bounds: its
             // height from the side, its footprint from above.
             let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));

@@ -8,6 +8,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{EngineError, Result};
 use crate::rng::Rng;
 
+/// The largest terrain half side a scene may have, metres: the renderer's terrain chunks,
+/// the physics mesh and the robots' maps are all sized by it.
+pub const MAX_HALF_EXTENT_M: f32 = 2000.0;
+
 /// One sine component of the terrain.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TerrainWave {
@@ -139,6 +143,17 @@ impl Terrain {
                 "must be a positive number",
             ));
         }
+        if self.half_extent_m > MAX_HALF_EXTENT_M {
+            return Err(EngineError::invalid(
+                context,
+                "terrain.half_extent_m",
+                self.half_extent_m,
+                format!(
+                    "must be at most {MAX_HALF_EXTENT_M} m (a {:.0} km square)",
+                    MAX_HALF_EXTENT_M / 500.0
+                ),
+            ));
+        }
         for (i, w) in self.waves.iter().enumerate() {
             let finite = w.direction_rad.is_finite()
                 && w.amplitude_m.is_finite()
@@ -179,6 +194,18 @@ mod tests {
             }
         }
         assert_eq!(Terrain::flat(10.0).field().height_at(Vec2::ONE), 0.0);
+    }
+
+    #[test]
+    fn a_bad_or_oversized_extent_is_rejected_by_name() {
+        for half in [0.0, -3.0, f32::NAN, 2500.0] {
+            let err = Terrain::flat(half).validate("scene.json");
+            let text = err.map_or_else(|e| e.to_string(), |()| String::new());
+            assert!(text.contains("terrain.half_extent_m"), "{half}: {text}");
+        }
+        assert!(Terrain::flat(MAX_HALF_EXTENT_M)
+            .validate("scene.json")
+            .is_ok());
     }
 
     #[test]

@@ -7,13 +7,16 @@ use glam::{Vec2, Vec3};
 
 use crate::scene::terrain::TerrainField;
 
-/// Raster spacing, metres.
+/// Raster spacing, metres (coarser only for terrains wider than [`MAX_SAMPLES`] metres).
 const SPACING_M: f32 = 1.0;
+/// Samples along a side at most (16 MB of heights).
+const MAX_SAMPLES: usize = 2048;
 
 /// The terrain's heights on a square raster.
 #[derive(Clone, Debug)]
 pub(crate) struct GroundRaster {
     half_m: f32,
+    spacing_m: f32,
     n: usize,
     heights_m: Vec<f32>,
     /// The highest sample, metres.
@@ -25,11 +28,12 @@ pub(crate) struct GroundRaster {
 impl GroundRaster {
     /// Samples `field` over the square of half side `half_m`.
     pub(crate) fn new(field: &TerrainField, half_m: f32) -> Self {
-        let n = ((2.0 * half_m / SPACING_M).ceil() as usize).clamp(1, 8192) + 1;
+        let spacing_m = SPACING_M.max(2.0 * half_m / MAX_SAMPLES as f32);
+        let n = ((2.0 * half_m / spacing_m).ceil() as usize).clamp(1, MAX_SAMPLES) + 1;
         let mut heights_m = Vec::with_capacity(n * n);
         for j in 0..n {
             for i in 0..n {
-                let p = Vec2::new(i as f32, j as f32) * SPACING_M - Vec2::splat(half_m);
+                let p = Vec2::new(i as f32, j as f32) * spacing_m - Vec2::splat(half_m);
                 heights_m.push(field.height_at(p));
             }
         }
@@ -37,6 +41,7 @@ impl GroundRaster {
         let bottom_m = heights_m.iter().copied().fold(f32::INFINITY, f32::min);
         Self {
             half_m,
+            spacing_m,
             n,
             heights_m,
             top_m,
@@ -48,8 +53,8 @@ impl GroundRaster {
     fn locate(&self, p: Vec2) -> (usize, usize, Vec2) {
         let last = (self.n - 2) as f32;
         // Clamped to the raster first, so truncation is the floor (no libm call).
-        let g =
-            ((p + Vec2::splat(self.half_m)) / SPACING_M).clamp(Vec2::ZERO, Vec2::splat(last + 1.0));
+        let g = ((p + Vec2::splat(self.half_m)) / self.spacing_m)
+            .clamp(Vec2::ZERO, Vec2::splat(last + 1.0));
         let (i, j) = (
             (g.x as usize).min(self.n - 2),
             (g.y as usize).min(self.n - 2),
@@ -82,8 +87,8 @@ impl GroundRaster {
         }
         let (i, j, f) = self.locate(p);
         let [h00, h10, h01, h11] = self.corners(i, j);
-        let dx = ((h10 - h00) * (1.0 - f.y) + (h11 - h01) * f.y) / SPACING_M;
-        let dy = ((h01 - h00) * (1.0 - f.x) + (h11 - h10) * f.x) / SPACING_M;
+        let dx = ((h10 - h00) * (1.0 - f.y) + (h11 - h01) * f.y) / self.spacing_m;
+        let dy = ((h01 - h00) * (1.0 - f.x) + (h11 - h10) * f.x) / self.spacing_m;
         Vec3::new(-dx, -dy, 1.0).normalize()
     }
 }
@@ -107,5 +112,21 @@ mod tests {
         }
         assert!(worst < 0.01, "worst {worst} m");
         assert!(worst > 0.0, "the raster should interpolate, not copy");
+    }
+
+    #[test]
+    fn a_huge_terrain_gets_a_coarser_raster_that_still_covers_it() {
+        let terrain = Terrain::random(&mut Rng::new(3, "terrain"), 5000.0, 1.0, [300.0, 800.0], 3);
+        let field = terrain.field();
+        let raster = GroundRaster::new(&field, 5000.0);
+        assert!(raster.heights_m.len() <= (MAX_SAMPLES + 1) * (MAX_SAMPLES + 1));
+        for p in [
+            Vec2::new(4900.0, -4900.0),
+            Vec2::new(-4999.0, 4999.0),
+            Vec2::ZERO,
+        ] {
+            let err = (raster.height_at(p) - field.height_at(p)).abs();
+            assert!(err < 0.05, "{p}: {err} m");
+        }
     }
 }

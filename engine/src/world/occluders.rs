@@ -12,6 +12,8 @@ use crate::scene::{Scene, Shape};
 
 /// Planar grid cell, metres: about a tree crown's width.
 const CELL_M: f32 = 2.5;
+/// Cells along a side at most (coarser cells for areas wider than 2.5 km).
+const MAX_CELLS: usize = 1024;
 
 /// Directions closer than this to a plane count as parallel to it.
 const PARALLEL: f32 = 1e-9;
@@ -57,6 +59,8 @@ pub(crate) struct PrimitiveHit {
 /// The solid parts of a scene in a planar grid, for analytic ray casts.
 #[derive(Clone, Debug)]
 pub(crate) struct Occluders {
+    /// Grid cell side, metres.
+    cell_m: f32,
     primitives: Vec<Primitive>,
     /// Each primitive's bounds (min, max), apart from the rest for the walk's quick test.
     bounds: Vec<[Vec3; 2]>,
@@ -115,12 +119,13 @@ impl Occluders {
             ),
             |(lo, hi), p| (lo.min(p.min_m.truncate()), hi.max(p.max_m.truncate())),
         );
-        let cols = (((hi.x - lo.x) / CELL_M).ceil() as usize).clamp(1, 4096);
-        let rows = (((hi.y - lo.y) / CELL_M).ceil() as usize).clamp(1, 4096);
+        let cell_m = CELL_M.max((hi - lo).max_element() / MAX_CELLS as f32);
+        let cols = (((hi.x - lo.x) / cell_m).ceil() as usize).clamp(1, MAX_CELLS);
+        let rows = (((hi.y - lo.y) / cell_m).ceil() as usize).clamp(1, MAX_CELLS);
         let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); cols * rows];
         let mut tops = vec![f32::NEG_INFINITY; cols * rows];
         let cell_of =
-            |x: f32, n: usize, o: f32| (((x - o) / CELL_M).floor().max(0.0) as usize).min(n - 1);
+            |x: f32, n: usize, o: f32| (((x - o) / cell_m).floor().max(0.0) as usize).min(n - 1);
         for (k, p) in primitives.iter().enumerate() {
             for j in cell_of(p.min_m.y, rows, lo.y)..=cell_of(p.max_m.y, rows, lo.y) {
                 for i in cell_of(p.min_m.x, cols, lo.x)..=cell_of(p.max_m.x, cols, lo.x) {
@@ -144,6 +149,7 @@ impl Occluders {
             .map(|p| p.max_m.z)
             .fold(f32::NEG_INFINITY, f32::max);
         Self {
+            cell_m,
             bounds: primitives.iter().map(|p| [p.min_m, p.max_m]).collect(),
             primitives,
             origin_m: lo,
@@ -161,7 +167,7 @@ impl Occluders {
             return None;
         }
         // Clip to the grid's planar bounds and below the highest primitive.
-        let size = Vec2::new(self.cols as f32, self.rows as f32) * CELL_M;
+        let size = Vec2::new(self.cols as f32, self.rows as f32) * self.cell_m;
         let (mut t0, mut t1) = (0.0f32, max_m);
         for axis in 0..2 {
             let (o, d, lo) = (origin_m[axis], dir[axis], self.origin_m[axis]);
@@ -190,7 +196,8 @@ impl Occluders {
 
         // Walk the cells from t0.
         let start = origin_m + dir * t0;
-        let local = (start.truncate() - self.origin_m) / CELL_M;
+        let cell_m = self.cell_m;
+        let local = (start.truncate() - self.origin_m) / cell_m;
         let mut i = (local.x.floor().max(0.0) as usize).min(self.cols - 1) as isize;
         let mut j = (local.y.floor().max(0.0) as usize).min(self.rows - 1) as isize;
         let step = |d: f32| if d > 0.0 { 1isize } else { -1 };
@@ -199,7 +206,7 @@ impl Occluders {
             if d.abs() < PARALLEL {
                 f32::INFINITY
             } else {
-                let edge = lo + (cell + isize::from(s > 0)) as f32 * CELL_M;
+                let edge = lo + (cell + isize::from(s > 0)) as f32 * cell_m;
                 (edge - o) / d
             }
         };
@@ -208,12 +215,12 @@ impl Occluders {
         let dtx = if dir.x.abs() < PARALLEL {
             f32::INFINITY
         } else {
-            CELL_M / dir.x.abs()
+            cell_m / dir.x.abs()
         };
         let dty = if dir.y.abs() < PARALLEL {
             f32::INFINITY
         } else {
-            CELL_M / dir.y.abs()
+            cell_m / dir.y.abs()
         };
         let inv = dir.recip();
 

@@ -16,13 +16,6 @@ pub struct StageTimes {
     pub agents_s: f64,
 }
 
-impl StageTimes {
-    /// All stages together, seconds.
-    pub fn total_s(&self) -> f64 {
-        self.setup_s + self.physics_s + self.sensing_s + self.agents_s
-    }
-}
-
 impl AddAssign for StageTimes {
     fn add_assign(&mut self, other: Self) {
         self.setup_s += other.setup_s;

@@ -171,6 +171,8 @@ impl LiteDetector {
                 .rev()
                 .find(|s| visible(*s))
                 .unwrap_or(lowest);
+            // The sample's height minus half a step, in the same float operations as
+            // ever, so boxes (and event logs) stay bit for bit what they were.
             let z_lo = step * (lowest as f32 + 0.5) - 0.5 * step;
             let z_hi = step * (highest as f32 + 0.5) + 0.5 * step;
             // The box is the projection of the visible slab of the object's bounds: its

@@ -65,6 +65,7 @@ impl World {
     /// Builds colliders for the terrain and every solid part of every entity.
     pub fn from_scene(scene: &Scene) -> Result<Self> {
         let mut physics = PhysicsWorld::default();
+        let terrain_field = scene.terrain.field();
         let mut collider_count = 1;
         for entity in &scene.entities {
             for part in entity.parts.iter().filter(|p| p.solid) {
@@ -92,10 +93,10 @@ impl World {
         Ok(Self {
             physics,
             terrain: scene.terrain.clone(),
-            terrain_field: scene.terrain.field(),
+            ground: ground::GroundRaster::new(&terrain_field, scene.terrain.half_extent_m),
+            terrain_field,
             terrain_mesh: OnceLock::new(),
             occluders: occluders::Occluders::from_scene(scene),
-            ground: ground::GroundRaster::new(&scene.terrain.field(), scene.terrain.half_extent_m),
             max_slope: scene
                 .terrain
                 .waves
@@ -106,7 +107,8 @@ impl World {
         })
     }
 
-    /// How many colliders the world holds (terrain included).
+    /// How many colliders the world holds, the terrain counted as one (its mesh is built
+    /// only for exact ray casts).
     pub fn collider_count(&self) -> usize {
         self.collider_count
     }

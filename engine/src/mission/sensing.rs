@@ -55,6 +55,9 @@ pub(crate) enum Stage {
         targets: Vec<(u32, Vec3, f32, f32, f32)>,
         confusers: Vec<Vec3>,
         intrinsics: Intrinsics,
+        /// Each robot's last depth image: the world is static, so a camera that has not
+        /// moved sees exactly what it saw (a hovering UAV, a robot holding at a site).
+        last_depth: [Option<DepthImage>; 2],
     },
 }
 
@@ -127,6 +130,7 @@ impl Stage {
                     targets,
                     confusers,
                     intrinsics: Intrinsics::PAPER,
+                    last_depth: [None, None],
                 }
             }
         })
@@ -178,12 +182,17 @@ impl Stage {
                 targets,
                 confusers,
                 intrinsics,
+                last_depth,
             } => {
                 let k = *intrinsics;
-                let mk = |i: usize, detectors: &mut [LiteDetector; 2], rng: &mut Rng| {
+                let mut mk = |i: usize, detectors: &mut [LiteDetector; 2], rng: &mut Rng| {
                     let pose = poses[i];
                     let detections = detectors[i].detect(world, &pose, &k, goal);
-                    let depth = lite_depth(world, &pose, &k);
+                    let depth = match &last_depth[i] {
+                        Some(d) if d.pose == pose => d.clone(),
+                        _ => lite_depth(world, &pose, &k),
+                    };
+                    last_depth[i] = Some(depth.clone());
                     let verdict = verify[i]
                         .map(|p| lite_verify(world, &pose, &k, p, targets, confusers, rng));
                     Sensed {
@@ -235,9 +244,9 @@ fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage
             let d_cam = pixel_ray_camera(&k, Vec2::new(u as f32 + 0.5, v as f32 + 0.5));
             let d = Vec3::from(m * glam::Vec3A::from(d_cam));
             let len = d.length();
-            if let Some(hit) = world.cast_ray_fast(eye, d / len, 80.0 * len) {
+            if let Some(range_m) = world.range_fast(eye, d / len, 80.0 * len) {
                 // z-depth: the range along the unnormalized ray whose z component is 1.
-                depth[(v * k.width_px + u) as usize] = hit.distance_m / len;
+                depth[(v * k.width_px + u) as usize] = range_m / len;
             }
         }
     }

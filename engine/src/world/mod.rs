@@ -26,9 +26,13 @@ use crate::error::{EngineError, Result};
 use crate::scene::terrain::TerrainField;
 use crate::scene::{Scene, Shape, Terrain};
 
-/// How far beyond a body's shape its character controller looks (skin, snapping, step
-/// height), with a margin, metres.
-pub const CONTROLLER_REACH_M: f32 = 0.5;
+/// How far beyond a body's swept shape its character controller looks, with a margin,
+/// metres. Rapier's controller first asks for contacts within its ground prediction (its
+/// offset plus 0.05 m: 0.07 m for the UGV, 0.10 m for the UAV) and casts the shape along the
+/// motion to within its offset; it probes for steps and snaps to the ground only after one
+/// of those found something. With nothing that close, its answer is the commanded motion,
+/// not grounded: exactly what [`World::move_body`] returns without asking it.
+pub const CONTROLLER_REACH_M: f32 = 0.15;
 
 /// Terrain triangles are laid on this grid, metres.
 pub const TERRAIN_CELL_M: f32 = 2.0;
@@ -182,7 +186,41 @@ impl World {
     /// interpolation error (centimetres).
     pub fn cast_ray_fast(&self, origin_m: Vec3, direction: Vec3, max_m: f32) -> Option<RayHit> {
         let dir = direction.try_normalize()?;
-        if !origin_m.is_finite() || !max_m.is_finite() {
+        match self.nearest_fast(origin_m, dir, max_m)? {
+            (distance_m, Some(hit)) => Some(RayHit {
+                distance_m,
+                point_m: origin_m + dir * distance_m,
+                normal: hit.normal,
+                entity_id: Some(hit.entity_id),
+            }),
+            (t, None) => {
+                let p = origin_m + dir * t;
+                Some(RayHit {
+                    distance_m: t,
+                    point_m: p,
+                    normal: self.ground.normal_at(p.truncate()),
+                    entity_id: None,
+                })
+            }
+        }
+    }
+
+    /// The distance to what [`World::cast_ray_fast`] would hit, and nothing else (a depth
+    /// pixel needs no normal or entity).
+    pub fn range_fast(&self, origin_m: Vec3, direction: Vec3, max_m: f32) -> Option<f32> {
+        let dir = direction.try_normalize()?;
+        self.nearest_fast(origin_m, dir, max_m).map(|(t, _)| t)
+    }
+
+    /// The nearest object or terrain hit along the unit ray `dir`: its distance, and the
+    /// object (`None` for the terrain).
+    fn nearest_fast(
+        &self,
+        origin_m: Vec3,
+        dir: Vec3,
+        max_m: f32,
+    ) -> Option<(f32, Option<occluders::PrimitiveHit>)> {
+        if !origin_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
             return None;
         }
         // Nothing is met below the terrain's lowest point: the walk among the objects
@@ -192,24 +230,9 @@ impl World {
             limit = limit.min((self.ground.bottom_m - origin_m.z) / dir.z);
         }
         let object = self.occluders.cast(origin_m, dir, limit);
-        let ground = self.terrain_hit(origin_m, dir, object.map_or(max_m, |h| h.distance_m));
-        match (object.filter(|_| ground.is_none()), ground) {
-            (Some(hit), _) => Some(RayHit {
-                distance_m: hit.distance_m,
-                point_m: origin_m + dir * hit.distance_m,
-                normal: hit.normal,
-                entity_id: Some(hit.entity_id),
-            }),
-            (None, Some(t)) => {
-                let p = origin_m + dir * t;
-                Some(RayHit {
-                    distance_m: t,
-                    point_m: p,
-                    normal: self.ground.normal_at(p.truncate()),
-                    entity_id: None,
-                })
-            }
-            (None, None) => None,
+        match self.terrain_hit(origin_m, dir, object.map_or(max_m, |h| h.distance_m)) {
+            Some(t) => Some((t, None)),
+            None => object.map(|hit| (hit.distance_m, Some(hit))),
         }
     }
 
@@ -293,6 +316,18 @@ impl World {
         if !self.objects_near(lo - reach, hi + reach) {
             return (desired, false);
         }
+        self.ask_controller(controller, shape, centre_m, desired, dt_s)
+    }
+
+    /// The character controller's own answer, with no shortcut.
+    fn ask_controller(
+        &self,
+        controller: &KinematicCharacterController,
+        shape: &dyn ColliderShape,
+        centre_m: Vec3,
+        desired: Vec3,
+        dt_s: f32,
+    ) -> (Vec3, bool) {
         let movement = controller.move_shape(
             dt_s,
             &self.object_queries(),
@@ -363,4 +398,62 @@ fn terrain_mesh(terrain: &Terrain) -> Result<TriMesh> {
         }
     }
     TriMesh::new(vertices, indices).map_err(|e| EngineError::World(format!("terrain mesh: {e:?}")))
+}
+
+/// For the bodies' tests: how to probe a body's controller.
+#[cfg(test)]
+pub(crate) struct SkipProbe {
+    /// The body's half extents about its centre, metres.
+    pub half_extent_m: Vec3,
+    /// Range of heights of the body's bottom above the terrain, metres.
+    pub lift_m: (f32, f32),
+    /// Longest step tried, metres.
+    pub max_step_m: f32,
+    /// Moves tried.
+    pub samples: usize,
+}
+
+/// For the bodies' tests: moves bodies from random points beside the scene's solid parts
+/// by random steps, and checks that wherever [`World::move_body`] skips the controller the
+/// controller itself would have answered the same, bit for bit. Returns how many moves
+/// were skipped and how many were asked.
+#[cfg(test)]
+pub(crate) fn check_controller_skip(
+    world: &World,
+    scene: &Scene,
+    controller: &KinematicCharacterController,
+    shape: &dyn ColliderShape,
+    probe: &SkipProbe,
+) -> (usize, usize) {
+    let mut rng = crate::rng::Rng::new(11, "controller skip");
+    let parts: Vec<Vec3> = scene
+        .entities
+        .iter()
+        .flat_map(|e| e.parts.iter().filter(|p| p.solid).map(|p| p.centre_m))
+        .collect();
+    let half = probe.half_extent_m;
+    let (mut skipped, mut asked) = (0, 0);
+    for _ in 0..probe.samples {
+        let Some(&part) = parts.get(rng.range_usize(0, parts.len().saturating_sub(1))) else {
+            break;
+        };
+        let offset = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU)) * rng.range(0.3, 3.0);
+        let xy = part.truncate() + offset;
+        let lift = rng.range(probe.lift_m.0, probe.lift_m.1);
+        let centre = xy.extend(world.ground_height_m(xy) + lift + half.z);
+        let step = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU))
+            * rng.range(0.0, probe.max_step_m);
+        let desired = step.extend(rng.range(-0.3, 0.3) * probe.max_step_m);
+        let shortcut = world.move_body(controller, shape, centre, half, desired, 0.1);
+        let answer = world.ask_controller(controller, shape, centre, desired, 0.1);
+        let reach = half + Vec3::splat(CONTROLLER_REACH_M);
+        let (lo, hi) = (centre.min(centre + desired), centre.max(centre + desired));
+        if world.objects_near(lo - reach, hi + reach) {
+            asked += 1;
+        } else {
+            skipped += 1;
+            assert_eq!(shortcut, answer, "at {centre} moving {desired}");
+        }
+    }
+    (skipped, asked)
 }

@@ -224,7 +224,9 @@ impl Occluders {
         };
         let inv = dir.recip();
 
-        let mut best: Option<PrimitiveHit> = None;
+        // The nearest hit so far: distance, primitive, normal in the primitive's frame
+        // (turned into the world frame once, for the winner).
+        let mut best: Option<(f32, usize, Vec3)> = None;
         let mut best_t = t1;
         let mut enter = t0;
         loop {
@@ -243,10 +245,10 @@ impl Occluders {
                     let Some(p) = self.primitives.get(k as usize) else {
                         continue;
                     };
-                    if let Some(hit) = p.intersect(origin_m, dir) {
-                        if hit.distance_m <= best_t {
-                            best_t = hit.distance_m;
-                            best = Some(hit);
+                    if let Some((t, n)) = p.intersect(origin_m, dir) {
+                        if t <= best_t {
+                            best_t = t;
+                            best = Some((t, k as usize, n));
                         }
                     }
                 }
@@ -266,7 +268,13 @@ impl Occluders {
                 break;
             }
         }
-        best
+        let (distance_m, k, n) = best?;
+        let p = self.primitives.get(k)?;
+        Some(PrimitiveHit {
+            distance_m,
+            normal: p.part_from_world.transpose() * n,
+            entity_id: p.entity_id,
+        })
     }
 }
 
@@ -291,27 +299,24 @@ fn slab(origin: Vec3, inv: Vec3, lo: Vec3, hi: Vec3, max_t: f32) -> bool {
 }
 
 impl Primitive {
-    /// The exact hit of the unit ray with this primitive, if any.
-    fn intersect(&self, origin_m: Vec3, dir: Vec3) -> Option<PrimitiveHit> {
+    /// The exact hit of the unit ray with this primitive, if any: its distance and the
+    /// outward normal in the primitive's own frame.
+    #[inline]
+    fn intersect(&self, origin_m: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
         let o = self.part_from_world * (origin_m - self.centre_m);
         let d = self.part_from_world * dir;
-        let (t, n) = match self.kind {
-            Kind::Cuboid { half_m } => cuboid(o, d, half_m)?,
-            Kind::Sphere { radius_m } => sphere(o, d, radius_m)?,
+        match self.kind {
+            Kind::Cuboid { half_m } => cuboid(o, d, half_m),
+            Kind::Sphere { radius_m } => sphere(o, d, radius_m),
             Kind::Cylinder {
                 radius_m,
                 half_height_m,
-            } => cylinder(o, d, radius_m, half_height_m)?,
+            } => cylinder(o, d, radius_m, half_height_m),
             Kind::Cone {
                 radius_m,
                 half_height_m,
-            } => cone(o, d, radius_m, half_height_m)?,
-        };
-        Some(PrimitiveHit {
-            distance_m: t,
-            normal: self.part_from_world.transpose() * n,
-            entity_id: self.entity_id,
-        })
+            } => cone(o, d, radius_m, half_height_m),
+        }
     }
 }
 

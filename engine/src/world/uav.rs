@@ -163,3 +163,37 @@ impl Uav {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Scene, Tier};
+
+    #[test]
+    fn skipping_the_controller_far_from_objects_changes_nothing() {
+        let Ok(scene) = Scene::generate(Tier::Standard, 0) else {
+            panic!("standard scene");
+        };
+        let Ok(world) = World::from_scene(&scene) else {
+            panic!("world");
+        };
+        let uav = Uav::new(&world, Vec2::ZERO, 0.0, UavParams::default());
+        let (skipped, asked) = super::super::check_controller_skip(
+            &world,
+            &scene,
+            &uav.controller,
+            &*uav.shape,
+            &super::super::SkipProbe {
+                half_extent_m: Vec3::splat(uav.params.radius_m),
+                lift_m: (0.5, 8.0),
+                max_step_m: uav.params.max_speed_mps * 0.1,
+                samples: 3000,
+            },
+        );
+        // Both branches are exercised: bodies beside walls and stems and bodies clear of them.
+        assert!(
+            skipped > 300 && asked > 300,
+            "skipped {skipped}, asked {asked}"
+        );
+    }
+}

@@ -238,3 +238,39 @@ pub(crate) fn wrap_angle(a: f32) -> f32 {
     }
     x
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Scene, Tier};
+
+    #[test]
+    fn skipping_the_controller_far_from_objects_changes_nothing() {
+        let Ok(scene) = Scene::generate(Tier::Disaster, 0) else {
+            panic!("disaster scene");
+        };
+        let Ok(world) = World::from_scene(&scene) else {
+            panic!("world");
+        };
+        let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
+        let r = ugv.params.radius_m;
+        let half = Vec3::new(r, r, r + ugv.params.half_segment_m);
+        let (skipped, asked) = super::super::check_controller_skip(
+            &world,
+            &scene,
+            &ugv.controller,
+            &*ugv.shape,
+            &super::super::SkipProbe {
+                half_extent_m: half,
+                lift_m: (GROUND_CLEARANCE_M, GROUND_CLEARANCE_M),
+                max_step_m: 0.15,
+                samples: 3000,
+            },
+        );
+        // Both branches are exercised: bodies beside rubble and bodies clear of it.
+        assert!(
+            skipped > 300 && asked > 300,
+            "skipped {skipped}, asked {asked}"
+        );
+    }
+}

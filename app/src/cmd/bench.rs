@@ -65,6 +65,9 @@ pub struct MissionBench {
     /// Also run the paper's Lite table workload (its three tiers x every method).
     #[arg(long)]
     pub table: bool,
+    /// Run only the Lite table workload (no per-tier section, no GPU).
+    #[arg(long)]
+    pub table_only: bool,
 }
 
 /// Arguments of `heroic bench perception`.
@@ -267,6 +270,11 @@ fn perception(args: &PerceptionBench) -> Result<()> {
 }
 
 fn mission(args: &MissionBench) -> Result<()> {
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if args.table_only {
+        println!("lite episodes run on {workers} threads, one episode per thread at a time");
+        return lite_table(args.lite_seeds, workers);
+    }
     let gpu = Gpu::headless()?;
     println!(
         "mission benchmark: full mode {} s simulated per tier (renderer + rendered detector on {}); lite mode {} episodes per tier (each to success or the budget)\n",
@@ -274,7 +282,6 @@ fn mission(args: &MissionBench) -> Result<()> {
         gpu.describe(),
         args.lite_seeds
     );
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("lite episodes run on {workers} threads, one episode per thread at a time\n");
     println!(
         "{:<10} | {:>14} | {:>14} {:>12} | {:>28}",

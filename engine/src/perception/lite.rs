@@ -154,6 +154,14 @@ impl LiteDetector {
             {
                 continue;
             }
+            // Too small to report even if wholly visible: no box it could give reaches the
+            // calibration's smallest, so its visibility is not cast (the visible slab's box
+            // lies inside the whole object's when every corner is in front of the camera).
+            if box_of(pose, intrinsics, e, 0.0, e.height_m, image)
+                .is_some_and(|b| b.height_px() < calibration::MIN_BOX_PX - 0.01)
+            {
+                continue;
+            }
             // Visible samples up the object's axis give the visible part of its height:
             // the lowest visible sample from below, the highest from above (the ones
             // between do not change it, so they are not cast).
@@ -224,4 +232,38 @@ impl LiteDetector {
         }
         out
     }
+}
+
+/// The image box of an entry's bounds between heights `z_lo` and `z_hi` above its base,
+/// clamped to the image; `None` when a corner is not in front of the camera.
+fn box_of(
+    pose: &CameraPose,
+    intrinsics: &Intrinsics,
+    e: &Entry,
+    z_lo: f32,
+    z_hi: f32,
+    image: (f32, f32),
+) -> Option<PixelBox> {
+    let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+    let w = e.half_width_m;
+    for (dx, dy, z) in [
+        (-w, -w, z_lo),
+        (w, -w, z_lo),
+        (-w, w, z_lo),
+        (w, w, z_lo),
+        (-w, -w, z_hi),
+        (w, -w, z_hi),
+        (-w, w, z_hi),
+        (w, w, z_hi),
+    ] {
+        let (px, _) = project(pose, intrinsics, e.base_m + Vec3::new(dx, dy, z))?;
+        lo = lo.min(px);
+        hi = hi.max(px);
+    }
+    Some(PixelBox {
+        u0: lo.x.max(0.0),
+        v0: lo.y.max(0.0),
+        u1: hi.x.min(image.0),
+        v1: hi.y.min(image.1),
+    })
 }

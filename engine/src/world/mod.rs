@@ -17,7 +17,7 @@ use glam::{Quat, Vec2, Vec3};
 use rapier3d::control::KinematicCharacterController;
 use rapier3d::parry::query::RayCast;
 use rapier3d::parry::shape::{Shape as ColliderShape, TriMesh};
-use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, Ray};
+use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose, Ray, SharedShape};
 
 pub use uav::{FlyReport, Uav, UavParams};
 pub use ugv::{DriveReport, Ugv, UgvParams};
@@ -346,6 +346,58 @@ impl World {
     /// The terrain's gradient (dz/dx, dz/dy) at a planar point.
     pub fn ground_gradient(&self, p: Vec2) -> Vec2 {
         self.terrain.gradient_at(p)
+    }
+}
+
+/// A body's character controller with its shape, and the last question it was asked:
+/// the world is static, so the same question (position, motion, step) has the same
+/// answer, and a body at rest or pressed still against a wall is not asked again.
+#[derive(Clone, Debug)]
+pub(crate) struct Mover {
+    controller: KinematicCharacterController,
+    shape: SharedShape,
+    half_extent_m: Vec3,
+    last: Option<(Vec3, Vec3, f32, (Vec3, bool))>,
+}
+
+impl Mover {
+    /// A mover for `shape` (of half extents `half_extent_m` about its centre).
+    pub(crate) fn new(
+        controller: KinematicCharacterController,
+        shape: SharedShape,
+        half_extent_m: Vec3,
+    ) -> Self {
+        Self {
+            controller,
+            shape,
+            half_extent_m,
+            last: None,
+        }
+    }
+
+    /// [`World::move_body`] for this body, answered from memory when asked again.
+    pub(crate) fn move_by(
+        &mut self,
+        world: &World,
+        centre_m: Vec3,
+        desired: Vec3,
+        dt_s: f32,
+    ) -> (Vec3, bool) {
+        if let Some((c, d, t, answer)) = self.last {
+            if c == centre_m && d == desired && t == dt_s {
+                return answer;
+            }
+        }
+        let answer = world.move_body(
+            &self.controller,
+            &*self.shape,
+            centre_m,
+            self.half_extent_m,
+            desired,
+            dt_s,
+        );
+        self.last = Some((centre_m, desired, dt_s, answer));
+        answer
     }
 }
 

@@ -9,7 +9,7 @@ use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
 use super::ugv::wrap_angle;
-use super::World;
+use super::{Mover, World};
 
 /// The UAV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,8 +61,7 @@ pub struct Uav {
     pub yaw_rad: f32,
     /// Gimbal pitch below the horizon, radians (pi/2 = nadir).
     pub gimbal_decline_rad: f32,
-    controller: KinematicCharacterController,
-    shape: SharedShape,
+    mover: Mover,
 }
 
 impl Uav {
@@ -83,8 +82,11 @@ impl Uav {
             position_m: xy.extend(world.ground_height_m(xy) + params.min_height_agl_m),
             yaw_rad,
             gimbal_decline_rad: std::f32::consts::FRAC_PI_2,
-            controller,
-            shape: SharedShape::ball(params.radius_m),
+            mover: Mover::new(
+                controller,
+                SharedShape::ball(params.radius_m),
+                Vec3::splat(params.radius_m),
+            ),
         }
     }
 
@@ -144,15 +146,7 @@ impl Uav {
             self.yaw_rad = wrap_angle(self.yaw_rad + err.clamp(-max, max));
         }
         let desired = horizontal.extend(vertical);
-        let half = Vec3::splat(self.params.radius_m);
-        let (moved, _) = world.move_body(
-            &self.controller,
-            &*self.shape,
-            self.position_m,
-            half,
-            desired,
-            dt,
-        );
+        let (moved, _) = self.mover.move_by(world, self.position_m, desired, dt);
         self.position_m += moved;
         // The terrain is not among the controller's colliders: keep the body above it.
         let floor = world.ground_height_m(self.position_m.truncate()) + self.params.radius_m;
@@ -181,8 +175,8 @@ mod tests {
         let (skipped, asked) = super::super::check_controller_skip(
             &world,
             &scene,
-            &uav.controller,
-            &*uav.shape,
+            &uav.mover.controller,
+            &*uav.mover.shape,
             &super::super::SkipProbe {
                 half_extent_m: Vec3::splat(uav.params.radius_m),
                 lift_m: (0.5, 8.0),

@@ -11,7 +11,7 @@ use glam::{Vec2, Vec3};
 use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
-use super::World;
+use super::{Mover, World};
 
 /// The UGV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,8 +88,7 @@ pub struct Ugv {
     pub stall_time_s: f32,
     /// Whether the last step ended on the ground.
     pub grounded: bool,
-    controller: KinematicCharacterController,
-    shape: SharedShape,
+    mover: Mover,
 }
 
 impl Ugv {
@@ -115,8 +114,15 @@ impl Ugv {
             heading_rad,
             stall_time_s: 0.0,
             grounded: false,
-            controller,
-            shape: SharedShape::capsule_z(params.half_segment_m, params.radius_m),
+            mover: Mover::new(
+                controller,
+                SharedShape::capsule_z(params.half_segment_m, params.radius_m),
+                Vec3::new(
+                    params.radius_m,
+                    params.radius_m,
+                    params.radius_m + params.half_segment_m,
+                ),
+            ),
         }
     }
 
@@ -176,14 +182,8 @@ impl Ugv {
             -2.0 * dt
         };
         let desired = step.extend(dz);
-        let half = Vec3::new(
-            self.params.radius_m,
-            self.params.radius_m,
-            self.params.radius_m + self.params.half_segment_m,
-        );
         let centre = self.position_m + self.centre_offset();
-        let (mut moved, on_object) =
-            world.move_body(&self.controller, &*self.shape, centre, half, desired, dt);
+        let (mut moved, on_object) = self.mover.move_by(world, centre, desired, dt);
         // Never below the terrain (a lift of millimetres on a rise).
         let next = self.position_m + moved;
         let ground = world.ground_height_m(next.truncate()) + GROUND_CLEARANCE_M;
@@ -258,8 +258,8 @@ mod tests {
         let (skipped, asked) = super::super::check_controller_skip(
             &world,
             &scene,
-            &ugv.controller,
-            &*ugv.shape,
+            &ugv.mover.controller,
+            &*ugv.mover.shape,
             &super::super::SkipProbe {
                 half_extent_m: half,
                 lift_m: (GROUND_CLEARANCE_M, GROUND_CLEARANCE_M),

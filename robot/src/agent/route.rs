@@ -3,7 +3,7 @@
 //! ending at the reachable cell nearest the target within 4.5 m when the target itself is
 //! blocked (a victim behind a wall is reached from outside it).
 
-use std::cmp::Ordering;
+use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use glam::Vec2;
@@ -15,24 +15,11 @@ use crate::paper;
 const MAX_EXPANSIONS: usize = 40_000;
 const CELL: f32 = paper::HEIGHT_MAP_CELL_M;
 
-#[derive(Clone, Copy, PartialEq)]
-struct Node {
-    f: f32,
-    k: usize,
-}
-
-impl Eq for Node {}
-
-impl Ord for Node {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other.f.total_cmp(&self.f).then(other.k.cmp(&self.k))
-    }
-}
-
-impl PartialOrd for Node {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
+/// An open cell's queue key: its f = g + h (never negative, so its bits order as the
+/// float does) above its index, so the queue pops the lowest f, ties to the lowest index,
+/// with one integer comparison.
+fn key(f: f32, k: usize) -> Reverse<u64> {
+    Reverse((u64::from(f.max(0.0).to_bits()) << 32) | (k as u64 & 0xFFFF_FFFF))
 }
 
 /// Whether the straight segment from `a` to `b` crosses an obstacle cell.
@@ -48,7 +35,9 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
     let hi = from.max(to) + Vec2::splat(12.0);
     let cols = ((hi.x - lo.x) / CELL).ceil() as usize + 1;
     let rows = ((hi.y - lo.y) / CELL).ceil() as usize + 1;
-    let centre = |k: usize| lo + (Vec2::new((k % cols) as f32, (k / cols) as f32) + 0.5) * CELL;
+    // Cell (i, j)'s centre; `centre` by index where only the index is at hand.
+    let centre_ij = |i: usize, j: usize| lo + (Vec2::new(i as f32, j as f32) + 0.5) * CELL;
+    let centre = |k: usize| centre_ij(k % cols, k / cols);
     let index = |p: Vec2| -> Option<usize> {
         let g = (p - lo) / CELL;
         (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < cols && (g.y as usize) < rows)
@@ -69,10 +58,10 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
     // Each cell's cost, computed once (a cell is the neighbour of up to eight expanded
     // cells): NaN not yet known, infinity an obstacle.
     let mut costs = vec![f32::NAN; cols * rows];
-    let mut cost_at = |k: usize| -> Option<f32> {
+    let mut cost_at = |k: usize, q: Vec2| -> Option<f32> {
         let c = costs.get_mut(k)?;
         if c.is_nan() {
-            *c = cost_of(centre(k)).unwrap_or(f32::INFINITY);
+            *c = cost_of(q).unwrap_or(f32::INFINITY);
         }
         c.is_finite().then_some(*c)
     };
@@ -89,20 +78,18 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
     let mut parent = vec![usize::MAX; cols * rows];
     let mut open = BinaryHeap::new();
     g[start] = 0.0;
-    open.push(Node {
-        f: from.distance(to),
-        k: start,
-    });
+    open.push(key(from.distance(to), start));
     let mut expansions = 0;
     let mut reached = None;
     let mut closed = vec![false; cols * rows];
-    while let Some(Node { k, .. }) = open.pop() {
+    while let Some(Reverse(top)) = open.pop() {
+        let k = (top & 0xFFFF_FFFF) as usize;
         // A cell is queued again whenever its cost improves: expand it once, at its best.
         if std::mem::replace(&mut closed[k], true) {
             continue;
         }
-        let p = centre(k);
-        if goal_ok(p) {
+        let (ci, cj) = (k % cols, k / cols);
+        if goal_ok(centre_ij(ci, cj)) {
             reached = Some(k);
             break;
         }
@@ -110,7 +97,7 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
         if expansions > MAX_EXPANSIONS {
             break;
         }
-        let (i, j) = ((k % cols) as i64, (k / cols) as i64);
+        let (i, j) = (ci as i64, cj as i64);
         for (di, dj) in [
             (1, 0),
             (-1, 0),
@@ -126,8 +113,8 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
                 continue;
             }
             let nk = nj as usize * cols + ni as usize;
-            let q = centre(nk);
-            let Some(c) = cost_at(nk) else { continue };
+            let q = centre_ij(ni as usize, nj as usize);
+            let Some(c) = cost_at(nk, q) else { continue };
             let step = if di != 0 && dj != 0 {
                 std::f32::consts::SQRT_2
             } else {
@@ -138,10 +125,7 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
             if ng < g[nk] {
                 g[nk] = ng;
                 parent[nk] = k;
-                open.push(Node {
-                    f: ng + q.distance(to),
-                    k: nk,
-                });
+                open.push(key(ng + q.distance(to), nk));
             }
         }
     }
@@ -163,8 +147,8 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
                     continue;
                 }
                 let nk = nj as usize * cols + ni as usize;
-                let q = centre(nk);
-                if seen[nk] || !inside(q) || cost_at(nk).is_none() {
+                let q = centre_ij(ni as usize, nj as usize);
+                if seen[nk] || !inside(q) || cost_at(nk, q).is_none() {
                     continue;
                 }
                 seen[nk] = true;

@@ -62,8 +62,9 @@ pub(crate) struct Occluders {
     /// Grid cell side, metres.
     cell_m: f32,
     primitives: Vec<Primitive>,
-    /// Each primitive's bounds (min, max), apart from the rest for the walk's quick test.
-    bounds: Vec<[Vec3; 2]>,
+    /// The bounds (min, max) of the primitive of each entry of `items`, in the same order,
+    /// so a cell's quick tests read one contiguous run.
+    item_bounds: Vec<[Vec3; 2]>,
     origin_m: Vec2,
     cols: usize,
     rows: usize,
@@ -148,9 +149,14 @@ impl Occluders {
             .iter()
             .map(|p| p.max_m.z)
             .fold(f32::NEG_INFINITY, f32::max);
+        let item_bounds = items
+            .iter()
+            .filter_map(|&k| primitives.get(k as usize))
+            .map(|p| [p.min_m, p.max_m])
+            .collect();
         Self {
             cell_m,
-            bounds: primitives.iter().map(|p| [p.min_m, p.max_m]).collect(),
+            item_bounds,
             primitives,
             origin_m: lo,
             cols,
@@ -234,11 +240,13 @@ impl Occluders {
             let cell = self.cells[j as usize * self.cols + i as usize];
             let low_z = origin_m.z + dir.z * if dir.z < 0.0 { exit } else { enter };
             if cell.len > 0 && low_z <= cell.top_m {
-                let run = &self.items[cell.start as usize..(cell.start + cell.len) as usize];
-                for &k in run {
-                    let Some([lo, hi]) = self.bounds.get(k as usize) else {
-                        continue;
-                    };
+                let run = cell.start as usize..(cell.start + cell.len) as usize;
+                let (Some(items), Some(bounds)) =
+                    (self.items.get(run.clone()), self.item_bounds.get(run))
+                else {
+                    break;
+                };
+                for (&k, [lo, hi]) in items.iter().zip(bounds) {
                     if !slab(origin_m, inv, *lo, *hi, best_t) {
                         continue;
                     }

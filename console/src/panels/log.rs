@@ -175,6 +175,9 @@ pub fn decision_text(d: &AgentEvent) -> String {
         }
         AgentEvent::PlannerTool { tool, detail } => format!("planner: {tool} ({detail})"),
         AgentEvent::Climbed { altitude_m } => format!("climbed to {altitude_m:.1} m"),
+        AgentEvent::SweepPointAbandoned { point_m } => {
+            format!("gave up sweep point ({:.1}, {:.1})", point_m.x, point_m.y)
+        }
         AgentEvent::NuLowered { visible_fraction } => {
             format!("lowered nu to {visible_fraction:.2}")
         }

@@ -387,9 +387,13 @@ impl Mission {
     fn reflex(&mut self, t: f32, events: &mut Vec<Event>) -> Result<()> {
         let poses = [uav_camera(&self.uav), ugv_camera(&self.ugv)];
         let clock = std::time::Instant::now();
-        let sensed = self
-            .stage
-            .sense(&self.world, poses, &self.goal, self.verify)?;
+        let sensed = self.stage.sense(
+            &self.world,
+            poses,
+            &self.goal,
+            self.verify,
+            self.agents.each_ref().map(Agent::depth_read_range_m),
+        )?;
         self.times.sensing_s += clock.elapsed().as_secs_f64();
         let clock = std::time::Instant::now();
         for (i, s) in sensed.into_iter().enumerate() {

@@ -55,9 +55,8 @@ pub(crate) enum Stage {
         targets: Vec<(u32, Vec3, f32, f32, f32)>,
         confusers: Vec<Vec3>,
         intrinsics: Intrinsics,
-        /// Each robot's last depth image: the world is static, so a camera that has not
-        /// moved sees exactly what it saw (a hovering UAV, a robot holding at a site).
-        last_depth: [Option<DepthImage>; 2],
+        /// Each robot's depth at the pose it was last computed at.
+        depth_memo: Box<[Option<DepthMemo>; 2]>,
     },
 }
 
@@ -130,19 +129,22 @@ impl Stage {
                     targets,
                     confusers,
                     intrinsics: Intrinsics::PAPER,
-                    last_depth: [None, None],
+                    depth_memo: Box::new([None, None]),
                 }
             }
         })
     }
 
-    /// Runs both robots' detector stage; `verify[i]` asks robot i's verifier about a point.
+    /// Runs both robots' detector stage; `verify[i]` asks robot i's verifier about a point,
+    /// `read_range_m[i]` is how far robot i's belief reads depth outside its boxes (lite
+    /// depth leaves farther returns out; full depth is the sensor's to its own range).
     pub(crate) fn sense(
         &mut self,
         world: &World,
         poses: [CameraPose; 2],
         goal: &str,
         verify: [Option<Vec3>; 2],
+        read_range_m: [f32; 2],
     ) -> Result<[Sensed; 2]> {
         match self {
             Stage::Full {
@@ -182,17 +184,20 @@ impl Stage {
                 targets,
                 confusers,
                 intrinsics,
-                last_depth,
+                depth_memo,
             } => {
                 let k = *intrinsics;
                 let mut mk = |i: usize, detectors: &mut [LiteDetector; 2], rng: &mut Rng| {
                     let pose = poses[i];
                     let detections = detectors[i].detect(world, &pose, &k, goal);
-                    let depth = match &last_depth[i] {
-                        Some(d) if d.pose == pose => d.clone(),
-                        _ => lite_depth(world, &pose, &k),
-                    };
-                    last_depth[i] = Some(depth.clone());
+                    let depth = lite_depth(
+                        world,
+                        &pose,
+                        &k,
+                        read_range_m[i],
+                        &detections,
+                        &mut depth_memo[i],
+                    );
                     let verdict = verify[i]
                         .map(|p| lite_verify(world, &pose, &k, p, targets, confusers, rng));
                     Sensed {
@@ -230,23 +235,85 @@ impl Stage {
 /// used; this is lite's simplification, the full stack senses all 640x480.
 pub const LITE_DEPTH_PX: (u32, u32) = (12, 9);
 
+/// Returns this far beyond a belief's read range are still cast, metres (a margin over
+/// the rounding of the belief's own range test).
+const READ_RANGE_MARGIN_M: f32 = 1.0;
+
+/// One robot's lite depth at the pose it was last computed at: every pixel's return within
+/// the read range, and the full-range returns of pixels that have sat behind a box. The
+/// world is static, so a camera that has not moved sees exactly this again (a hovering
+/// UAV, a robot holding at a site).
+pub(crate) struct DepthMemo {
+    pose: CameraPose,
+    read_range_m: f32,
+    near: Vec<f32>,
+    far: Vec<Option<f32>>,
+}
+
 /// Lite mode's depth: a coarse image by ray casts against the world's solid primitives
 /// and terrain (walls, rubble and stems occlude as they do), so negative evidence and the
 /// height map see what the camera could. The lite detector's boxes are in the full image's
 /// pixels.
-fn lite_depth(world: &World, pose: &CameraPose, full: &Intrinsics) -> DepthImage {
+///
+/// Only what the belief reads is cast: returns within `read_range_m` everywhere, and to the
+/// sensor's full range behind the detections' boxes (their back-projection); elsewhere a
+/// farther return is left out, as no return. The belief's behaviour is the same as with
+/// every return (`Belief::integrate` reads nothing else), and rays toward the sky or from
+/// a UAV far above stop early.
+fn lite_depth(
+    world: &World,
+    pose: &CameraPose,
+    full: &Intrinsics,
+    read_range_m: f32,
+    detections: &[Detection],
+    memo: &mut Option<DepthMemo>,
+) -> DepthImage {
     let k = full.at_resolution(LITE_DEPTH_PX.0, LITE_DEPTH_PX.1);
+    let (w, h) = (k.width_px as usize, k.height_px as usize);
     let eye = pose.position_m();
-    let mut depth = vec![0.0f32; (k.width_px * k.height_px) as usize];
     let m = pose.world_from_camera.matrix3;
-    for v in 0..k.height_px {
-        for u in 0..k.width_px {
-            let d_cam = pixel_ray_camera(&k, Vec2::new(u as f32 + 0.5, v as f32 + 0.5));
-            let d = Vec3::from(m * glam::Vec3A::from(d_cam));
-            let len = d.length();
-            if let Some(range_m) = world.range_fast(eye, d / len, 80.0 * len) {
-                // z-depth: the range along the unnormalized ray whose z component is 1.
-                depth[(v * k.width_px + u) as usize] = range_m / len;
+    let ray = |p: usize| {
+        let (u, v) = ((p % w) as f32, (p / w) as f32);
+        let d_cam = pixel_ray_camera(&k, Vec2::new(u + 0.5, v + 0.5));
+        let d = Vec3::from(m * glam::Vec3A::from(d_cam));
+        (d, d.length())
+    };
+    // z-depth: the range along the unnormalized ray whose z component is 1.
+    let cast = |p: usize, limit_m: f32| {
+        let (d, len) = ray(p);
+        world
+            .range_fast(eye, d / len, (80.0 * len).min(limit_m))
+            .map_or(0.0, |range_m| range_m / len)
+    };
+    let read_m = if read_range_m.is_finite() && read_range_m > 0.0 {
+        read_range_m + READ_RANGE_MARGIN_M
+    } else {
+        f32::INFINITY
+    };
+    let memo = match memo {
+        Some(m) if m.pose == *pose && m.read_range_m == read_m => m,
+        _ => memo.insert(DepthMemo {
+            pose: *pose,
+            read_range_m: read_m,
+            near: (0..w * h).map(|p| cast(p, read_m)).collect(),
+            far: vec![None; w * h],
+        }),
+    };
+    let mut depth = memo.near.clone();
+    let (sx, sy) = (
+        w as f32 / full.width_px as f32,
+        h as f32 / full.height_px as f32,
+    );
+    let pixel = |x: f32, n: usize| ((x.max(0.0)) as usize).min(n - 1);
+    for det in detections.iter().filter(|d| d.bbox.is_valid()) {
+        let b = det.bbox;
+        for v in pixel(b.v0 * sy, h)..=pixel(b.v1 * sy, h) {
+            for u in pixel(b.u0 * sx, w)..=pixel(b.u1 * sx, w) {
+                let p = v * w + u;
+                // A return within the read range is the nearest at any range.
+                if memo.near[p] == 0.0 {
+                    depth[p] = *memo.far[p].get_or_insert_with(|| cast(p, f32::INFINITY));
+                }
             }
         }
     }

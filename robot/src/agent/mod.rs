@@ -200,6 +200,12 @@ pub enum AgentEvent {
         /// The new visible fraction.
         visible_fraction: f32,
     },
+    /// A sweep point the robot got no closer to for [`SWEEP_PATIENCE_S`] was given up
+    /// (behind rubble or walls the routes cannot see round): the sweep moves on.
+    SweepPointAbandoned {
+        /// The point.
+        point_m: Vec2,
+    },
 }
 
 /// One reflex tick's outputs.
@@ -332,6 +338,9 @@ pub struct Agent {
     /// Last tick the UGV's route ended where it stood, short of a goal it cannot reach
     /// (inside rubble or behind a wall): the goal is given up rather than waited for.
     parked_short: bool,
+    /// The sweep point being made for, the closest the robot has come to it and when it
+    /// last came a metre closer.
+    sweep_progress: Option<(Vec2, f32, f32)>,
     rng: Rng,
     pending_operator: Vec<Message>,
 }
@@ -347,6 +356,10 @@ const HOLD_CAP_S: f32 = 180.0;
 /// While an operator redirect is in force, partner leads farther than this from both the
 /// redirect target and the UGV wait, metres.
 const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
+/// A sweep point the robot has come no metre closer to for this long is given up, seconds:
+/// the routes only know what the robot has seen, and a point behind rubble can hold a robot
+/// at a wall for the rest of a mission.
+pub const SWEEP_PATIENCE_S: f32 = 30.0;
 /// A UGV whose route moves it less than this toward a goal farther than
 /// [`PARKED_SHORT_GOAL_M`] is parked short of it, metres.
 const PARKED_SHORT_STEP_M: f32 = 0.3;
@@ -431,6 +444,7 @@ impl Agent {
             climb_m: 0.0,
             uav_last_stall_s: f32::NEG_INFINITY,
             parked_short: false,
+            sweep_progress: None,
             rng,
             pending_operator: Vec::new(),
             setup,
@@ -450,6 +464,22 @@ impl Agent {
     /// The scale law in force.
     pub fn law(&self) -> &ScaleLaw {
         &self.law
+    }
+
+    /// The radius of this robot's negative evidence, metres: the UAV's R_max, the UGV's
+    /// sensing radius.
+    pub fn sensing_radius_m(&self) -> f32 {
+        if self.setup.robot == Sender::Uav {
+            self.law.r_max_m
+        } else {
+            self.law.ugv_sensing_radius_m
+        }
+    }
+
+    /// The farthest range at which this robot's belief reads depth outside its detections'
+    /// boxes, metres ([`crate::belief::depth_read_range_m`]).
+    pub fn depth_read_range_m(&self) -> f32 {
+        crate::belief::depth_read_range_m(self.sensing_radius_m())
     }
 
     /// A one-word description of the reflex state.
@@ -557,11 +587,7 @@ impl Agent {
             return act;
         }
         let goal_noun = self.setup.brief.goal.noun.clone();
-        let sensing = if self.setup.robot == Sender::Uav {
-            self.law.r_max_m
-        } else {
-            self.law.ugv_sensing_radius_m
-        };
+        let sensing = self.sensing_radius_m();
         if let Some(obs) = tick.observation {
             self.belief.integrate(obs, &goal_noun, sensing, t);
         }
@@ -797,13 +823,41 @@ impl Agent {
             };
             return self.investigate(inv, tick, act);
         }
-        let target = self.idle_target(me, act);
+        let target = self.idle_target(t, me, act);
         act.command.target_m = target.extend(self.target_z(tick));
         Mode::Sweep
     }
 
+    /// Whether the current sweep goal has outlasted [`SWEEP_PATIENCE_S`] without the robot
+    /// coming a metre closer (then it is given up, with an event).
+    fn sweep_goal_stale(&mut self, t: f32, me: Vec2, act: &mut Act) -> bool {
+        let Some(goal) = self.goal else {
+            self.sweep_progress = None;
+            return false;
+        };
+        let d = goal.distance(me);
+        match &mut self.sweep_progress {
+            Some((g, best, since)) if *g == goal => {
+                if d < *best - 1.0 {
+                    (*best, *since) = (d, t);
+                }
+                if t - *since < SWEEP_PATIENCE_S {
+                    return false;
+                }
+            }
+            _ => {
+                self.sweep_progress = Some((goal, d, t));
+                return false;
+            }
+        }
+        self.sweep_progress = None;
+        act.events
+            .push(AgentEvent::SweepPointAbandoned { point_m: goal });
+        true
+    }
+
     /// The idle waypoint choice: the operator's redirect, else the method's chooser.
-    fn idle_target(&mut self, me: Vec2, act: &mut Act) -> Vec2 {
+    fn idle_target(&mut self, t: f32, me: Vec2, act: &mut Act) -> Vec2 {
         if let Some(p) = self.redirect {
             if p.distance(me) < 3.0 {
                 self.redirect = None;
@@ -815,9 +869,11 @@ impl Agent {
             return self.escort_point(me);
         }
         let uav = self.setup.robot == Sender::Uav;
+        let stale = self.sweep_goal_stale(t, me, act);
         match self.setup.method {
             Method::Random => {
-                let reached = self.parked_short || self.goal.is_none_or(|g| g.distance(me) < 3.0);
+                let reached =
+                    stale || self.parked_short || self.goal.is_none_or(|g| g.distance(me) < 3.0);
                 if reached {
                     self.goal = Some(sweep::random_goal(
                         &mut self.rng,
@@ -827,17 +883,17 @@ impl Agent {
                 }
                 self.goal.unwrap_or(me)
             }
-            Method::Heroic if !uav => self.value_ordered_goal(me),
-            _ => self.lawn_goal(me, act),
+            Method::Heroic if !uav => self.value_ordered_goal(me, stale),
+            _ => self.lawn_goal(me, stale, act),
         }
     }
 
-    fn lawn_goal(&mut self, me: Vec2, act: &mut Act) -> Vec2 {
+    fn lawn_goal(&mut self, me: Vec2, stale: bool, act: &mut Act) -> Vec2 {
         if self.lawn.is_empty() {
             return me;
         }
         if let Some(p) = self.lawn.get(self.lawn_next) {
-            if p.distance(me) < 3.0 || (self.parked_short && self.goal == Some(*p)) {
+            if p.distance(me) < 3.0 || ((self.parked_short || stale) && self.goal == Some(*p)) {
                 self.lawn_next += 1;
             }
         }
@@ -875,8 +931,8 @@ impl Agent {
         s
     }
 
-    fn value_ordered_goal(&mut self, me: Vec2) -> Vec2 {
-        let unreachable = self.goal.filter(|_| self.parked_short);
+    fn value_ordered_goal(&mut self, me: Vec2, stale: bool) -> Vec2 {
+        let unreachable = self.goal.filter(|_| self.parked_short || stale);
         for (i, p) in self.points.iter().enumerate() {
             if p.distance(me) < 2.5 || Some(*p) == unreachable {
                 if let Some(v) = self.visited.get_mut(i) {
@@ -1643,5 +1699,45 @@ mod tests {
             .events
             .iter()
             .any(|e| matches!(e, AgentEvent::PlannerTool { .. })));
+    }
+
+    #[test]
+    fn a_sweep_point_never_neared_is_given_up() {
+        // A UGV held at a wall (its position never changes) gives up its sweep point after
+        // the patience, once, and makes for another; a UGV still closing in does not.
+        let mut a = agent(Sender::Ugv, "Find the person.");
+        let here = Vec3::new(-30.0, -30.0, 0.0);
+        tick_at(&mut a, 0.0, here, &[]);
+        let first = a.goal_m();
+        assert!(first.is_some());
+        let mut abandoned = Vec::new();
+        for k in 1..=40 {
+            let act = tick_at(&mut a, k as f32, here, &[]);
+            for e in &act.events {
+                if let AgentEvent::SweepPointAbandoned { point_m } = e {
+                    abandoned.push((k, *point_m));
+                }
+            }
+        }
+        assert_eq!(abandoned.len(), 1, "{abandoned:?}");
+        let (when, point) = abandoned[0];
+        assert_eq!(Some(point), first);
+        assert!((SWEEP_PATIENCE_S as i32..=SWEEP_PATIENCE_S as i32 + 1).contains(&when));
+        assert_ne!(a.goal_m(), first);
+
+        let mut b = agent(Sender::Ugv, "Find the person.");
+        tick_at(&mut b, 0.0, here, &[]);
+        let goal = b.goal_m().unwrap_or_default();
+        for k in 1..=40 {
+            // A metre closer every few seconds: slow progress is progress.
+            let p = here
+                .truncate()
+                .lerp(goal, (k / 3) as f32 * 1.2 / here.truncate().distance(goal));
+            let act = tick_at(&mut b, k as f32, p.extend(0.0), &[]);
+            assert!(!act
+                .events
+                .iter()
+                .any(|e| matches!(e, AgentEvent::SweepPointAbandoned { .. })));
+        }
     }
 }

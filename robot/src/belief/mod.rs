@@ -29,6 +29,14 @@ pub const HEIGHT_MAP_STRIDE: u32 = 4;
 /// returns shape the routes.
 pub const HEIGHT_MAP_RANGE_M: f32 = 12.0;
 
+/// The farthest range at which [`Belief::integrate`] reads a depth return other than
+/// those behind its detections' boxes, metres, given its negative-evidence radius: the
+/// negative evidence reads to that radius, the height map to [`HEIGHT_MAP_RANGE_M`]. A
+/// depth sensor may leave the farther returns out and the belief is none the wiser.
+pub fn depth_read_range_m(sensing_radius_m: f32) -> f32 {
+    sensing_radius_m.max(HEIGHT_MAP_RANGE_M)
+}
+
 /// A stride of `camera_px` camera pixels in the observation's depth image's own pixels
 /// (at least 1): a full-resolution depth image keeps it, a coarse one is sampled whole.
 fn depth_stride(camera_px: u32, obs: &Observation) -> u32 {

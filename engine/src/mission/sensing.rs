@@ -364,3 +364,131 @@ fn lite_verify(
     }
     Verdict::Rejected
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Scene, Tier};
+    use heroic_robot::perception::PixelBox;
+
+    /// Lite depth cast to a read range keeps every return within it exactly, leaves out
+    /// only farther ones, and keeps every return behind a box.
+    #[test]
+    fn lite_depth_leaves_out_only_returns_beyond_the_read_range() {
+        let Ok(scene) = Scene::generate(Tier::Standard, 1) else {
+            panic!("scene");
+        };
+        let Ok(world) = World::from_scene(&scene) else {
+            panic!("world");
+        };
+        let k = Intrinsics::PAPER;
+        let ground = world.ground_height_m(Vec2::ZERO);
+        let box_px = Detection {
+            label: "person".into(),
+            bbox: PixelBox {
+                u0: 0.0,
+                v0: 0.0,
+                u1: 200.0,
+                v1: 150.0,
+            },
+            confidence: 0.9,
+        };
+        let (mut limited_out, mut kept_behind_box) = (0, 0);
+        for (eye, yaw, decline) in [
+            (Vec3::new(0.0, 0.0, ground + 0.7), 0.3, 0.0),
+            (Vec3::new(5.0, -8.0, ground + 0.7), 2.0, 0.2),
+            (Vec3::new(0.0, 0.0, ground + 25.0), 0.0, 1.2),
+        ] {
+            let pose = CameraPose::from_yaw_decline(eye, yaw, decline);
+            let full = lite_depth(&world, &pose, &k, f32::INFINITY, &[], &mut None);
+            let near = lite_depth(&world, &pose, &k, 15.0, &[], &mut None);
+            let boxed = lite_depth(
+                &world,
+                &pose,
+                &k,
+                15.0,
+                std::slice::from_ref(&box_px),
+                &mut None,
+            );
+            let w = full.width() as usize;
+            for (p, ((f, n), b)) in full
+                .depth_m
+                .iter()
+                .zip(near.depth_m.iter())
+                .zip(boxed.depth_m.iter())
+                .enumerate()
+            {
+                let (u, v) = ((p % w) as u32, (p / w) as u32);
+                let range = full
+                    .point_at(u, v)
+                    .map_or(f32::INFINITY, |q| q.distance(eye));
+                if range <= 15.0 + READ_RANGE_MARGIN_M {
+                    assert_eq!(f, n, "pixel {p} at {range} m");
+                } else {
+                    assert_eq!(*n, 0.0, "pixel {p} at {range} m");
+                    limited_out += usize::from(*f > 0.0);
+                }
+                // The box covers the image's top-left quarter (3x3 of the 12x9 pixels).
+                if u < 4 && v < 3 {
+                    assert_eq!(f, b, "pixel {p} behind the box");
+                    kept_behind_box += usize::from(*f > 0.0 && *n == 0.0);
+                } else {
+                    assert_eq!(n, b, "pixel {p} outside the box");
+                }
+            }
+        }
+        assert!(limited_out > 10, "far returns left out: {limited_out}");
+        assert!(
+            kept_behind_box > 0,
+            "far returns kept behind the box: {kept_behind_box}"
+        );
+    }
+
+    /// A camera that has not moved gets its image again, box pixels included.
+    #[test]
+    fn a_still_camera_reuses_its_depth() {
+        let Ok(scene) = Scene::generate(Tier::Disaster, 2) else {
+            panic!("scene");
+        };
+        let Ok(world) = World::from_scene(&scene) else {
+            panic!("world");
+        };
+        let k = Intrinsics::PAPER;
+        let eye = Vec3::new(3.0, 4.0, world.ground_height_m(Vec2::new(3.0, 4.0)) + 0.7);
+        let pose = CameraPose::from_yaw_decline(eye, 1.0, 0.1);
+        let det = Detection {
+            label: "person".into(),
+            bbox: PixelBox {
+                u0: 300.0,
+                v0: 100.0,
+                u1: 420.0,
+                v1: 300.0,
+            },
+            confidence: 0.8,
+        };
+        let mut memo = None;
+        let first = lite_depth(&world, &pose, &k, 13.8, &[], &mut memo);
+        let again = lite_depth(
+            &world,
+            &pose,
+            &k,
+            13.8,
+            std::slice::from_ref(&det),
+            &mut memo,
+        );
+        let fresh = lite_depth(
+            &world,
+            &pose,
+            &k,
+            13.8,
+            std::slice::from_ref(&det),
+            &mut None,
+        );
+        assert_eq!(again.depth_m, fresh.depth_m);
+        let moved = CameraPose::from_yaw_decline(eye + Vec3::X, 1.0, 0.1);
+        let elsewhere = lite_depth(&world, &moved, &k, 13.8, &[], &mut memo);
+        let elsewhere_fresh = lite_depth(&world, &moved, &k, 13.8, &[], &mut None);
+        assert_eq!(elsewhere.depth_m, elsewhere_fresh.depth_m);
+        assert_ne!(first.depth_m, elsewhere.depth_m);
+    }
+}

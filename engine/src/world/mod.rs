@@ -34,6 +34,9 @@ use crate::scene::{Scene, Shape, Terrain};
 /// not grounded: exactly what [`World::move_body`] returns without asking it.
 pub const CONTROLLER_REACH_M: f32 = 0.15;
 
+/// Rapier's character controller makes no motion of this length or less, metres.
+const CONTROLLER_MIN_MOTION_M: f32 = 1.0e-5;
+
 /// Terrain triangles are laid on this grid, metres.
 pub const TERRAIN_CELL_M: f32 = 2.0;
 
@@ -284,15 +287,18 @@ impl World {
         self.physics.query_pipeline()
     }
 
-    /// Whether any object's collider bounds come within the box `[min_m, max_m]`: where
-    /// none do, a character controller has nothing to collide with and a body's motion is
-    /// its commanded motion.
+    /// Whether any object's collider meets the box `[min_m, max_m]` (its shape, tested
+    /// exactly, not just its bounds: a rotated slab of rubble has bounds far wider than
+    /// itself): where none does, a character controller has nothing to collide with and a
+    /// body's motion is its commanded motion.
     pub(crate) fn objects_near(&self, min_m: Vec3, max_m: Vec3) -> bool {
-        let aabb = rapier3d::prelude::Aabb::new(min_m, max_m);
-        self.object_queries()
-            .intersect_aabb_conservative(aabb)
+        let probe = rapier3d::parry::shape::Cuboid::new(0.5 * (max_m - min_m));
+        let queries = self.object_queries();
+        let near = queries
+            .intersect_shape(Pose::from_translation(0.5 * (min_m + max_m)), &probe)
             .next()
-            .is_some()
+            .is_some();
+        near
     }
 
     /// Moves a body under `controller` by `desired` among the objects: the motion it
@@ -314,7 +320,14 @@ impl World {
             centre_m.max(centre_m + desired),
         );
         if !self.objects_near(lo - reach, hi + reach) {
-            return (desired, false);
+            // As the controller answers in free space: motions it deems too short to
+            // make are not made.
+            let made = if desired.length() > CONTROLLER_MIN_MOTION_M {
+                desired
+            } else {
+                Vec3::ZERO
+            };
+            return (made, false);
         }
         self.ask_controller(controller, shape, centre_m, desired, dt_s)
     }
@@ -493,9 +506,14 @@ pub(crate) fn check_controller_skip(
         let xy = part.truncate() + offset;
         let lift = rng.range(probe.lift_m.0, probe.lift_m.1);
         let centre = xy.extend(world.ground_height_m(xy) + lift + half.z);
-        let step = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU))
-            * rng.range(0.0, probe.max_step_m);
-        let desired = step.extend(rng.range(-0.3, 0.3) * probe.max_step_m);
+        // One move in ten is tiny, about the controller's shortest.
+        let scale = if rng.chance(0.1) {
+            2.0 * CONTROLLER_MIN_MOTION_M
+        } else {
+            probe.max_step_m
+        };
+        let step = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU)) * rng.range(0.0, scale);
+        let desired = step.extend(rng.range(-0.3, 0.3) * scale);
         let shortcut = world.move_body(controller, shape, centre, half, desired, 0.1);
         let answer = world.ask_controller(controller, shape, centre, desired, 0.1);
         let reach = half + Vec3::splat(CONTROLLER_REACH_M);

@@ -34,6 +34,12 @@ use crate::scene::{Scene, Shape, Terrain};
 /// not grounded: exactly what [`World::move_body`] returns without asking it.
 pub const CONTROLLER_REACH_M: f32 = 0.15;
 
+/// Beyond a body's swept box, the farthest any query of one controller call reaches, with
+/// a margin, metres: sideways a step probe (offset and step width, 0.17 m for the UGV), up a
+/// step (offset and step height, 0.32 m) and down a snap to the ground (0.37 m), twice over
+/// vertically in case one call climbs two steps.
+pub const CONTROLLER_QUERY_REACH_M: Vec3 = Vec3::new(0.5, 0.5, 1.0);
+
 /// Rapier's character controller makes no motion of this length or less, metres.
 const CONTROLLER_MIN_MOTION_M: f32 = 1.0e-5;
 
@@ -329,12 +335,32 @@ impl World {
             };
             return (made, false);
         }
-        self.ask_controller(controller, shape, centre_m, desired, dt_s)
+        // Only the colliders whose shapes come within reach of any query this call can
+        // make are offered to the controller: the others it would find nothing against,
+        // after a shape cast each (a slab of rubble's bounds are far wider than it).
+        let (lo, hi) = (
+            lo - half_extent_m - CONTROLLER_QUERY_REACH_M,
+            hi + half_extent_m + CONTROLLER_QUERY_REACH_M,
+        );
+        let probe = rapier3d::parry::shape::Cuboid::new(0.5 * (hi - lo));
+        let everything = self.object_queries();
+        let near: Vec<ColliderHandle> = everything
+            .intersect_shape(Pose::from_translation(0.5 * (lo + hi)), &probe)
+            .map(|(h, _)| h)
+            .collect();
+        let keep = |h: ColliderHandle, _: &rapier3d::prelude::Collider| near.contains(&h);
+        let nearby = self
+            .physics
+            .query_pipeline_with_filter(rapier3d::prelude::QueryFilter {
+                predicate: Some(&keep),
+                ..rapier3d::prelude::QueryFilter::default()
+            });
+        Self::ask_controller(&nearby, controller, shape, centre_m, desired, dt_s)
     }
 
-    /// The character controller's own answer, with no shortcut.
+    /// The character controller's own answer among `queries`' colliders, with no shortcut.
     fn ask_controller(
-        &self,
+        queries: &rapier3d::prelude::QueryPipeline<'_>,
         controller: &KinematicCharacterController,
         shape: &dyn ColliderShape,
         centre_m: Vec3,
@@ -343,7 +369,7 @@ impl World {
     ) -> (Vec3, bool) {
         let movement = controller.move_shape(
             dt_s,
-            &self.object_queries(),
+            queries,
             shape,
             &Pose::from_translation(centre_m),
             desired,
@@ -515,11 +541,20 @@ pub(crate) fn check_controller_skip(
         let step = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU)) * rng.range(0.0, scale);
         let desired = step.extend(rng.range(-0.3, 0.3) * scale);
         let shortcut = world.move_body(controller, shape, centre, half, desired, 0.1);
-        let answer = world.ask_controller(controller, shape, centre, desired, 0.1);
+        let answer = World::ask_controller(
+            &world.object_queries(),
+            controller,
+            shape,
+            centre,
+            desired,
+            0.1,
+        );
         let reach = half + Vec3::splat(CONTROLLER_REACH_M);
         let (lo, hi) = (centre.min(centre + desired), centre.max(centre + desired));
         if world.objects_near(lo - reach, hi + reach) {
             asked += 1;
+            // Asked, among the nearby colliders only: the answer among all of them.
+            assert_eq!(shortcut, answer, "near {centre} moving {desired}");
         } else {
             skipped += 1;
             assert_eq!(shortcut, answer, "at {centre} moving {desired}");

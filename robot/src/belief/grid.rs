@@ -188,10 +188,17 @@ impl LogOddsGrid {
             .ceil()
             .min(Vec2::splat(self.side as f32));
         let mut updated = 0;
+        let (i0, i1) = (g0.x as usize, g1.x as usize);
         for j in g0.y as usize..g1.y as usize {
-            for i in g0.x as usize..g1.x as usize {
+            // The strip is convex: along this row its cells form one run of columns, found
+            // from the two linear constraints (a cell wider each side for rounding); the
+            // exact tests below still decide each cell.
+            let Some((a, b)) = ridge_columns(self.origin_m, o, d, j, (near, far), reach) else {
+                continue;
+            };
+            for i in i0.max(a)..i1.min(b) {
                 let idx = j * self.side + i;
-                if !self.inside[idx] {
+                if !self.inside.get(idx).copied().unwrap_or(false) {
                     continue;
                 }
                 let c = self.cell_centre(idx) - o;
@@ -248,5 +255,107 @@ impl LogOddsGrid {
     /// The disk's centre and radius.
     pub fn disk(&self) -> (Vec2, f32) {
         (self.centre_m, self.radius_m)
+    }
+}
+
+/// The columns `[a, b)` of row `j` whose cell centres can lie in a ridge's strip: `along`
+/// (the projection on the unit planar direction `d` from `o`) within `along_m` and the
+/// perpendicular offset within `reach_m`, widened by a cell each side. `None` when none can.
+fn ridge_columns(
+    origin_m: Vec2,
+    o: Vec2,
+    d: Vec2,
+    j: usize,
+    along_m: (f32, f32),
+    reach_m: f32,
+) -> Option<(usize, usize)> {
+    // A centre at column i: x = x0 + i * CELL_M, y fixed for the row.
+    let x0 = origin_m.x + 0.5 * CELL_M - o.x;
+    let y = origin_m.y + (j as f32 + 0.5) * CELL_M - o.y;
+    // along = x d.x + y d.y, perp = x d.y - y d.x: each an interval of x.
+    let mut lo = f32::NEG_INFINITY;
+    let mut hi = f32::INFINITY;
+    for (k, c, range) in [
+        (d.x, y * d.y, along_m),
+        (d.y, -y * d.x, (-reach_m, reach_m)),
+    ] {
+        if k.abs() < 1e-6 {
+            if !(range.0 - 1.0..=range.1 + 1.0).contains(&c) {
+                return None;
+            }
+            continue;
+        }
+        let (p, q) = ((range.0 - c) / k, (range.1 - c) / k);
+        lo = lo.max(p.min(q));
+        hi = hi.min(p.max(q));
+    }
+    if lo > hi {
+        return None;
+    }
+    let a = ((lo - x0) / CELL_M).floor() - 1.0;
+    let b = ((hi - x0) / CELL_M).ceil() + 2.0;
+    Some((a.max(0.0) as usize, b.max(0.0) as usize))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The ridge over every cell of its bounds, as first written: the reference the strip
+    /// scan must match cell for cell.
+    fn ridge_by_bounds(g: &mut LogOddsGrid, origin_m: Vec3, direction: Vec3, confidence: f32) {
+        let d = direction.truncate().normalize();
+        let o = origin_m.truncate();
+        let k = kappa(confidence);
+        let (near, far) = paper::RIDGE_ALONG_M;
+        let sigma = paper::RIDGE_SIGMA_PERP_M;
+        let reach = 3.0 * sigma;
+        let (a, b) = (o + d * near, o + d * far);
+        let lo = a.min(b) - Vec2::splat(reach);
+        let hi = a.max(b) + Vec2::splat(reach);
+        let g0 = ((lo - g.origin_m) / CELL_M).floor().max(Vec2::ZERO);
+        let g1 = ((hi - g.origin_m) / CELL_M)
+            .ceil()
+            .min(Vec2::splat(g.side as f32));
+        for j in g0.y as usize..g1.y as usize {
+            for i in g0.x as usize..g1.x as usize {
+                let idx = j * g.side + i;
+                if !g.inside[idx] {
+                    continue;
+                }
+                let c = g.cell_centre(idx) - o;
+                let along = c.dot(d);
+                let perp = c.perp_dot(d);
+                if !(near..=far).contains(&along) || perp.abs() > reach {
+                    continue;
+                }
+                let l = &mut g.log_odds[idx];
+                if *l < RIDGE_CAP {
+                    *l = (*l + k * (-perp * perp / (2.0 * sigma * sigma)).exp()).min(RIDGE_CAP);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_ridge_strip_scan_matches_the_ridge_over_its_bounds() {
+        let mut rng = Rng::new(5, "ridge");
+        let mut fast = LogOddsGrid::new(Vec2::new(3.0, -2.0), 60.0);
+        let mut slow = fast.clone();
+        let axes = [Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y, Vec2::new(1.0, 1e-7)];
+        for n in 0..300 {
+            let o = Vec2::new(rng.range(-70.0, 70.0), rng.range(-70.0, 70.0)).extend(3.0);
+            let flat = match axes.get(n % 20) {
+                Some(a) => *a,
+                None => Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU)),
+            };
+            let dir = flat.extend(rng.range(-0.5, 0.0));
+            let conf = rng.range(0.2, 0.9);
+            fast.ridge(o, dir, conf);
+            ridge_by_bounds(&mut slow, o, dir, conf);
+        }
+        assert!(fast.log_odds().iter().any(|l| *l > 0.0));
+        assert_eq!(fast.log_odds(), slow.log_odds());
     }
 }

@@ -157,9 +157,8 @@ impl LiteDetector {
             // Too small to report even if wholly visible: no box it could give reaches the
             // calibration's smallest, so its visibility is not cast (the visible slab's box
             // lies inside the whole object's when every corner is in front of the camera).
-            if box_of(pose, intrinsics, e, 0.0, e.height_m, image)
-                .is_some_and(|b| b.height_px() < calibration::MIN_BOX_PX - 0.01)
-            {
+            let (whole, all_in_front) = box_of(pose, intrinsics, e, 0.0, e.height_m, image);
+            if all_in_front && whole.height_px() < calibration::MIN_BOX_PX - 0.01 {
                 continue;
             }
             // Visible samples up the object's axis give the visible part of its height:
@@ -185,29 +184,7 @@ impl LiteDetector {
             let z_hi = step * (highest as f32 + 0.5) + 0.5 * step;
             // The box is the projection of the visible slab of the object's bounds: its
             // height from the side, its footprint from above.
-            let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
-            let w = e.half_width_m;
-            for (dx, dy, z) in [
-                (-w, -w, z_lo),
-                (w, -w, z_lo),
-                (-w, w, z_lo),
-                (w, w, z_lo),
-                (-w, -w, z_hi),
-                (w, -w, z_hi),
-                (-w, w, z_hi),
-                (w, w, z_hi),
-            ] {
-                if let Some((px, _)) = project(pose, intrinsics, e.base_m + Vec3::new(dx, dy, z)) {
-                    lo = lo.min(px);
-                    hi = hi.max(px);
-                }
-            }
-            let tight = PixelBox {
-                u0: lo.x.max(0.0),
-                v0: lo.y.max(0.0),
-                u1: hi.x.min(image.0),
-                v1: hi.y.min(image.1),
-            };
+            let (tight, _) = box_of(pose, intrinsics, e, z_lo, z_hi, image);
             if !tight.is_valid() {
                 continue;
             }
@@ -234,8 +211,9 @@ impl LiteDetector {
     }
 }
 
-/// The image box of an entry's bounds between heights `z_lo` and `z_hi` above its base,
-/// clamped to the image; `None` when a corner is not in front of the camera.
+/// The image box of the corners in front of the camera of an entry's bounds between
+/// heights `z_lo` and `z_hi` above its base, clamped to the image, and whether every corner
+/// was in front.
 fn box_of(
     pose: &CameraPose,
     intrinsics: &Intrinsics,
@@ -243,8 +221,9 @@ fn box_of(
     z_lo: f32,
     z_hi: f32,
     image: (f32, f32),
-) -> Option<PixelBox> {
+) -> (PixelBox, bool) {
     let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+    let mut all_in_front = true;
     let w = e.half_width_m;
     for (dx, dy, z) in [
         (-w, -w, z_lo),
@@ -256,14 +235,19 @@ fn box_of(
         (-w, w, z_hi),
         (w, w, z_hi),
     ] {
-        let (px, _) = project(pose, intrinsics, e.base_m + Vec3::new(dx, dy, z))?;
-        lo = lo.min(px);
-        hi = hi.max(px);
+        match project(pose, intrinsics, e.base_m + Vec3::new(dx, dy, z)) {
+            Some((px, _)) => {
+                lo = lo.min(px);
+                hi = hi.max(px);
+            }
+            None => all_in_front = false,
+        }
     }
-    Some(PixelBox {
+    let clamped = PixelBox {
         u0: lo.x.max(0.0),
         v0: lo.y.max(0.0),
         u1: hi.x.min(image.0),
         v1: hi.y.min(image.1),
-    })
+    };
+    (clamped, all_in_front)
 }

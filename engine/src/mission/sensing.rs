@@ -292,12 +292,30 @@ fn lite_depth(
     };
     let memo = match memo {
         Some(m) if m.pose == *pose && m.read_range_m == read_m => m,
-        _ => memo.insert(DepthMemo {
-            pose: *pose,
-            read_range_m: read_m,
-            near: (0..w * h).map(|p| cast(p, read_m)).collect(),
-            far: vec![None; w * h],
-        }),
+        _ => {
+            let rays: Vec<(Vec3, f32)> = (0..w * h)
+                .map(|p| {
+                    let (d, len) = ray(p);
+                    (d / len, (80.0 * len).min(read_m))
+                })
+                .collect();
+            let near = if read_m.is_finite() {
+                world
+                    .ranges_fast_frame(pose, &k, &rays)
+                    .iter()
+                    .zip(0..w * h)
+                    .map(|(range_m, p)| range_m.map_or(0.0, |r| r / ray(p).1))
+                    .collect()
+            } else {
+                (0..w * h).map(|p| cast(p, read_m)).collect()
+            };
+            memo.insert(DepthMemo {
+                pose: *pose,
+                read_range_m: read_m,
+                near,
+                far: vec![None; w * h],
+            })
+        }
     };
     let mut depth = memo.near.clone();
     let (sx, sy) = (

@@ -221,6 +221,47 @@ impl World {
         self.nearest_fast(origin_m, dir, max_m).map(|(t, _)| t)
     }
 
+    /// [`World::range_fast`] for every pixel ray of one camera at once: `rays[v * width +
+    /// u]` is the ray through pixel (u, v) of `k` and how far to look. The objects are
+    /// gathered once for the frame and each met only by the rays through the pixels it
+    /// can cover; the answers are those of `range_fast` ray by ray.
+    pub fn ranges_fast_frame(
+        &self,
+        pose: &crate::camera::CameraPose,
+        k: &crate::camera::Intrinsics,
+        rays: &[(Vec3, f32)],
+    ) -> Vec<Option<f32>> {
+        let eye = pose.position_m();
+        let valid = |d: Vec3, max_m: f32| eye.is_finite() && max_m.is_finite() && d.is_finite();
+        let units: Vec<Option<Vec3>> = rays.iter().map(|(d, _)| d.try_normalize()).collect();
+        let limited: Vec<(Vec3, f32)> = rays
+            .iter()
+            .zip(&units)
+            .map(|((_, max_m), unit)| match unit {
+                Some(dir) if valid(*dir, *max_m) => {
+                    let mut limit = *max_m;
+                    if dir.z < 0.0 && eye.z > self.ground.bottom_m {
+                        limit = limit.min((self.ground.bottom_m - eye.z) / dir.z);
+                    }
+                    (*dir, limit)
+                }
+                _ => (Vec3::Z, f32::NEG_INFINITY),
+            })
+            .collect();
+        let objects = self
+            .occluders
+            .cast_frame(eye, pose.camera_from_world(), k, &limited);
+        rays.iter()
+            .zip(&units)
+            .zip(objects)
+            .map(|(((_, max_m), unit), object)| {
+                let dir = unit.filter(|d| valid(*d, *max_m))?;
+                self.terrain_hit(eye, dir, object.unwrap_or(*max_m))
+                    .or(object)
+            })
+            .collect()
+    }
+
     /// The nearest object or terrain hit along the unit ray `dir`: its distance, and the
     /// object (`None` for the terrain).
     fn nearest_fast(

@@ -286,6 +286,135 @@ impl Occluders {
     }
 }
 
+impl Occluders {
+    /// The nearest primitive along each of a camera's pixel rays, each to its own limit:
+    /// what [`Occluders::cast`] gives ray by ray, found object by object. The primitives
+    /// within reach of the eye are gathered once for the frame; each is tested only
+    /// against the rays through the pixels its bounds project onto (a pixel wider each
+    /// side). `rays[v * width + u]` is the unit ray through pixel (u, v) and its limit;
+    /// `camera_from_world` and `k` are the camera's, with `width x height` pixels.
+    pub(crate) fn cast_frame(
+        &self,
+        eye_m: Vec3,
+        camera_from_world: glam::Affine3A,
+        k: &crate::camera::Intrinsics,
+        rays: &[(Vec3, f32)],
+    ) -> Vec<Option<f32>> {
+        let (w, h) = (k.width_px as usize, k.height_px as usize);
+        let mut best: Vec<Option<f32>> = vec![None; rays.len()];
+        if self.primitives.is_empty() || rays.len() != w * h {
+            return best;
+        }
+        let reach_m = rays.iter().map(|(_, limit)| *limit).fold(0.0f32, f32::max);
+        if !reach_m.is_finite() {
+            return rays
+                .iter()
+                .map(|(d, limit)| self.cast(eye_m, *d, *limit).map(|hit| hit.distance_m))
+                .collect();
+        }
+        let inv: Vec<Vec3> = rays.iter().map(|(d, _)| d.recip()).collect();
+        // The cells within reach of the eye, each primitive once.
+        let cell_of = |x: f32, o: f32, n: usize| {
+            (((x - o) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
+        };
+        let (lo, hi) = (
+            eye_m.truncate() - Vec2::splat(reach_m),
+            eye_m.truncate() + Vec2::splat(reach_m),
+        );
+        let mut seen = vec![false; self.primitives.len()];
+        for j in
+            cell_of(lo.y, self.origin_m.y, self.rows)..=cell_of(hi.y, self.origin_m.y, self.rows)
+        {
+            for i in cell_of(lo.x, self.origin_m.x, self.cols)
+                ..=cell_of(hi.x, self.origin_m.x, self.cols)
+            {
+                let Some(cell) = self.cells.get(j * self.cols + i) else {
+                    continue;
+                };
+                let run = cell.start as usize..(cell.start + cell.len) as usize;
+                for &item in self.items.get(run).unwrap_or(&[]) {
+                    let kk = item as usize;
+                    let (Some(p), Some(s)) = (self.primitives.get(kk), seen.get_mut(kk)) else {
+                        continue;
+                    };
+                    if std::mem::replace(s, true) {
+                        continue;
+                    }
+                    // Out of reach of every ray: nothing of it is within the limit.
+                    if eye_m.clamp(p.min_m, p.max_m).distance(eye_m) > reach_m {
+                        continue;
+                    }
+                    let Some((u0, u1, v0, v1)) = pixel_rect(camera_from_world, k, p) else {
+                        continue;
+                    };
+                    for v in v0..=v1.min(h - 1) {
+                        for u in u0..=u1.min(w - 1) {
+                            let r = v * w + u;
+                            let (Some((dir, limit)), Some(inv_r), Some(b)) =
+                                (rays.get(r), inv.get(r), best.get_mut(r))
+                            else {
+                                continue;
+                            };
+                            let best_t = b.unwrap_or(*limit);
+                            if !slab(eye_m, *inv_r, p.min_m, p.max_m, best_t) {
+                                continue;
+                            }
+                            if let Some((t, _)) = p.intersect(eye_m, *dir) {
+                                if t <= best_t {
+                                    *b = Some(t);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+/// The pixels (u0..=u1, v0..=v1) a primitive's bounds can cover: the box of its corners'
+/// projections, a pixel wider each side, or every pixel when a corner is not in front of
+/// the camera; `None` when the bounds lie wholly behind it or off the image.
+fn pixel_rect(
+    camera_from_world: glam::Affine3A,
+    k: &crate::camera::Intrinsics,
+    p: &Primitive,
+) -> Option<(usize, usize, usize, usize)> {
+    let (w, h) = (k.width_px as usize, k.height_px as usize);
+    let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+    let (mut nearest_z, mut farthest_z) = (f32::INFINITY, f32::NEG_INFINITY);
+    for c in 0..8 {
+        let corner = Vec3::new(
+            if c & 1 == 0 { p.min_m.x } else { p.max_m.x },
+            if c & 2 == 0 { p.min_m.y } else { p.max_m.y },
+            if c & 4 == 0 { p.min_m.z } else { p.max_m.z },
+        );
+        let q = camera_from_world.transform_point3(corner);
+        nearest_z = nearest_z.min(q.z);
+        farthest_z = farthest_z.max(q.z);
+        if q.z > crate::camera::NEAR_M {
+            let px = Vec2::new(k.fx_px * q.x / q.z + k.cx_px, k.fy_px * q.y / q.z + k.cy_px);
+            lo = lo.min(px);
+            hi = hi.max(px);
+        }
+    }
+    // Pixel rays leave the eye forward (camera z grows along them).
+    if farthest_z < 0.0 {
+        return None;
+    }
+    if nearest_z <= crate::camera::NEAR_M {
+        return Some((0, w - 1, 0, h - 1));
+    }
+    if hi.x < -1.0 || hi.y < -1.0 || lo.x > w as f32 + 1.0 || lo.y > h as f32 + 1.0 {
+        return None;
+    }
+    // Pixel u is the ray through u + 0.5.
+    let first = |x: f32| (x - 1.5).ceil().max(0.0) as usize;
+    let last = |x: f32, n: usize| ((x + 0.5).floor().max(0.0) as usize).min(n - 1);
+    Some((first(lo.x), last(hi.x, w), first(lo.y), last(hi.y, h)))
+}
+
 /// Whether the ray meets the box within `[0, max_t]` (`inv` is the direction's reciprocal).
 /// Plain comparisons, not `min`/`max`: a NaN bound (a zero direction component on a face)
 /// never narrows the interval, so the test passes and the exact test decides.
@@ -462,6 +591,54 @@ fn cone(o: Vec3, d: Vec3, r: f32, hh: f32) -> Option<(f32, Vec3)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Object by object over a frame, the same ranges as ray by ray, on every tier.
+    #[test]
+    fn a_frame_cast_object_by_object_matches_the_rays_one_by_one() {
+        use crate::camera::{pixel_ray_camera, CameraPose, Intrinsics};
+        use crate::rng::Rng;
+        use crate::scene::{Scene, Tier};
+        let k = Intrinsics::PAPER.at_resolution(12, 9);
+        let mut rng = Rng::new(9, "frame cast");
+        let (mut hits, mut rays_cast) = (0, 0);
+        for tier in Tier::ALL {
+            let Ok(scene) = Scene::generate(tier, 4) else {
+                panic!("scene");
+            };
+            let Ok(world) = crate::world::World::from_scene(&scene) else {
+                panic!("world");
+            };
+            let r = scene.search_disk.radius_m;
+            for n in 0..40 {
+                let xy = scene.search_disk.centre_m + Vec2::new(rng.range(-r, r), rng.range(-r, r));
+                let lift = if n % 2 == 0 {
+                    0.7
+                } else {
+                    rng.range(2.0, 30.0)
+                };
+                let eye = xy.extend(world.ground_height_m(xy) + lift);
+                let pose =
+                    CameraPose::from_yaw_decline(eye, rng.range(-3.2, 3.2), rng.range(-0.2, 1.57));
+                let limit = rng.range(5.0, 40.0);
+                let m = pose.world_from_camera.matrix3;
+                let rays: Vec<(Vec3, f32)> = (0..108)
+                    .map(|p| {
+                        let px = Vec2::new((p % 12) as f32 + 0.5, (p / 12) as f32 + 0.5);
+                        let d = Vec3::from(m * glam::Vec3A::from(pixel_ray_camera(&k, px)));
+                        (d / d.length(), limit)
+                    })
+                    .collect();
+                let frame = world.ranges_fast_frame(&pose, &k, &rays);
+                for ((d, max_m), got) in rays.iter().zip(frame) {
+                    let want = world.range_fast(eye, *d, *max_m);
+                    assert_eq!(got, want, "{tier:?} eye {eye} dir {d}");
+                    hits += usize::from(want.is_some());
+                    rays_cast += 1;
+                }
+            }
+        }
+        assert!(hits > rays_cast / 4, "{hits} of {rays_cast} rays hit");
+    }
 
     #[test]
     fn a_box_is_met_on_its_near_face() {

@@ -64,8 +64,15 @@ impl GroundRaster {
     }
 
     fn corners(&self, i: usize, j: usize) -> [f32; 4] {
-        let at = |i: usize, j: usize| self.heights_m.get(j * self.n + i).copied().unwrap_or(0.0);
-        [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)]
+        // Two rows of two: one bounds check each (`locate` keeps i <= n - 2, j <= n - 2).
+        let base = j * self.n + i;
+        match (
+            self.heights_m.get(base..base + 2),
+            self.heights_m.get(base + self.n..base + self.n + 2),
+        ) {
+            (Some(&[h00, h10]), Some(&[h01, h11])) => [h00, h10, h01, h11],
+            _ => [0.0; 4],
+        }
     }
 
     /// Bilinear height at a planar point, metres.

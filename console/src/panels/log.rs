@@ -175,6 +175,10 @@ pub fn decision_text(d: &AgentEvent) -> String {
         }
         AgentEvent::PlannerTool { tool, detail } => format!("planner: {tool} ({detail})"),
         AgentEvent::Climbed { altitude_m } => format!("climbed to {altitude_m:.1} m"),
+        AgentEvent::WedgeEscape { from_m, to_m } => format!(
+            "wedged at ({:.1}, {:.1}): retracing to ({:.1}, {:.1})",
+            from_m.x, from_m.y, to_m.x, to_m.y
+        ),
         AgentEvent::SweepPointAbandoned { point_m } => {
             format!("gave up sweep point ({:.1}, {:.1})", point_m.x, point_m.y)
         }

@@ -200,6 +200,13 @@ pub enum AgentEvent {
         /// The new visible fraction.
         visible_fraction: f32,
     },
+    /// The UGV found itself wedged ([`WEDGE_WINDOW_S`]) and retraces its trail out.
+    WedgeEscape {
+        /// Where it was wedged.
+        from_m: Vec2,
+        /// The breadcrumb it makes for.
+        to_m: Vec2,
+    },
     /// A sweep point the robot got no closer to for [`SWEEP_PATIENCE_S`] was given up
     /// (behind rubble or walls the routes cannot see round): the sweep moves on.
     SweepPointAbandoned {
@@ -341,6 +348,12 @@ pub struct Agent {
     /// The sweep point being made for, the closest the robot has come to it and when it
     /// last came a metre closer.
     sweep_progress: Option<(Vec2, f32, f32)>,
+    /// The UGV's breadcrumbs: where it has been, a metre apart, newest last.
+    trail: std::collections::VecDeque<Vec2>,
+    /// The UGV's positions over the last [`WEDGE_WINDOW_S`], with their times.
+    recent: std::collections::VecDeque<(f32, Vec2)>,
+    /// A wedge escape under way: the breadcrumbs back, the next one, and the deadline.
+    escape: Option<(Vec<Vec2>, usize, f32)>,
     rng: Rng,
     pending_operator: Vec<Message>,
 }
@@ -356,6 +369,17 @@ const HOLD_CAP_S: f32 = 180.0;
 /// While an operator redirect is in force, partner leads farther than this from both the
 /// redirect target and the UGV wait, metres.
 const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
+/// A UGV that has stayed within [`WEDGE_RADIUS_M`] for this long while bound elsewhere is
+/// wedged, seconds: it retraces its breadcrumbs out (a rule beyond the paper's back-off).
+pub const WEDGE_WINDOW_S: f32 = 45.0;
+/// See [`WEDGE_WINDOW_S`], metres.
+pub const WEDGE_RADIUS_M: f32 = 2.0;
+/// A wedge escape retraces the trail until this far from the wedge, metres.
+const ESCAPE_DISTANCE_M: f32 = 6.0;
+/// A wedge escape gives up after this long, seconds.
+const ESCAPE_TIMEOUT_S: f32 = 30.0;
+/// Breadcrumbs kept.
+const TRAIL_LEN: usize = 40;
 /// A sweep point the robot has come no metre closer to for this long is given up, seconds:
 /// the routes only know what the robot has seen, and a point behind rubble can hold a robot
 /// at a wall for the rest of a mission.
@@ -445,6 +469,9 @@ impl Agent {
             uav_last_stall_s: f32::NEG_INFINITY,
             parked_short: false,
             sweep_progress: None,
+            trail: std::collections::VecDeque::new(),
+            recent: std::collections::VecDeque::new(),
+            escape: None,
             rng,
             pending_operator: Vec::new(),
             setup,
@@ -1502,6 +1529,80 @@ impl Agent {
         act.outbox.push(m);
     }
 
+    /// The UGV's wedge escape: keeps the breadcrumbs, notices when it has stayed within
+    /// [`WEDGE_RADIUS_M`] for [`WEDGE_WINDOW_S`] while bound for a goal farther off (outside
+    /// holds), and then retraces the trail until [`ESCAPE_DISTANCE_M`] from the wedge: the
+    /// way it came is the one way it knows it can go. Returns whether it is escaping (the
+    /// command is set).
+    fn escape_wedge(&mut self, tick: &Tick<'_>, act: &mut Act) -> bool {
+        let t = tick.t_s;
+        let me = tick.state.position_m.truncate();
+        if self.trail.back().is_none_or(|c| c.distance(me) >= 1.0) {
+            self.trail.push_back(me);
+            if self.trail.len() > TRAIL_LEN {
+                self.trail.pop_front();
+            }
+        }
+        self.recent.push_back((t, me));
+        while self
+            .recent
+            .front()
+            .is_some_and(|(t0, _)| t - *t0 > WEDGE_WINDOW_S)
+        {
+            self.recent.pop_front();
+        }
+        if let Some((path, next, until)) = &mut self.escape {
+            while path.get(*next).is_some_and(|w| w.distance(me) < 1.0) {
+                *next += 1;
+            }
+            match path.get(*next) {
+                Some(w) if t < *until => {
+                    act.command.target_m = w.extend(tick.state.position_m.z);
+                    return true;
+                }
+                _ => {
+                    self.escape = None;
+                    self.recent.clear();
+                    self.route = None;
+                    return false;
+                }
+            }
+        }
+        let bound_elsewhere = act.command.target_m.truncate().distance(me) > 3.0;
+        let spanned = self
+            .recent
+            .front()
+            .is_some_and(|(t0, _)| t - *t0 >= WEDGE_WINDOW_S - 0.5);
+        let wedged = !matches!(self.mode, Mode::Hold(_))
+            && bound_elsewhere
+            && spanned
+            && self
+                .recent
+                .iter()
+                .all(|(_, p)| p.distance(me) <= WEDGE_RADIUS_M);
+        if !wedged {
+            return false;
+        }
+        // Back along the trail, newest first, to the first crumb far enough away.
+        let mut path = Vec::new();
+        for c in self.trail.iter().rev() {
+            path.push(*c);
+            if c.distance(me) >= ESCAPE_DISTANCE_M {
+                break;
+            }
+        }
+        let Some(&to) = path.last().filter(|c| c.distance(me) >= ESCAPE_DISTANCE_M) else {
+            self.recent.clear();
+            return false;
+        };
+        act.events.push(AgentEvent::WedgeEscape {
+            from_m: me,
+            to_m: to,
+        });
+        self.escape = Some((path, 0, t + ESCAPE_TIMEOUT_S));
+        self.escape_wedge(tick, act)
+    }
+
     /// Stall watchdog and wedge back-off for the UGV; altitude for the UAV.
     fn drive_safely(&mut self, tick: &Tick<'_>, act: &mut Act) {
         let t = tick.t_s;
@@ -1536,6 +1637,9 @@ impl Agent {
             return;
         }
         self.parked_short = false;
+        if self.escape_wedge(tick, act) {
+            return;
+        }
         if tick.stalled && t >= self.backoff_until_s {
             // Mark the cell ahead blocked, back off, then try to one side.
             let ahead = pos.truncate() + Vec2::from_angle(tick.state.heading_rad) * 0.8;
@@ -1739,5 +1843,47 @@ mod tests {
                 .iter()
                 .any(|e| matches!(e, AgentEvent::SweepPointAbandoned { .. })));
         }
+    }
+
+    #[test]
+    fn a_wedged_ugv_retraces_its_trail() {
+        // Ten metres east along y = -20, then held at a wall for a minute while its sweep
+        // goal lies elsewhere: once the wedge window has passed it makes back along the
+        // way it came, to a crumb six metres off.
+        let mut a = agent(Sender::Ugv, "Find the person.");
+        let mut t = 0.0;
+        for k in 0..=10 {
+            tick_at(&mut a, t, Vec3::new(-30.0 + k as f32, -20.0, 0.0), &[]);
+            t += 1.0;
+        }
+        let wall = Vec3::new(-20.0, -20.0, 0.0);
+        let mut escape = None;
+        for _ in 0..60 {
+            let act = tick_at(&mut a, t, wall, &[]);
+            for e in &act.events {
+                if let AgentEvent::WedgeEscape { from_m, to_m } = e {
+                    escape = Some((t, *from_m, *to_m, act.command.target_m.truncate()));
+                }
+            }
+            if escape.is_some() {
+                break;
+            }
+            t += 1.0;
+        }
+        let Some((when, from, to, target)) = escape else {
+            panic!("no escape");
+        };
+        // (The last two metres of the approach count as time at the wall.)
+        assert!(when >= 10.0 + WEDGE_WINDOW_S - 3.0, "escaped at {when} s");
+        assert_eq!(from, wall.truncate());
+        assert!(
+            to.distance(from) >= 6.0 && (to.y + 20.0).abs() < 1e-4,
+            "{to}"
+        );
+        // The first crumb back toward it, on the trail.
+        assert!(
+            target.x < wall.x && (target.y + 20.0).abs() < 1e-4,
+            "{target}"
+        );
     }
 }

@@ -386,19 +386,14 @@ fn lite_verify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Scene, Tier};
+    use crate::scene::Tier;
     use heroic_robot::perception::PixelBox;
 
     /// Lite depth cast to a read range keeps every return within it exactly, leaves out
     /// only farther ones, and keeps every return behind a box.
     #[test]
     fn lite_depth_leaves_out_only_returns_beyond_the_read_range() {
-        let Ok(scene) = Scene::generate(Tier::Standard, 1) else {
-            panic!("scene");
-        };
-        let Ok(world) = World::from_scene(&scene) else {
-            panic!("world");
-        };
+        let (_, world) = crate::world::test_world(Tier::Standard, 1);
         let k = Intrinsics::PAPER;
         let ground = world.ground_height_m(Vec2::ZERO);
         let box_px = Detection {
@@ -465,12 +460,7 @@ mod tests {
     /// A camera that has not moved gets its image again, box pixels included.
     #[test]
     fn a_still_camera_reuses_its_depth() {
-        let Ok(scene) = Scene::generate(Tier::Disaster, 2) else {
-            panic!("scene");
-        };
-        let Ok(world) = World::from_scene(&scene) else {
-            panic!("world");
-        };
+        let (_, world) = crate::world::test_world(Tier::Disaster, 2);
         let k = Intrinsics::PAPER;
         let eye = Vec3::new(3.0, 4.0, world.ground_height_m(Vec2::new(3.0, 4.0)) + 0.7);
         let pose = CameraPose::from_yaw_decline(eye, 1.0, 0.1);

@@ -532,6 +532,18 @@ fn terrain_mesh(terrain: &Terrain) -> Result<TriMesh> {
     TriMesh::new(vertices, indices).map_err(|e| EngineError::World(format!("terrain mesh: {e:?}")))
 }
 
+/// For tests: a generated scene and its world.
+#[cfg(test)]
+pub(crate) fn test_world(tier: crate::scene::Tier, seed: u64) -> (Scene, World) {
+    let Ok(scene) = Scene::generate(tier, seed) else {
+        panic!("{tier:?} scene {seed}");
+    };
+    let Ok(world) = World::from_scene(&scene) else {
+        panic!("{tier:?} world {seed}");
+    };
+    (scene, world)
+}
+
 /// For the bodies' tests: how to probe a body's controller.
 #[cfg(test)]
 pub(crate) struct SkipProbe {

@@ -161,16 +161,11 @@ impl Uav {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Scene, Tier};
+    use crate::scene::Tier;
 
     #[test]
     fn skipping_the_controller_far_from_objects_changes_nothing() {
-        let Ok(scene) = Scene::generate(Tier::Standard, 0) else {
-            panic!("standard scene");
-        };
-        let Ok(world) = World::from_scene(&scene) else {
-            panic!("world");
-        };
+        let (scene, world) = super::super::test_world(Tier::Standard, 0);
         let uav = Uav::new(&world, Vec2::ZERO, 0.0, UavParams::default());
         let (skipped, asked) = super::super::check_controller_skip(
             &world,

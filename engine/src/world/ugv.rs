@@ -242,16 +242,11 @@ pub(crate) fn wrap_angle(a: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Scene, Tier};
+    use crate::scene::Tier;
 
     #[test]
     fn skipping_the_controller_far_from_objects_changes_nothing() {
-        let Ok(scene) = Scene::generate(Tier::Disaster, 0) else {
-            panic!("disaster scene");
-        };
-        let Ok(world) = World::from_scene(&scene) else {
-            panic!("world");
-        };
+        let (scene, world) = super::super::test_world(Tier::Disaster, 0);
         let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
         let r = ugv.params.radius_m;
         let half = Vec3::new(r, r, r + ugv.params.half_segment_m);

@@ -293,22 +293,17 @@ fn lite_depth(
     let memo = match memo {
         Some(m) if m.pose == *pose && m.read_range_m == read_m => m,
         _ => {
-            let rays: Vec<(Vec3, f32)> = (0..w * h)
-                .map(|p| {
-                    let (d, len) = ray(p);
-                    (d / len, (80.0 * len).min(read_m))
-                })
+            let pixels: Vec<(Vec3, f32)> = (0..w * h).map(ray).collect();
+            let rays: Vec<(Vec3, f32)> = pixels
+                .iter()
+                .map(|(d, len)| (*d / *len, (80.0 * len).min(read_m)))
                 .collect();
-            let near = if read_m.is_finite() {
-                world
-                    .ranges_fast_frame(pose, &k, &rays)
-                    .iter()
-                    .zip(0..w * h)
-                    .map(|(range_m, p)| range_m.map_or(0.0, |r| r / ray(p).1))
-                    .collect()
-            } else {
-                (0..w * h).map(|p| cast(p, read_m)).collect()
-            };
+            let near = world
+                .ranges_fast_frame(pose, &k, &rays)
+                .iter()
+                .zip(&pixels)
+                .map(|(range_m, (_, len))| range_m.map_or(0.0, |r| r / len))
+                .collect();
             memo.insert(DepthMemo {
                 pose: *pose,
                 read_range_m: read_m,

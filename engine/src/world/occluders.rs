@@ -302,11 +302,12 @@ impl Occluders {
     ) -> Vec<Option<f32>> {
         let (w, h) = (k.width_px as usize, k.height_px as usize);
         let mut best: Vec<Option<f32>> = vec![None; rays.len()];
-        if self.primitives.is_empty() || rays.len() != w * h {
+        if self.primitives.is_empty() {
             return best;
         }
         let reach_m = rays.iter().map(|(_, limit)| *limit).fold(0.0f32, f32::max);
-        if !reach_m.is_finite() {
+        // Rays that are not one per pixel, or that look without limit: ray by ray.
+        if !reach_m.is_finite() || rays.len() != w * h {
             return rays
                 .iter()
                 .map(|(d, limit)| self.cast(eye_m, *d, *limit).map(|hit| hit.distance_m))

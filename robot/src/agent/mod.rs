@@ -369,6 +369,10 @@ const HOLD_CAP_S: f32 = 180.0;
 /// While an operator redirect is in force, partner leads farther than this from both the
 /// redirect target and the UGV wait, metres.
 const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
+/// A UGV's route is kept while its goal moves less than this from the goal it was planned
+/// for (a micro-orbit's point steps a metre or two a tick), metres; a blocked segment or a
+/// farther move plans it again.
+const ROUTE_KEEP_GOAL_SHIFT_M: f32 = 2.5;
 /// A UGV that has stayed within [`WEDGE_RADIUS_M`] for this long while bound elsewhere is
 /// wedged, seconds: it retraces its breadcrumbs out (a rule beyond the paper's back-off).
 pub const WEDGE_WINDOW_S: f32 = 45.0;
@@ -1679,7 +1683,7 @@ impl Agent {
             return;
         }
         let stale = self.route.as_ref().is_none_or(|(g, path)| {
-            g.distance(goal) > 1.0
+            g.distance(goal) > ROUTE_KEEP_GOAL_SHIFT_M
                 || path
                     .windows(2)
                     .any(|w| route::segment_blocked(map, w[0], w[1]))

@@ -354,6 +354,8 @@ pub struct Agent {
     recent: std::collections::VecDeque<(f32, Vec2)>,
     /// A wedge escape under way: the breadcrumbs back, the next one, and the deadline.
     escape: Option<(Vec<Vec2>, usize, f32)>,
+    /// The goal of the UGV's last failed route search and when it failed.
+    route_failed: Option<(Vec2, f32)>,
     rng: Rng,
     pending_operator: Vec<Message>,
 }
@@ -373,6 +375,8 @@ const REDIRECT_LEAD_RADIUS_M: f32 = 6.0;
 /// for (a micro-orbit's point steps a metre or two a tick), metres; a blocked segment or a
 /// farther move plans it again.
 const ROUTE_KEEP_GOAL_SHIFT_M: f32 = 2.5;
+/// After a route search fails, the same goal is searched again after this long, seconds.
+const ROUTE_RETRY_S: f32 = 3.0;
 /// A UGV that has stayed within [`WEDGE_RADIUS_M`] for this long while bound elsewhere is
 /// wedged, seconds: it retraces its breadcrumbs out (a rule beyond the paper's back-off).
 pub const WEDGE_WINDOW_S: f32 = 45.0;
@@ -476,6 +480,7 @@ impl Agent {
             trail: std::collections::VecDeque::new(),
             recent: std::collections::VecDeque::new(),
             escape: None,
+            route_failed: None,
             rng,
             pending_operator: Vec::new(),
             setup,
@@ -1688,8 +1693,14 @@ impl Agent {
                     .windows(2)
                     .any(|w| route::segment_blocked(map, w[0], w[1]))
         });
-        if stale {
+        // A search that just failed for this goal is not run again at once: the map
+        // changes little in a second, and a failing search expands every cell in reach.
+        let failed_lately = self.route_failed.is_some_and(|(g, when)| {
+            g.distance(goal) <= ROUTE_KEEP_GOAL_SHIFT_M && t - when < ROUTE_RETRY_S
+        });
+        if stale && !failed_lately {
             self.route = route::plan(map, me, goal).map(|p| (goal, p));
+            self.route_failed = self.route.is_none().then_some((goal, t));
         }
         if let Some((_, path)) = &self.route {
             if let Some(next) = route::lookahead(map, path, me, 3.0) {

@@ -179,6 +179,9 @@ pub fn decision_text(d: &AgentEvent) -> String {
             "wedged at ({:.1}, {:.1}): retracing to ({:.1}, {:.1})",
             from_m.x, from_m.y, to_m.x, to_m.y
         ),
+        AgentEvent::Trapped { at_m } => {
+            format!("trapped at ({:.1}, {:.1}): standing still", at_m.x, at_m.y)
+        }
         AgentEvent::SweepPointAbandoned { point_m } => {
             format!("gave up sweep point ({:.1}, {:.1})", point_m.x, point_m.y)
         }

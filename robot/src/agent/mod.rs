@@ -207,6 +207,12 @@ pub enum AgentEvent {
         /// The breadcrumb it makes for.
         to_m: Vec2,
     },
+    /// A wedge escape got the UGV nowhere: it is held fast (rubble closed round it) and
+    /// stands still a while before it tries again.
+    Trapped {
+        /// Where.
+        at_m: Vec2,
+    },
     /// A sweep point the robot got no closer to for [`SWEEP_PATIENCE_S`] was given up
     /// (behind rubble or walls the routes cannot see round): the sweep moves on.
     SweepPointAbandoned {
@@ -352,8 +358,11 @@ pub struct Agent {
     trail: std::collections::VecDeque<Vec2>,
     /// The UGV's positions over the last [`WEDGE_WINDOW_S`], with their times.
     recent: std::collections::VecDeque<(f32, Vec2)>,
-    /// A wedge escape under way: the breadcrumbs back, the next one, and the deadline.
-    escape: Option<(Vec<Vec2>, usize, f32)>,
+    /// A wedge escape under way: the breadcrumbs back, the next one, the deadline and
+    /// where it started.
+    escape: Option<(Vec<Vec2>, usize, f32, Vec2)>,
+    /// Until when a UGV that could not get out of a wedge stands still, seconds.
+    trapped_until_s: f32,
     /// The goal of the UGV's last failed route search and when it failed.
     route_failed: Option<(Vec2, f32)>,
     rng: Rng,
@@ -388,6 +397,10 @@ const ESCAPE_DISTANCE_M: f32 = 6.0;
 const ESCAPE_TIMEOUT_S: f32 = 30.0;
 /// Breadcrumbs kept.
 const TRAIL_LEN: usize = 40;
+/// A UGV whose wedge escape moved it less than this is trapped, metres.
+const TRAPPED_MOVE_M: f32 = 1.0;
+/// A trapped UGV stands still this long before it tries again, seconds.
+const TRAPPED_WAIT_S: f32 = 60.0;
 /// A sweep point the robot has come no metre closer to for this long is given up, seconds:
 /// the routes only know what the robot has seen, and a point behind rubble can hold a robot
 /// at a wall for the rest of a mission.
@@ -480,6 +493,7 @@ impl Agent {
             trail: std::collections::VecDeque::new(),
             recent: std::collections::VecDeque::new(),
             escape: None,
+            trapped_until_s: f32::NEG_INFINITY,
             route_failed: None,
             rng,
             pending_operator: Vec::new(),
@@ -1560,7 +1574,11 @@ impl Agent {
         {
             self.recent.pop_front();
         }
-        if let Some((path, next, until)) = &mut self.escape {
+        if t < self.trapped_until_s {
+            act.command.target_m = tick.state.position_m;
+            return true;
+        }
+        if let Some((path, next, until, from)) = &mut self.escape {
             while path.get(*next).is_some_and(|w| w.distance(me) < 1.0) {
                 *next += 1;
             }
@@ -1570,6 +1588,10 @@ impl Agent {
                     return true;
                 }
                 _ => {
+                    if from.distance(me) < TRAPPED_MOVE_M {
+                        self.trapped_until_s = t + TRAPPED_WAIT_S;
+                        act.events.push(AgentEvent::Trapped { at_m: me });
+                    }
                     self.escape = None;
                     self.recent.clear();
                     self.route = None;
@@ -1608,7 +1630,7 @@ impl Agent {
             from_m: me,
             to_m: to,
         });
-        self.escape = Some((path, 0, t + ESCAPE_TIMEOUT_S));
+        self.escape = Some((path, 0, t + ESCAPE_TIMEOUT_S, me));
         self.escape_wedge(tick, act)
     }
 
@@ -1900,5 +1922,31 @@ mod tests {
             target.x < wall.x && (target.y + 20.0).abs() < 1e-4,
             "{target}"
         );
+        // Held fast: the escape runs out without moving it, and it stands still a while.
+        let mut trapped = None;
+        for _ in 0..40 {
+            t += 1.0;
+            let act = tick_at(&mut a, t, wall, &[]);
+            if act
+                .events
+                .iter()
+                .any(|e| matches!(e, AgentEvent::Trapped { .. }))
+            {
+                trapped = Some(t);
+                break;
+            }
+        }
+        let Some(since) = trapped else {
+            panic!("never trapped");
+        };
+        assert!(
+            since >= when + 29.0,
+            "trapped at {since} s, escape at {when} s"
+        );
+        for _ in 0..10 {
+            t += 1.0;
+            let act = tick_at(&mut a, t, wall, &[]);
+            assert_eq!(act.command.target_m.truncate(), wall.truncate());
+        }
     }
 }

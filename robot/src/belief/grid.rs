@@ -38,6 +38,9 @@ pub struct LogOddsGrid {
     stamp: Vec<u32>,
     frame: u32,
     updates: u64,
+    /// p_det's plateau (it is flat out to 15 m) and the log-odds a miss adds there,
+    /// ln(1 - p), taken once.
+    miss_plateau: (f32, f32),
 }
 
 impl LogOddsGrid {
@@ -67,6 +70,7 @@ impl LogOddsGrid {
             stamp: vec![0; side * side],
             frame: 0,
             updates: 0,
+            miss_plateau: (p_det(0.0), (1.0 - p_det(0.0)).ln()),
         }
     }
 
@@ -156,8 +160,14 @@ impl LogOddsGrid {
         }
         self.stamp[k] = self.frame;
         self.observed[k] = true;
+        let p = p_det(range);
+        let miss = if p == self.miss_plateau.0 {
+            self.miss_plateau.1
+        } else {
+            (1.0 - p).ln()
+        };
         let l = &mut self.log_odds[k];
-        *l = (*l + (1.0 - p_det(range)).ln()).clamp(LOG_ODDS_RANGE.0, LOG_ODDS_RANGE.1);
+        *l = (*l + miss).clamp(LOG_ODDS_RANGE.0, LOG_ODDS_RANGE.1);
         1
     }
 

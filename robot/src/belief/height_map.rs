@@ -172,6 +172,22 @@ impl HeightMap {
     /// A new lowest point `z` in cell (i, j): the local ground of its 5x5 neighbourhood.
     fn lower_ground(&mut self, i: usize, j: usize, z: f32) {
         let last = self.side - 1;
+        // Most neighbourhoods lie inside one tile: that tile, borrowed once.
+        let (ti, tj) = (i % TILE, j % TILE);
+        if (2..TILE - 2).contains(&ti)
+            && (2..TILE - 2).contains(&tj)
+            && i + 2 <= last
+            && j + 2 <= last
+        {
+            if let Some(tile) = self.at(i, j).and_then(|c| self.tile_mut(c)) {
+                for y in tj - 2..=tj + 2 {
+                    for g in &mut tile.ground_z[y * TILE + ti - 2..=y * TILE + ti + 2] {
+                        *g = g.min(z);
+                    }
+                }
+            }
+            return;
+        }
         for y in j.saturating_sub(2)..=(j + 2).min(last) {
             for x in i.saturating_sub(2)..=(i + 2).min(last) {
                 let Some(c) = self.at(x, y) else { continue };
@@ -223,5 +239,47 @@ mod tests {
         assert_eq!(map.state(Vec2::new(100.0, 0.0)), CellState::Unknown);
         map.mark_blocked(Vec2::new(30.0, 30.0));
         assert_eq!(map.state(Vec2::new(30.0, 30.0)), CellState::Obstacle);
+    }
+
+    #[test]
+    fn the_local_ground_is_the_lowest_point_of_each_five_by_five() {
+        // Against a brute-force recomputation from the points themselves, inside tiles
+        // and across their edges.
+        let mut map = HeightMap::new(Vec2::ZERO, 20.0);
+        let mut rng = crate::rng::Rng::new(3, "height map");
+        let mut points = Vec::new();
+        for _ in 0..3000 {
+            let p = Vec2::new(rng.range(-19.9, 19.9), rng.range(-19.9, 19.9));
+            let z = rng.range(0.0, 1.2);
+            map.add_point(p, z);
+            points.push((p, z));
+        }
+        let cell = |p: Vec2| map.grid(p);
+        let mut checked = 0;
+        for _ in 0..2000 {
+            let q = Vec2::new(rng.range(-19.9, 19.9), rng.range(-19.9, 19.9));
+            let Some((i, j)) = cell(q) else { continue };
+            let near = |(a, b): (usize, usize), r: usize| a.abs_diff(i) <= r && b.abs_diff(j) <= r;
+            let top = points
+                .iter()
+                .filter(|(p, _)| cell(*p).is_some_and(|c| near(c, 0)))
+                .map(|(_, z)| *z)
+                .fold(f32::NEG_INFINITY, f32::max);
+            let ground = points
+                .iter()
+                .filter(|(p, _)| cell(*p).is_some_and(|c| near(c, 2)))
+                .map(|(_, z)| *z)
+                .fold(f32::INFINITY, f32::min);
+            let want = if !top.is_finite() {
+                CellState::Unknown
+            } else if top - ground > paper::OBSTACLE_HEIGHT_M {
+                CellState::Obstacle
+            } else {
+                CellState::Free
+            };
+            assert_eq!(map.state(q), want, "cell ({i}, {j})");
+            checked += usize::from(want != CellState::Unknown);
+        }
+        assert!(checked > 500, "{checked}");
     }
 }

@@ -173,7 +173,15 @@ pub fn project(
     intrinsics: &Intrinsics,
     point_world: Vec3,
 ) -> Option<(Vec2, f32)> {
-    let p = pose.camera_from_world().transform_point3(point_world);
+    project_camera(
+        intrinsics,
+        pose.camera_from_world().transform_point3(point_world),
+    )
+}
+
+/// [`project`] for a point already in the camera frame (when many points share a pose,
+/// its `camera_from_world` is inverted once).
+pub fn project_camera(intrinsics: &Intrinsics, p: Vec3) -> Option<(Vec2, f32)> {
     if p.z <= NEAR_M {
         return None;
     }

@@ -7,8 +7,8 @@ use glam::{Vec2, Vec3};
 
 use super::calibration::{self, Vocabulary, BACKGROUND_PHANTOM_RATE};
 use super::{Detection, PixelBox};
+use crate::camera::project_camera;
 use crate::camera::Intrinsics;
-use crate::render::camera::project;
 use crate::render::CameraPose;
 use crate::rng::Rng;
 use crate::scene::Scene;
@@ -134,6 +134,9 @@ impl LiteDetector {
         }
         let eye = pose.position_m();
         let image = (intrinsics.width_px as f32, intrinsics.height_px as f32);
+        // Every point of this frame is projected through the same inverse pose.
+        let camera_from_world = pose.camera_from_world();
+        let project = |p: Vec3| project_camera(intrinsics, camera_from_world.transform_point3(p));
         let mut candidates = std::mem::take(&mut self.scratch);
         self.catalog
             .near(eye.truncate(), self.max_range_m, &mut candidates);
@@ -143,7 +146,7 @@ impl LiteDetector {
                 continue;
             };
             let centre = e.base_m + Vec3::Z * (0.5 * e.height_m);
-            let Some((c_px, z)) = project(pose, intrinsics, centre) else {
+            let Some((c_px, z)) = project(centre) else {
                 continue;
             };
             let margin = intrinsics.fx_px * (e.half_width_m + e.height_m) / z;
@@ -157,7 +160,7 @@ impl LiteDetector {
             // Too small to report even if wholly visible: no box it could give reaches the
             // calibration's smallest, so its visibility is not cast (the visible slab's box
             // lies inside the whole object's when every corner is in front of the camera).
-            let (whole, all_in_front) = box_of(pose, intrinsics, e, 0.0, e.height_m, image);
+            let (whole, all_in_front) = box_of(&project, e, 0.0, e.height_m, image);
             if all_in_front && whole.height_px() < calibration::MIN_BOX_PX - 0.01 {
                 continue;
             }
@@ -167,7 +170,7 @@ impl LiteDetector {
             let step = e.height_m / HEIGHT_SAMPLES as f32;
             let visible = |s: usize| {
                 let p = e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
-                project(pose, intrinsics, p).is_some_and(|(px, _)| {
+                project(p).is_some_and(|(px, _)| {
                     px.x >= 0.0 && px.y >= 0.0 && px.x < image.0 && px.y < image.1
                 }) && world.line_of_sight_fast(eye, p, Some(e.id))
             };
@@ -184,7 +187,7 @@ impl LiteDetector {
             let z_hi = step * (highest as f32 + 0.5) + 0.5 * step;
             // The box is the projection of the visible slab of the object's bounds: its
             // height from the side, its footprint from above.
-            let (tight, _) = box_of(pose, intrinsics, e, z_lo, z_hi, image);
+            let (tight, _) = box_of(&project, e, z_lo, z_hi, image);
             if !tight.is_valid() {
                 continue;
             }
@@ -215,8 +218,7 @@ impl LiteDetector {
 /// heights `z_lo` and `z_hi` above its base, clamped to the image, and whether every corner
 /// was in front.
 fn box_of(
-    pose: &CameraPose,
-    intrinsics: &Intrinsics,
+    project: &impl Fn(Vec3) -> Option<(Vec2, f32)>,
     e: &Entry,
     z_lo: f32,
     z_hi: f32,
@@ -235,7 +237,7 @@ fn box_of(
         (-w, w, z_hi),
         (w, w, z_hi),
     ] {
-        match project(pose, intrinsics, e.base_m + Vec3::new(dx, dy, z)) {
+        match project(e.base_m + Vec3::new(dx, dy, z)) {
             Some((px, _)) => {
                 lo = lo.min(px);
                 hi = hi.max(px);

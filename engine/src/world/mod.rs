@@ -238,13 +238,7 @@ impl World {
             .iter()
             .zip(&units)
             .map(|((_, max_m), unit)| match unit {
-                Some(dir) if valid(*dir, *max_m) => {
-                    let mut limit = *max_m;
-                    if dir.z < 0.0 && eye.z > self.ground.bottom_m {
-                        limit = limit.min((self.ground.bottom_m - eye.z) / dir.z);
-                    }
-                    (*dir, limit)
-                }
+                Some(dir) if valid(*dir, *max_m) => (*dir, self.object_limit(eye, *dir, *max_m)),
                 _ => (Vec3::Z, f32::NEG_INFINITY),
             })
             .collect();
@@ -262,6 +256,16 @@ impl World {
             .collect()
     }
 
+    /// How far along the unit ray `dir` objects are looked for: `max_m`, or less where the
+    /// ray drops below the terrain's lowest point (nothing is met beyond it).
+    fn object_limit(&self, origin_m: Vec3, dir: Vec3, max_m: f32) -> f32 {
+        if dir.z < 0.0 && origin_m.z > self.ground.bottom_m {
+            max_m.min((self.ground.bottom_m - origin_m.z) / dir.z)
+        } else {
+            max_m
+        }
+    }
+
     /// The nearest object or terrain hit along the unit ray `dir`: its distance, and the
     /// object (`None` for the terrain).
     fn nearest_fast(
@@ -273,13 +277,10 @@ impl World {
         if !origin_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
             return None;
         }
-        // Nothing is met below the terrain's lowest point: the walk among the objects
-        // stops there, and the terrain is marched only up to the first object.
-        let mut limit = max_m;
-        if dir.z < 0.0 && origin_m.z > self.ground.bottom_m {
-            limit = limit.min((self.ground.bottom_m - origin_m.z) / dir.z);
-        }
-        let object = self.occluders.cast(origin_m, dir, limit);
+        // The terrain is marched only up to the first object.
+        let object = self
+            .occluders
+            .cast(origin_m, dir, self.object_limit(origin_m, dir, max_m));
         match self.terrain_hit(origin_m, dir, object.map_or(max_m, |h| h.distance_m)) {
             Some(t) => Some((t, None)),
             None => object.map(|hit| (hit.distance_m, Some(hit))),
@@ -339,12 +340,9 @@ impl World {
     /// itself): where none does, a character controller has nothing to collide with and a
     /// body's motion is its commanded motion.
     pub(crate) fn objects_near(&self, min_m: Vec3, max_m: Vec3) -> bool {
-        let probe = rapier3d::parry::shape::Cuboid::new(0.5 * (max_m - min_m));
+        let (pose, probe) = box_probe(min_m, max_m);
         let queries = self.object_queries();
-        let near = queries
-            .intersect_shape(Pose::from_translation(0.5 * (min_m + max_m)), &probe)
-            .next()
-            .is_some();
+        let near = queries.intersect_shape(pose, &probe).next().is_some();
         near
     }
 
@@ -383,10 +381,10 @@ impl World {
             lo - half_extent_m - CONTROLLER_QUERY_REACH_M,
             hi + half_extent_m + CONTROLLER_QUERY_REACH_M,
         );
-        let probe = rapier3d::parry::shape::Cuboid::new(0.5 * (hi - lo));
+        let (pose, probe) = box_probe(lo, hi);
         let everything = self.object_queries();
         let near: Vec<ColliderHandle> = everything
-            .intersect_shape(Pose::from_translation(0.5 * (lo + hi)), &probe)
+            .intersect_shape(pose, &probe)
             .map(|(h, _)| h)
             .collect();
         let keep = |h: ColliderHandle, _: &rapier3d::prelude::Collider| near.contains(&h);
@@ -441,16 +439,12 @@ pub(crate) struct Mover {
 }
 
 impl Mover {
-    /// A mover for `shape` (of half extents `half_extent_m` about its centre).
-    pub(crate) fn new(
-        controller: KinematicCharacterController,
-        shape: SharedShape,
-        half_extent_m: Vec3,
-    ) -> Self {
+    /// A mover for `shape`, posed by its centre.
+    pub(crate) fn new(controller: KinematicCharacterController, shape: SharedShape) -> Self {
         Self {
             controller,
+            half_extent_m: shape.compute_local_aabb().half_extents(),
             shape,
-            half_extent_m,
             last: None,
         }
     }
@@ -479,6 +473,14 @@ impl Mover {
         self.last = Some((centre_m, desired, dt_s, answer));
         answer
     }
+}
+
+/// The box `[min_m, max_m]` as a shape to test colliders against: its pose and cuboid.
+fn box_probe(min_m: Vec3, max_m: Vec3) -> (Pose, rapier3d::parry::shape::Cuboid) {
+    (
+        Pose::from_translation(0.5 * (min_m + max_m)),
+        rapier3d::parry::shape::Cuboid::new(0.5 * (max_m - min_m)),
+    )
 }
 
 /// Line of sight by a given ray cast: nothing hit before `to_m`, or only `target` itself.

@@ -394,8 +394,7 @@ fn pixel_rect(
         let q = camera_from_world.transform_point3(corner);
         nearest_z = nearest_z.min(q.z);
         farthest_z = farthest_z.max(q.z);
-        if q.z > crate::camera::NEAR_M {
-            let px = Vec2::new(k.fx_px * q.x / q.z + k.cx_px, k.fy_px * q.y / q.z + k.cy_px);
+        if let Some((px, _)) = crate::camera::project_camera(k, q) {
             lo = lo.min(px);
             hi = hi.max(px);
         }

@@ -82,11 +82,7 @@ impl Uav {
             position_m: xy.extend(world.ground_height_m(xy) + params.min_height_agl_m),
             yaw_rad,
             gimbal_decline_rad: std::f32::consts::FRAC_PI_2,
-            mover: Mover::new(
-                controller,
-                SharedShape::ball(params.radius_m),
-                Vec3::splat(params.radius_m),
-            ),
+            mover: Mover::new(controller, SharedShape::ball(params.radius_m)),
         }
     }
 

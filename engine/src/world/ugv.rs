@@ -117,11 +117,6 @@ impl Ugv {
             mover: Mover::new(
                 controller,
                 SharedShape::capsule_z(params.half_segment_m, params.radius_m),
-                Vec3::new(
-                    params.radius_m,
-                    params.radius_m,
-                    params.radius_m + params.half_segment_m,
-                ),
             ),
         }
     }
@@ -250,6 +245,7 @@ mod tests {
         let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
         let r = ugv.params.radius_m;
         let half = Vec3::new(r, r, r + ugv.params.half_segment_m);
+        assert_eq!(ugv.mover.half_extent_m, half, "the capsule's bounds");
         let (skipped, asked) = super::super::check_controller_skip(
             &world,
             &scene,

@@ -15,6 +15,12 @@ const CELL_M: f32 = 2.5;
 /// Cells along a side at most (coarser cells for areas wider than 2.5 km).
 const MAX_CELLS: usize = 1024;
 
+/// How far outside the box of a primitive's projected corners a pixel centre may lie and
+/// still be tested, pixels: a ray through a pixel centre meets the bounds only where the
+/// centre lies within that box (the projection of a convex set lies within its corners'
+/// hull), so the margin is for rounding alone (the frame-cast test fails below 0).
+const PIXEL_MARGIN_PX: f32 = 0.05;
+
 /// Directions closer than this to a plane count as parallel to it.
 const PARALLEL: f32 = 1e-9;
 
@@ -289,9 +295,9 @@ impl Occluders {
 impl Occluders {
     /// The nearest primitive along each of a camera's pixel rays, each to its own limit:
     /// what [`Occluders::cast`] gives ray by ray, found object by object. The primitives
-    /// within reach of the eye are gathered once for the frame; each is tested only
-    /// against the rays through the pixels its bounds project onto (a pixel wider each
-    /// side). `rays[v * width + u]` is the unit ray through pixel (u, v) and its limit;
+    /// within reach of the eye and inside its frustum are gathered once for the frame;
+    /// each is tested only against the rays through the pixels its bounds project onto
+    /// (to within rounding). `rays[v * width + u]` is the unit ray through pixel (u, v) and its limit;
     /// `camera_from_world` and `k` are the camera's, with `width x height` pixels.
     pub(crate) fn cast_frame(
         &self,
@@ -318,10 +324,8 @@ impl Occluders {
         let cell_of = |x: f32, o: f32, n: usize| {
             (((x - o) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
         };
-        let (lo, hi) = (
-            eye_m.truncate() - Vec2::splat(reach_m),
-            eye_m.truncate() + Vec2::splat(reach_m),
-        );
+        let frustum = Frustum::new(camera_from_world, k, reach_m);
+        let (lo, hi) = frustum.planar_bounds(eye_m, reach_m);
         let mut seen = vec![false; self.primitives.len()];
         for j in
             cell_of(lo.y, self.origin_m.y, self.rows)..=cell_of(hi.y, self.origin_m.y, self.rows)
@@ -343,6 +347,10 @@ impl Occluders {
                     }
                     // Out of reach of every ray: nothing of it is within the limit.
                     if eye_m.clamp(p.min_m, p.max_m).distance(eye_m) > reach_m {
+                        continue;
+                    }
+                    // Wholly outside the image's frustum: no pixel ray meets it.
+                    if frustum.excludes(p.min_m, p.max_m) {
                         continue;
                     }
                     let Some((u0, u1, v0, v1)) = pixel_rect(camera_from_world, k, p) else {
@@ -374,8 +382,73 @@ impl Occluders {
     }
 }
 
+/// A camera's viewing frustum out to a reach, for culling a frame's primitives: the four
+/// planes through the eye and the image's edges (every pixel ray lies inside them, pixel
+/// centres being half a pixel in from the edges) and the plane the rays leave the eye
+/// across, each as a world-frame inward normal and offset.
+struct Frustum {
+    planes: [(Vec3, f32); 5],
+    /// The image corners' rays at camera depth `reach_m`, world frame.
+    far_corners_m: [Vec3; 4],
+}
+
+impl Frustum {
+    fn new(camera_from_world: glam::Affine3A, k: &crate::camera::Intrinsics, reach_m: f32) -> Self {
+        let (w, h) = (k.width_px as f32, k.height_px as f32);
+        let (left, right) = (-k.cx_px / k.fx_px, (w - k.cx_px) / k.fx_px);
+        let (top, bottom) = (-k.cy_px / k.fy_px, (h - k.cy_px) / k.fy_px);
+        // Camera-frame inward normals: x >= left z, x <= right z, y likewise, z >= 0.
+        let normals_cam = [
+            Vec3::new(1.0, 0.0, -left),
+            Vec3::new(-1.0, 0.0, right),
+            Vec3::new(0.0, 1.0, -top),
+            Vec3::new(0.0, -1.0, bottom),
+            Vec3::Z,
+        ];
+        // n . (C p + c) = (C^T n) . p + n . c, for any affine camera_from_world.
+        let c = Mat3::from(camera_from_world.matrix3);
+        let t = Vec3::from(camera_from_world.translation);
+        let planes = normals_cam.map(|n| (c.transpose() * n, n.dot(t)));
+        let world_from_camera = camera_from_world.inverse();
+        let far_corners_m = [(left, top), (right, top), (left, bottom), (right, bottom)]
+            .map(|(x, y)| world_from_camera.transform_point3(Vec3::new(x, y, 1.0) * reach_m));
+        Self {
+            planes,
+            far_corners_m,
+        }
+    }
+
+    /// The planar bounds of what lies inside the frustum within `reach_m` of the eye: the
+    /// pyramid of the eye and the far corners (a point within reach has camera depth
+    /// within it), inside the square of the reach about the eye.
+    fn planar_bounds(&self, eye_m: Vec3, reach_m: f32) -> (Vec2, Vec2) {
+        let (lo, hi) = self
+            .far_corners_m
+            .iter()
+            .fold((eye_m.truncate(), eye_m.truncate()), |(lo, hi), c| {
+                (lo.min(c.truncate()), hi.max(c.truncate()))
+            });
+        let square = Vec2::splat(reach_m);
+        (
+            lo.max(eye_m.truncate() - square),
+            hi.min(eye_m.truncate() + square),
+        )
+    }
+
+    /// Whether the box `[min_m, max_m]` lies wholly outside one of the planes (by more
+    /// than rounding: a box the planes graze is kept).
+    fn excludes(&self, min_m: Vec3, max_m: Vec3) -> bool {
+        let (centre, half) = (0.5 * (min_m + max_m), 0.5 * (max_m - min_m));
+        self.planes.iter().any(|(n, d)| {
+            let reach = n.abs().dot(half);
+            let at = n.dot(centre) + d;
+            at + reach < -1e-4 * (1.0 + at.abs() + reach)
+        })
+    }
+}
+
 /// The pixels (u0..=u1, v0..=v1) a primitive's bounds can cover: the box of its corners'
-/// projections, a pixel wider each side, or every pixel when a corner is not in front of
+/// projections widened by [`PIXEL_MARGIN_PX`], or every pixel when a corner is not in front of
 /// the camera; `None` when the bounds lie wholly behind it or off the image.
 fn pixel_rect(
     camera_from_world: glam::Affine3A,
@@ -409,9 +482,11 @@ fn pixel_rect(
     if hi.x < -1.0 || hi.y < -1.0 || lo.x > w as f32 + 1.0 || lo.y > h as f32 + 1.0 {
         return None;
     }
-    // Pixel u is the ray through u + 0.5.
-    let first = |x: f32| (x - 1.5).ceil().max(0.0) as usize;
-    let last = |x: f32, n: usize| ((x + 0.5).floor().max(0.0) as usize).min(n - 1);
+    // Pixel u is the ray through u + 0.5: it is kept when u + 0.5 lies within the margin
+    // of [lo, hi].
+    let m = PIXEL_MARGIN_PX;
+    let first = |x: f32| (x - m - 0.5).ceil().max(0.0) as usize;
+    let last = |x: f32, n: usize| ((x + m - 0.5).floor().max(0.0) as usize).min(n - 1);
     Some((first(lo.x), last(hi.x, w), first(lo.y), last(hi.y, h)))
 }
 
@@ -609,7 +684,7 @@ mod tests {
                 panic!("world");
             };
             let r = scene.search_disk.radius_m;
-            for n in 0..40 {
+            for n in 0..200 {
                 let xy = scene.search_disk.centre_m + Vec2::new(rng.range(-r, r), rng.range(-r, r));
                 let lift = if n % 2 == 0 {
                     0.7

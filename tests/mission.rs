@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use heroic_engine::agent::{Method, Role};
-use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode};
+use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode, Site};
 use heroic_engine::protocol::{Envelope, Keyring, Sender};
 use heroic_engine::scene::{Scene, Tier};
 
@@ -55,6 +55,34 @@ fn the_same_episode_gives_the_same_event_log_on_one_thread_or_two() {
         run_hash(Tier::Disaster, 3, Method::Heroic).0,
         run_hash(Tier::Disaster, 3, Method::Lawnmower).0
     );
+}
+
+/// Methods sharing one site (as the paired evaluation runs them), concurrently, log what
+/// each logs on a site of its own.
+#[test]
+fn missions_sharing_a_site_log_what_missions_on_their_own_sites_log() {
+    let site = Site::new(Scene::generate(Tier::Disaster, 3).unwrap()).unwrap();
+    let methods = [Method::Heroic, Method::Lawnmower, Method::Random];
+    let shared: Vec<_> = methods
+        .map(|method| {
+            let site = site.clone();
+            std::thread::spawn(move || {
+                let config = MissionConfig {
+                    method,
+                    budget_s: 300.0,
+                    ..MissionConfig::default()
+                };
+                let mut m = Mission::on_site(site, config, Mode::Lite, None).unwrap();
+                let (outcome, events) = m.run().unwrap();
+                (log_hash(&events), outcome.success)
+            })
+        })
+        .into_iter()
+        .map(|t| t.join().unwrap())
+        .collect();
+    for (method, got) in methods.iter().zip(shared) {
+        assert_eq!(got, run_hash(Tier::Disaster, 3, *method), "{method:?}");
+    }
 }
 
 #[test]

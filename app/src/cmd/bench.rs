@@ -1,5 +1,6 @@
 //! `heroic bench`: speed tables (never asserted in tests: these machines are noisy).
 
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::Result;
@@ -7,7 +8,7 @@ use clap::{Args, Subcommand};
 use heroic_engine::agent::Method;
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
-use heroic_engine::mission::{Mission, MissionConfig, Mode, StageTimes};
+use heroic_engine::mission::{Mission, MissionConfig, Mode, Site, StageTimes};
 use heroic_engine::perception::{
     ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation, RenderedDetector,
     Vocabulary,
@@ -335,47 +336,111 @@ fn mission(args: &MissionBench) -> Result<()> {
 }
 
 /// The paper's Lite table workload: its three shared tiers x every method, `seeds` paired
-/// episodes per cell, and the time 300 per cell (4,500 in all) would take at that rate.
+/// episodes per cell, and the time 300 per cell (4,500 in all) would take at that rate. It
+/// runs as the table would: one queue of (tier, seed) sites over `workers` threads, each
+/// site's world built once and every method run on it (the pairing).
 fn lite_table(seeds: u64, workers: usize) -> Result<()> {
     const TIERS: [Tier; 3] = [Tier::Standard, Tier::Forest, Tier::Disaster];
+    let methods = Method::ALL;
     println!(
         "\nthe Lite table's workload: {} x {} methods, {seeds} seeds per cell\n",
         TIERS.map(|t| t.name()).join(", "),
-        Method::ALL.len()
+        methods.len()
     );
+    let sites: Vec<(usize, u64)> = (0..TIERS.len())
+        .flat_map(|t| (0..seeds).map(move |seed| (t, seed)))
+        .collect();
+    /// One episode: its cell (tier, method), success, thread seconds and stage times.
+    type Run = (usize, usize, bool, f64, StageTimes);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let runs = std::sync::Mutex::new(Vec::<Result<Run>>::new());
+    let (site_s, started) = (std::sync::Mutex::new(0.0f64), Instant::now());
+    std::thread::scope(|scope| {
+        for _ in 0..workers.max(1) {
+            scope.spawn(|| {
+                while let Some(&(t, seed)) = sites.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let clock = Instant::now();
+                    let site = Scene::generate(TIERS[t], seed).and_then(Site::new);
+                    *lock(&site_s) += clock.elapsed().as_secs_f64();
+                    let site = match site {
+                        Ok(site) => site,
+                        Err(e) => {
+                            lock(&runs).push(Err(e.into()));
+                            continue;
+                        }
+                    };
+                    for (m, method) in methods.iter().enumerate() {
+                        let config = MissionConfig {
+                            method: *method,
+                            ..MissionConfig::default()
+                        };
+                        let clock = Instant::now();
+                        let run = Mission::on_site(site.clone(), config, Mode::Lite, None)
+                            .and_then(|mut mission| {
+                                let (outcome, _) = mission.run()?;
+                                Ok((
+                                    t,
+                                    m,
+                                    outcome.success,
+                                    clock.elapsed().as_secs_f64(),
+                                    *mission.times(),
+                                ))
+                            })
+                            .map_err(Into::into);
+                        lock(&runs).push(run);
+                    }
+                }
+            });
+        }
+    });
+    let wall_s = started.elapsed().as_secs_f64();
+    let runs = runs
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .into_iter()
+        .collect::<Result<Vec<Run>>>()?;
     println!(
         "{:<10} {:<10} | {:>9} {:>8} | {:>28}",
-        "tier", "method", "ep/s", "success", "ms/ep: setup phys sense agent"
+        "tier", "method", "ms/ep", "success", "ms/ep: setup phys sense agent"
     );
-    let (mut episodes, mut secs) = (0u64, 0.0f64);
-    for tier in TIERS {
-        for method in Method::ALL {
-            let t = Instant::now();
-            let (outcomes, times) = lite_episodes(tier, method, seeds, workers)?;
-            let elapsed = t.elapsed().as_secs_f64();
-            let ms = |s: f64| 1e3 * s / seeds.max(1) as f64;
+    for (t, tier) in TIERS.iter().enumerate() {
+        for (m, method) in methods.iter().enumerate() {
+            let cell: Vec<&Run> = runs.iter().filter(|r| r.0 == t && r.1 == m).collect();
+            let mut times = StageTimes::default();
+            for r in &cell {
+                times += r.4;
+            }
+            let ms = |s: f64| 1e3 * s / cell.len().max(1) as f64;
             println!(
                 "{:<10} {:<10} | {:>9.1} {:>5}/{} | {:>13.1} {:>5.1} {:>5.1} {:>5.1}",
                 tier.name(),
                 method.name(),
-                seeds as f64 / elapsed,
-                outcomes.iter().filter(|s| **s).count(),
+                ms(cell.iter().map(|r| r.3).sum()),
+                cell.iter().filter(|r| r.2).count(),
                 seeds,
                 ms(times.setup_s),
                 ms(times.physics_s),
                 ms(times.sensing_s),
                 ms(times.agents_s),
             );
-            episodes += seeds;
-            secs += elapsed;
         }
     }
-    let rate = episodes as f64 / secs;
+    let episodes = runs.len();
+    let rate = episodes as f64 / wall_s;
     println!(
-        "\n{rate:.1} episodes/s on {workers} threads: the paper's Lite table (3 tiers x 5 methods x 300 seeds = 4,500 episodes) would take {:.0} s at this rate (goal: 60 s)",
+        "\nms/ep: one thread's time per episode; sites (scene and world, one per tier and seed, shared by the methods): {:.1} ms each",
+        1e3 * *lock(&site_s) / sites.len().max(1) as f64
+    );
+    println!(
+        "{episodes} episodes in {wall_s:.1} s, {rate:.1} episodes/s on {workers} threads: the paper's Lite table (3 tiers x 5 methods x 300 seeds = 4,500 episodes) would take {:.0} s at this rate (goal: 60 s)",
         4500.0 / rate
     );
     Ok(())
+}
+
+/// A mutex's contents, poisoned or not (a panicking worker loses only its own episode).
+fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Runs lite episodes of seeds `0..seeds` on `workers` threads; returns each seed's

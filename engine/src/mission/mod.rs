@@ -2,13 +2,16 @@
 //! order, the detector stage once a second per robot, the peer channel, the co-arrival
 //! success criterion (paper, Eq. success) and the event log.
 //!
-//! `Mission::new(scene, config)`; `mission.step(&mut events)` advances one step;
+//! `Mission::new(scene, config)` (or `Mission::on_site(site, ..)`, several methods on one
+//! shared [`Site`]); `mission.step(&mut events)` advances one step;
 //! `mission.send_operator(text)` injects an operator message; `mission.outcome()`. An
 //! episode is a pure function of (scene, config): same inputs, same event log.
 
 mod events;
 mod sensing;
 mod timing;
+
+use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
@@ -75,11 +78,31 @@ pub struct Outcome {
     pub victims_found: Vec<u32>,
 }
 
+/// A generated scene and the physics world built from it. Both are static through a
+/// mission, so the missions of several methods on one (tier, seed) can share one site
+/// (building the world is most of a lite mission's setup).
+pub struct Site {
+    scene: Scene,
+    world: World,
+}
+
+impl Site {
+    /// Builds the world of `scene`.
+    pub fn new(scene: Scene) -> Result<Arc<Self>> {
+        let world = World::from_scene(&scene)?;
+        Ok(Arc::new(Self { scene, world }))
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+}
+
 /// A running mission.
 pub struct Mission {
-    scene: Scene,
+    site: Arc<Site>,
     config: MissionConfig,
-    world: World,
     uav: Uav,
     ugv: Ugv,
     agents: [Agent; 2],
@@ -131,12 +154,25 @@ impl Mission {
     /// headless device).
     pub fn new(scene: Scene, config: MissionConfig, mode: Mode, gpu: Option<&Gpu>) -> Result<Self> {
         let started = std::time::Instant::now();
-        let world = World::from_scene(&scene)?;
+        let mut mission = Self::on_site(Site::new(scene)?, config, mode, gpu)?;
+        mission.times.setup_s = started.elapsed().as_secs_f64();
+        Ok(mission)
+    }
+
+    /// [`Mission::new`] on a site already built (shared with other missions on it).
+    pub fn on_site(
+        site: Arc<Site>,
+        config: MissionConfig,
+        mode: Mode,
+        gpu: Option<&Gpu>,
+    ) -> Result<Self> {
+        let started = std::time::Instant::now();
+        let (scene, world) = (&site.scene, &site.world);
         let (brief, law) = ScaleLaw::from_text(&scene.mission)?;
         let goal = brief.goal.noun.clone();
         let seed = scene.seed ^ (u64::from(config.method as u8) << 56);
-        let stage = sensing::Stage::new(mode, &scene, gpu, seed, &goal)?;
-        let (uav, ugv) = spawn_bodies(&world, &scene, &law);
+        let stage = sensing::Stage::new(mode, scene, gpu, seed, &goal)?;
+        let (uav, ugv) = spawn_bodies(world, scene, &law);
         let setup = |robot: Sender, brief: &MissionBrief| AgentSetup {
             robot,
             brief: brief.clone(),
@@ -178,9 +214,8 @@ impl Mission {
         ];
         let dwell_s = scene.truth.target_ids.iter().map(|id| (*id, 0.0)).collect();
         Ok(Self {
-            scene,
+            site,
             config,
-            world,
             uav,
             ugv,
             agents,
@@ -215,7 +250,7 @@ impl Mission {
 
     /// The scene (the console and the scorer may look; agents cannot).
     pub fn scene(&self) -> &Scene {
-        &self.scene
+        &self.site.scene
     }
 
     /// The UAV's body.
@@ -333,15 +368,15 @@ impl Mission {
         // Physics: each robot toward its command.
         let clock = std::time::Instant::now();
         let target = self.commands[UGV].target_m.truncate();
-        let report = self
-            .ugv
-            .drive_toward(&self.world, target, self.ugv.params.max_speed_mps, dt);
+        let report =
+            self.ugv
+                .drive_toward(&self.site.world, target, self.ugv.params.max_speed_mps, dt);
         self.stalled[UGV] |= report.stalled;
         let c = self.commands[UAV];
-        let ground = self.world.ground_height_m(c.target_m.truncate());
+        let ground = self.site.world.ground_height_m(c.target_m.truncate());
         self.uav.gimbal_decline_rad = c.gimbal_decline_rad;
         let flight = self.uav.fly_toward(
-            &self.world,
+            &self.site.world,
             c.target_m.truncate().extend(ground + c.target_m.z),
             dt,
         );
@@ -388,7 +423,7 @@ impl Mission {
         let poses = [uav_camera(&self.uav), ugv_camera(&self.ugv)];
         let clock = std::time::Instant::now();
         let sensed = self.stage.sense(
-            &self.world,
+            &self.site.world,
             poses,
             &self.goal,
             self.verify,
@@ -422,7 +457,7 @@ impl Mission {
                 depth: s.depth,
             };
             let state = if i == UAV {
-                let agl = self.uav.height_agl_m(&self.world);
+                let agl = self.uav.height_agl_m(&self.site.world);
                 RobotState {
                     position_m: self.uav.position_m.truncate().extend(agl),
                     heading_rad: self.uav.yaw_rad,
@@ -471,11 +506,11 @@ impl Mission {
     fn score(&mut self, t: f32, events: &mut Vec<Event>) {
         let uav = self.uav.position_m.truncate();
         let ugv = self.ugv.position_xy();
-        let primary = self.scene.truth.primary_id;
+        let primary = self.site.scene.truth.primary_id;
         let mut primary_done = false;
         for k in 0..self.dwell_s.len() {
             let (id, dwell) = self.dwell_s[k];
-            let Some(victim) = self.scene.entity(id).map(|e| e.position_xy()) else {
+            let Some(victim) = self.site.scene.entity(id).map(|e| e.position_xy()) else {
                 continue;
             };
             let inside = uav.distance(victim) <= paper::ARRIVAL_RADIUS_UAV_M
@@ -503,6 +538,7 @@ impl Mission {
 
     fn finish(&mut self, t: f32, success: bool, events: &mut Vec<Event>) {
         let victim = self
+            .site
             .scene
             .primary_target()
             .map_or(Vec2::ZERO, |e| e.position_xy());

@@ -337,6 +337,8 @@ pub struct Agent {
     backoff_target: Vec2,
     detours: u32,
     route: Option<(Vec2, Vec<Vec2>)>,
+    /// The route search's memory, kept between searches.
+    route_search: route::RouteSearch,
     /// Sites this UGV asked [HELP] for (once per site).
     helped: Vec<Vec2>,
     /// The UAV's route-guide task: the site and when it started.
@@ -483,6 +485,7 @@ impl Agent {
             backoff_target: Vec2::ZERO,
             detours: 0,
             route: None,
+            route_search: route::RouteSearch::default(),
             helped: Vec::new(),
             guiding: None,
             guide: None,
@@ -1522,7 +1525,7 @@ impl Agent {
         }
         self.guiding = None;
         let Some(from) = self.partner_m else { return };
-        let Some(path) = route::plan(&self.belief.height_map, from, site) else {
+        let Some(path) = self.route_search.plan(&self.belief.height_map, from, site) else {
             act.events.push(AgentEvent::PlannerTool {
                 tool: "route_guide".into(),
                 detail: format!("no route to ({:.1}, {:.1})", site.x, site.y),
@@ -1721,7 +1724,7 @@ impl Agent {
             g.distance(goal) <= ROUTE_KEEP_GOAL_SHIFT_M && t - when < ROUTE_RETRY_S
         });
         if stale && !failed_lately {
-            self.route = route::plan(map, me, goal).map(|p| (goal, p));
+            self.route = self.route_search.plan(map, me, goal).map(|p| (goal, p));
             self.route_failed = self.route.is_none().then_some((goal, t));
         }
         if let Some((_, path)) = &self.route {

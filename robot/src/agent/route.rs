@@ -30,145 +30,231 @@ pub fn segment_blocked(map: &HeightMap, a: Vec2, b: Vec2) -> bool {
 
 /// A route from `from` toward `to` on `map`: waypoints every cell, ending at `to` or, if
 /// it is blocked, at the reachable cell nearest it within 4.5 m. `None` when none exists.
+/// (A search of its own; an agent keeps one [`RouteSearch`] and reuses its memory.)
 pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
-    let lo = from.min(to) - Vec2::splat(12.0);
-    let hi = from.max(to) + Vec2::splat(12.0);
-    let cols = ((hi.x - lo.x) / CELL).ceil() as usize + 1;
-    let rows = ((hi.y - lo.y) / CELL).ceil() as usize + 1;
-    // Cell (i, j)'s centre; `centre` by index where only the index is at hand.
-    let centre_ij = |i: usize, j: usize| lo + (Vec2::new(i as f32, j as f32) + 0.5) * CELL;
-    let centre = |k: usize| centre_ij(k % cols, k / cols);
-    let index = |p: Vec2| -> Option<usize> {
-        let g = (p - lo) / CELL;
-        (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < cols && (g.y as usize) < rows)
-            .then(|| g.y as usize * cols + g.x as usize)
-    };
-    let cost_of = |p: Vec2| -> Option<f32> {
-        match map.state(p) {
-            CellState::Obstacle => None,
-            CellState::Unknown => Some(1.5),
-            CellState::Free => {
-                let near_wall = [Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y]
-                    .iter()
-                    .any(|d| map.state(p + *d * CELL) == CellState::Obstacle);
-                Some(if near_wall { 3.0 } else { 1.0 })
+    RouteSearch::default().plan(map, from, to)
+}
+
+/// How far beyond the box of start and goal a search may go, metres.
+const MARGIN_M: f32 = 12.0;
+
+/// A* over 0.5 m cells, with memory kept from search to search: its cells are stamped with the search that last touched them, so a search starts without
+/// clearing what the last one wrote.
+#[derive(Clone, Debug, Default)]
+pub struct RouteSearch {
+    nodes: Vec<Node>,
+    stamp: u32,
+    open: BinaryHeap<Reverse<u64>>,
+}
+
+/// One cell's search state.
+#[derive(Clone, Copy, Debug, Default)]
+struct Node {
+    /// The search that last wrote it (older stamps read as untouched).
+    stamp: u32,
+    /// Its step cost per metre: NaN not yet known, infinity an obstacle.
+    cost: f32,
+    /// The cheapest cost to reach it so far.
+    g: f32,
+    /// The cell it is reached from (`u32::MAX`: none).
+    parent: u32,
+    /// Expanded.
+    closed: bool,
+}
+
+impl RouteSearch {
+    /// [`plan`], with this search's memory.
+    pub fn plan(&mut self, map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
+        if !(from.is_finite() && to.is_finite()) {
+            return None;
+        }
+        let lo = from.min(to) - Vec2::splat(MARGIN_M);
+        let hi = from.max(to) + Vec2::splat(MARGIN_M);
+        let cols = ((hi.x - lo.x) / CELL).ceil() as usize + 1;
+        let rows = ((hi.y - lo.y) / CELL).ceil() as usize + 1;
+        let cells = cols.checked_mul(rows).filter(|n| *n <= u32::MAX as usize)?;
+        // Search cell k's centre.
+        let centre = |k: usize| lo + (Vec2::new((k % cols) as f32, (k / cols) as f32) + 0.5) * CELL;
+        let index = |p: Vec2| -> Option<usize> {
+            let g = (p - lo) / CELL;
+            (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < cols && (g.y as usize) < rows)
+                .then(|| g.y as usize * cols + g.x as usize)
+        };
+        let cost_of = |k: usize| -> f32 {
+            let p = centre(k);
+            match map.state(p) {
+                CellState::Obstacle => f32::INFINITY,
+                CellState::Unknown => 1.5,
+                CellState::Free => {
+                    let near_wall = [Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y]
+                        .iter()
+                        .any(|d| map.state(p + *d * CELL) == CellState::Obstacle);
+                    if near_wall {
+                        3.0
+                    } else {
+                        1.0
+                    }
+                }
             }
-        }
-    };
-    // Each cell's cost, computed once (a cell is the neighbour of up to eight expanded
-    // cells): NaN not yet known, infinity an obstacle.
-    let mut costs = vec![f32::NAN; cols * rows];
-    let mut cost_at = |k: usize, q: Vec2| -> Option<f32> {
-        let c = costs.get_mut(k)?;
-        if c.is_nan() {
-            *c = cost_of(q).unwrap_or(f32::INFINITY);
-        }
-        c.is_finite().then_some(*c)
-    };
-    let start = index(from)?;
-    let target_free = map.state(to) != CellState::Obstacle;
-    let goal_ok = |p: Vec2| {
-        if target_free {
-            p.distance(to) <= CELL
-        } else {
-            p.distance(to) <= paper::ROUTE_END_RADIUS_M
-        }
-    };
-    let mut g = vec![f32::INFINITY; cols * rows];
-    let mut parent = vec![usize::MAX; cols * rows];
-    let mut open = BinaryHeap::new();
-    g[start] = 0.0;
-    open.push(key(from.distance(to), start));
-    let mut expansions = 0;
-    let mut reached = None;
-    let mut closed = vec![false; cols * rows];
-    while let Some(Reverse(top)) = open.pop() {
-        let k = (top & 0xFFFF_FFFF) as usize;
-        // A cell is queued again whenever its cost improves: expand it once, at its best.
-        if std::mem::replace(&mut closed[k], true) {
-            continue;
-        }
-        let (ci, cj) = (k % cols, k / cols);
-        if goal_ok(centre_ij(ci, cj)) {
-            reached = Some(k);
-            break;
-        }
-        expansions += 1;
-        if expansions > MAX_EXPANSIONS {
-            break;
-        }
-        let (i, j) = (ci as i64, cj as i64);
-        for (di, dj) in [
-            (1, 0),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ] {
-            let (ni, nj) = (i + di, j + dj);
-            if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
+        };
+        self.begin(cells);
+        let stamp = self.stamp;
+        let nodes = &mut self.nodes;
+        let start = index(from)?;
+        let target_free = map.state(to) != CellState::Obstacle;
+        let goal_ok = |p: Vec2| {
+            if target_free {
+                p.distance(to) <= CELL
+            } else {
+                p.distance(to) <= paper::ROUTE_END_RADIUS_M
+            }
+        };
+        touch(nodes, stamp, start)?.g = 0.0;
+        let open = &mut self.open;
+        open.clear();
+        open.push(key(from.distance(to), start));
+        let mut expansions = 0;
+        let mut reached = None;
+        while let Some(Reverse(top)) = open.pop() {
+            let k = (top & 0xFFFF_FFFF) as usize;
+            let Some(n) = touch(nodes, stamp, k) else {
+                break;
+            };
+            // A cell is queued again whenever its cost improves: expand it once, at its best.
+            if std::mem::replace(&mut n.closed, true) {
                 continue;
             }
-            let nk = nj as usize * cols + ni as usize;
-            let q = centre_ij(ni as usize, nj as usize);
-            let Some(c) = cost_at(nk, q) else { continue };
-            let step = if di != 0 && dj != 0 {
-                std::f32::consts::SQRT_2
-            } else {
-                1.0
-            } * CELL
-                * c;
-            let ng = g[k] + step;
-            if ng < g[nk] {
-                g[nk] = ng;
-                parent[nk] = k;
-                open.push(key(ng + q.distance(to), nk));
+            let g = n.g;
+            if goal_ok(centre(k)) {
+                reached = Some(k);
+                break;
             }
-        }
-    }
-    let mut k = reached?;
-    if !target_free {
-        // The first cell reached inside the end radius is the cheapest to reach, not the
-        // nearest the target: walk on inside the radius (only there) to the reachable cell
-        // nearest it, so a UGV at a building stands as close to it as the walls allow.
-        let inside = |q: Vec2| q.distance(to) <= paper::ROUTE_END_RADIUS_M;
-        let mut frontier = std::collections::VecDeque::from([k]);
-        let mut seen = vec![false; cols * rows];
-        seen[k] = true;
-        let mut best = (centre(k).distance(to), k);
-        while let Some(c) = frontier.pop_front() {
-            let (i, j) = ((c % cols) as i64, (c / cols) as i64);
-            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                let (ni, nj) = (i + di, j + dj);
+            expansions += 1;
+            if expansions > MAX_EXPANSIONS {
+                break;
+            }
+            let (ci, cj) = ((k % cols) as i64, (k / cols) as i64);
+            for (di, dj) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                let (ni, nj) = (ci + di, cj + dj);
                 if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
                     continue;
                 }
                 let nk = nj as usize * cols + ni as usize;
-                let q = centre_ij(ni as usize, nj as usize);
-                if seen[nk] || !inside(q) || cost_at(nk, q).is_none() {
+                let Some(n) = touch(nodes, stamp, nk) else {
+                    continue;
+                };
+                if n.cost.is_nan() {
+                    n.cost = cost_of(nk);
+                }
+                if !n.cost.is_finite() {
                     continue;
                 }
-                seen[nk] = true;
-                parent[nk] = c;
-                let d = q.distance(to);
-                if d < best.0 {
-                    best = (d, nk);
+                let step = if di != 0 && dj != 0 {
+                    std::f32::consts::SQRT_2
+                } else {
+                    1.0
+                } * CELL
+                    * n.cost;
+                let ng = g + step;
+                if ng < n.g {
+                    n.g = ng;
+                    n.parent = k as u32;
+                    open.push(key(ng + centre(nk).distance(to), nk));
                 }
-                frontier.push_back(nk);
             }
         }
-        k = best.1;
+        let mut k = reached?;
+        if !target_free {
+            // The first cell reached inside the end radius is the cheapest to reach, not
+            // the nearest the target: walk on inside the radius (only there) to the
+            // reachable cell nearest it, so a UGV at a building stands as close to it as
+            // the walls allow.
+            let inside = |k: usize| centre(k).distance(to) <= paper::ROUTE_END_RADIUS_M;
+            let mut frontier = std::collections::VecDeque::from([k]);
+            let mut seen = std::collections::HashSet::from([k]);
+            let mut best = (centre(k).distance(to), k);
+            while let Some(c) = frontier.pop_front() {
+                let (i, j) = ((c % cols) as i64, (c / cols) as i64);
+                for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                    let (ni, nj) = (i + di, j + dj);
+                    if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
+                        continue;
+                    }
+                    let nk = nj as usize * cols + ni as usize;
+                    if seen.contains(&nk) || !inside(nk) {
+                        continue;
+                    }
+                    let Some(n) = touch(nodes, stamp, nk) else {
+                        continue;
+                    };
+                    if n.cost.is_nan() {
+                        n.cost = cost_of(nk);
+                    }
+                    if !n.cost.is_finite() {
+                        continue;
+                    }
+                    n.parent = c as u32;
+                    seen.insert(nk);
+                    let d = centre(nk).distance(to);
+                    if d < best.0 {
+                        best = (d, nk);
+                    }
+                    frontier.push_back(nk);
+                }
+            }
+            k = best.1;
+        }
+        let mut path = vec![centre(k)];
+        while let Some(parent) = touch(nodes, stamp, k)
+            .map(|n| n.parent)
+            .filter(|p| *p != u32::MAX)
+        {
+            k = parent as usize;
+            path.push(centre(k));
+            if path.len() > cells {
+                return None;
+            }
+        }
+        path.reverse();
+        Some(path)
     }
-    let mut path = vec![centre(k)];
-    while parent[k] != usize::MAX {
-        k = parent[k];
-        path.push(centre(k));
+
+    /// Readies the memory for a search over `cells` cells.
+    fn begin(&mut self, cells: usize) {
+        if self.nodes.len() < cells {
+            self.nodes.resize(cells, Node::default());
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            // Stamps wrapped: forget every old one.
+            self.nodes.fill(Node::default());
+            self.stamp = 1;
+        }
     }
-    path.reverse();
-    Some(path)
+}
+
+/// Node `k` of the search stamped `stamp`, fresh if an older search last wrote it.
+fn touch(nodes: &mut [Node], stamp: u32, k: usize) -> Option<&mut Node> {
+    let n = nodes.get_mut(k)?;
+    if n.stamp != stamp {
+        *n = Node {
+            stamp,
+            cost: f32::NAN,
+            g: f32::INFINITY,
+            parent: u32::MAX,
+            closed: false,
+        };
+    }
+    Some(n)
 }
 
 /// The farthest route point within `lookahead_m` of `from` whose segment is clear.
@@ -183,6 +269,32 @@ pub fn lookahead(map: &HeightMap, path: &[Vec2], from: Vec2, lookahead_m: f32) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One search's memory reused across searches of every size gives what fresh
+    /// searches give.
+    #[test]
+    fn a_reused_search_plans_as_a_fresh_one() {
+        let mut map = HeightMap::new(Vec2::ZERO, 40.0);
+        let mut rng = crate::rng::Rng::new(5, "route reuse");
+        for _ in 0..400 {
+            map.mark_blocked(Vec2::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0)));
+        }
+        let mut search = RouteSearch::default();
+        let mut routes = 0;
+        for _ in 0..60 {
+            let from = Vec2::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0));
+            let to = from + Vec2::new(rng.range(-20.0, 20.0), rng.range(-20.0, 20.0));
+            let reused = search.plan(&map, from, to);
+            assert_eq!(reused, plan(&map, from, to), "{from} -> {to}");
+            routes += usize::from(reused.is_some());
+            if routes == 20 {
+                // Stamps wrap: the memory is forgotten, not misread.
+                search.stamp = u32::MAX;
+            }
+        }
+        assert!(routes > 40, "{routes} routes");
+        assert_eq!(search.plan(&map, Vec2::NAN, Vec2::ZERO), None);
+    }
 
     #[test]
     fn routes_go_around_a_wall_and_stop_outside_a_closed_room() {

@@ -40,6 +40,31 @@ pub const CONTROLLER_REACH_M: f32 = 0.15;
 /// vertically in case one call climbs two steps.
 pub const CONTROLLER_QUERY_REACH_M: Vec3 = Vec3::new(0.5, 0.5, 1.0);
 
+/// Steps a terrain march takes at most (then the ray is taken to miss).
+const MARCH_STEPS: u32 = 64;
+
+/// Rays marched together over the terrain.
+const MARCH_LANES: usize = 8;
+
+/// One ray of an interleaved terrain march.
+#[derive(Clone, Copy)]
+struct Lane {
+    dir: Vec3,
+    max_m: f32,
+    /// The drop toward the terrain per metre along the ray, at its steepest slope.
+    closing: f32,
+    t: f32,
+    steps: u32,
+}
+
+/// The outcome of one step of a terrain march.
+enum Step {
+    /// Go on from this t.
+    On(f32),
+    /// Done: the hit, or none.
+    Done(Option<f32>),
+}
+
 /// Rapier's character controller makes no motion of this length or less, metres.
 const CONTROLLER_MIN_MOTION_M: f32 = 1.0e-5;
 
@@ -245,15 +270,96 @@ impl World {
         let objects = self
             .occluders
             .cast_frame(eye, pose.camera_from_world(), k, &limited);
-        rays.iter()
+        let marches: Vec<Option<(Vec3, f32)>> = rays
+            .iter()
             .zip(&units)
-            .zip(objects)
+            .zip(&objects)
             .map(|(((_, max_m), unit), object)| {
                 let dir = unit.filter(|d| valid(*d, *max_m))?;
-                self.terrain_hit(eye, dir, object.unwrap_or(*max_m))
-                    .or(object)
+                Some((dir, object.unwrap_or(*max_m)))
             })
+            .collect();
+        self.terrain_hits(eye, &marches)
+            .into_iter()
+            .zip(marches.iter().zip(objects))
+            .map(|(terrain, (march, object))| march.and(terrain.or(object)))
             .collect()
+    }
+
+    /// [`World::terrain_hit`] for many rays from one origin (`None`: no ray), the same
+    /// steps ray by ray, interleaved over [`MARCH_LANES`] rays at a time so that one ray's
+    /// lookups and divisions overlap another's.
+    fn terrain_hits(&self, origin_m: Vec3, rays: &[Option<(Vec3, f32)>]) -> Vec<Option<f32>> {
+        let mut out = vec![None; rays.len()];
+        for (chunk, hits) in rays.chunks(MARCH_LANES).zip(out.chunks_mut(MARCH_LANES)) {
+            let mut lanes: [Option<Lane>; MARCH_LANES] = [None; MARCH_LANES];
+            for (lane, ray) in lanes.iter_mut().zip(chunk) {
+                *lane = ray.and_then(|(dir, max_m)| {
+                    let (closing, t) = self.march_start(origin_m, dir)?;
+                    Some(Lane {
+                        dir,
+                        max_m,
+                        closing,
+                        t,
+                        steps: 0,
+                    })
+                });
+            }
+            while lanes.iter().any(Option::is_some) {
+                for (slot, hit) in lanes.iter_mut().zip(hits.iter_mut()) {
+                    let Some(lane) = slot else {
+                        continue;
+                    };
+                    match self.march_step(origin_m, lane.dir, lane.max_m, lane.closing, lane.t) {
+                        Step::On(next) if lane.steps + 1 < MARCH_STEPS => {
+                            lane.t = next;
+                            lane.steps += 1;
+                        }
+                        Step::On(_) => *slot = None,
+                        Step::Done(found) => {
+                            *hit = found;
+                            *slot = None;
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Where a march along the unit ray `dir` starts: the closing speed on the terrain
+    /// (the drop per metre given its steepest slope) and the first t; `None` when the ray
+    /// can never meet it.
+    fn march_start(&self, origin_m: Vec3, dir: Vec3) -> Option<(f32, f32)> {
+        let closing = -dir.z + self.max_slope * dir.truncate().length();
+        if closing <= 1e-6 {
+            return None;
+        }
+        let t = if origin_m.z > self.ground.top_m {
+            if dir.z >= 0.0 {
+                return None;
+            }
+            (self.ground.top_m - origin_m.z) / dir.z
+        } else {
+            0.0
+        };
+        Some((closing, t))
+    }
+
+    /// One step of a terrain march at `t`.
+    #[inline]
+    fn march_step(&self, origin_m: Vec3, dir: Vec3, max_m: f32, closing: f32, t: f32) -> Step {
+        if t > max_m {
+            return Step::Done(None);
+        }
+        let p = origin_m + dir * t;
+        let gap = p.z - self.ground.height_at(p.truncate());
+        if gap < 0.005 {
+            let half = self.terrain.half_extent_m;
+            let inside = p.x.abs() <= half && p.y.abs() <= half;
+            return Step::Done(inside.then_some(t));
+        }
+        Step::On(t + gap / closing)
     }
 
     /// How far along the unit ray `dir` objects are looked for: `max_m`, or less where the
@@ -299,31 +405,12 @@ impl World {
     /// sphere tracing does for distance fields, from where the ray drops below the
     /// terrain's highest point.
     fn terrain_hit(&self, origin_m: Vec3, dir: Vec3, max_m: f32) -> Option<f32> {
-        let slope = self.max_slope;
-        let closing = -dir.z + slope * dir.truncate().length();
-        if closing <= 1e-6 {
-            return None;
-        }
-        let mut t = if origin_m.z > self.ground.top_m {
-            if dir.z >= 0.0 {
-                return None;
+        let (closing, mut t) = self.march_start(origin_m, dir)?;
+        for _ in 0..MARCH_STEPS {
+            match self.march_step(origin_m, dir, max_m, closing, t) {
+                Step::On(next) => t = next,
+                Step::Done(found) => return found,
             }
-            (self.ground.top_m - origin_m.z) / dir.z
-        } else {
-            0.0
-        };
-        for _ in 0..64 {
-            if t > max_m {
-                return None;
-            }
-            let p = origin_m + dir * t;
-            let gap = p.z - self.ground.height_at(p.truncate());
-            if gap < 0.005 {
-                let half = self.terrain.half_extent_m;
-                let inside = p.x.abs() <= half && p.y.abs() <= half;
-                return inside.then_some(t);
-            }
-            t += gap / closing;
         }
         None
     }

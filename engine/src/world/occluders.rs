@@ -324,8 +324,19 @@ impl Occluders {
         let cell_of = |x: f32, o: f32, n: usize| {
             (((x - o) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
         };
-        let frustum = Frustum::new(camera_from_world, k, reach_m);
-        let (lo, hi) = frustum.planar_bounds(eye_m, reach_m);
+        let frustum = Frustum::new(camera_from_world, k);
+        // Every ray runs from the eye to its own limit: what any can meet lies within the
+        // planar bounds of those segments (tighter than the frustum's to the longest limit,
+        // where rays drop below the terrain's lowest point early).
+        let (lo, hi) = rays
+            .iter()
+            .filter(|(_, limit)| *limit > 0.0)
+            .map(|(d, limit)| (eye_m + *d * *limit).truncate())
+            .fold((eye_m.truncate(), eye_m.truncate()), |(lo, hi), p| {
+                (lo.min(p), hi.max(p))
+            });
+        // A centimetre over, for rounding.
+        let (lo, hi) = (lo - Vec2::splat(0.01), hi + Vec2::splat(0.01));
         let mut seen = vec![false; self.primitives.len()];
         for j in
             cell_of(lo.y, self.origin_m.y, self.rows)..=cell_of(hi.y, self.origin_m.y, self.rows)
@@ -382,18 +393,16 @@ impl Occluders {
     }
 }
 
-/// A camera's viewing frustum out to a reach, for culling a frame's primitives: the four
+/// A camera's viewing frustum, for culling a frame's primitives: the four
 /// planes through the eye and the image's edges (every pixel ray lies inside them, pixel
 /// centres being half a pixel in from the edges) and the plane the rays leave the eye
 /// across, each as a world-frame inward normal and offset.
 struct Frustum {
     planes: [(Vec3, f32); 5],
-    /// The image corners' rays at camera depth `reach_m`, world frame.
-    far_corners_m: [Vec3; 4],
 }
 
 impl Frustum {
-    fn new(camera_from_world: glam::Affine3A, k: &crate::camera::Intrinsics, reach_m: f32) -> Self {
+    fn new(camera_from_world: glam::Affine3A, k: &crate::camera::Intrinsics) -> Self {
         let (w, h) = (k.width_px as f32, k.height_px as f32);
         let (left, right) = (-k.cx_px / k.fx_px, (w - k.cx_px) / k.fx_px);
         let (top, bottom) = (-k.cy_px / k.fy_px, (h - k.cy_px) / k.fy_px);
@@ -408,31 +417,9 @@ impl Frustum {
         // n . (C p + c) = (C^T n) . p + n . c, for any affine camera_from_world.
         let c = Mat3::from(camera_from_world.matrix3);
         let t = Vec3::from(camera_from_world.translation);
-        let planes = normals_cam.map(|n| (c.transpose() * n, n.dot(t)));
-        let world_from_camera = camera_from_world.inverse();
-        let far_corners_m = [(left, top), (right, top), (left, bottom), (right, bottom)]
-            .map(|(x, y)| world_from_camera.transform_point3(Vec3::new(x, y, 1.0) * reach_m));
         Self {
-            planes,
-            far_corners_m,
+            planes: normals_cam.map(|n| (c.transpose() * n, n.dot(t))),
         }
-    }
-
-    /// The planar bounds of what lies inside the frustum within `reach_m` of the eye: the
-    /// pyramid of the eye and the far corners (a point within reach has camera depth
-    /// within it), inside the square of the reach about the eye.
-    fn planar_bounds(&self, eye_m: Vec3, reach_m: f32) -> (Vec2, Vec2) {
-        let (lo, hi) = self
-            .far_corners_m
-            .iter()
-            .fold((eye_m.truncate(), eye_m.truncate()), |(lo, hi), c| {
-                (lo.min(c.truncate()), hi.max(c.truncate()))
-            });
-        let square = Vec2::splat(reach_m);
-        (
-            lo.max(eye_m.truncate() - square),
-            hi.min(eye_m.truncate() + square),
-        )
     }
 
     /// Whether the box `[min_m, max_m]` lies wholly outside one of the planes (by more

@@ -73,15 +73,15 @@ impl RouteSearch {
         let cols = ((hi.x - lo.x) / CELL).ceil() as usize + 1;
         let rows = ((hi.y - lo.y) / CELL).ceil() as usize + 1;
         let cells = cols.checked_mul(rows).filter(|n| *n <= u32::MAX as usize)?;
-        // Search cell k's centre.
-        let centre = |k: usize| lo + (Vec2::new((k % cols) as f32, (k / cols) as f32) + 0.5) * CELL;
+        // Search cell (i, j)'s centre; `centre` by index where only the index is at hand.
+        let centre_ij = |i: usize, j: usize| lo + (Vec2::new(i as f32, j as f32) + 0.5) * CELL;
+        let centre = |k: usize| centre_ij(k % cols, k / cols);
         let index = |p: Vec2| -> Option<usize> {
             let g = (p - lo) / CELL;
             (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < cols && (g.y as usize) < rows)
                 .then(|| g.y as usize * cols + g.x as usize)
         };
-        let cost_of = |k: usize| -> f32 {
-            let p = centre(k);
+        let cost_of = |p: Vec2| -> f32 {
             match map.state(p) {
                 CellState::Obstacle => f32::INFINITY,
                 CellState::Unknown => 1.5,
@@ -125,7 +125,8 @@ impl RouteSearch {
                 continue;
             }
             let g = n.g;
-            if goal_ok(centre(k)) {
+            let (ci, cj) = (k % cols, k / cols);
+            if goal_ok(centre_ij(ci, cj)) {
                 reached = Some(k);
                 break;
             }
@@ -133,7 +134,7 @@ impl RouteSearch {
             if expansions > MAX_EXPANSIONS {
                 break;
             }
-            let (ci, cj) = ((k % cols) as i64, (k / cols) as i64);
+            let (ci, cj) = (ci as i64, cj as i64);
             for (di, dj) in [
                 (1, 0),
                 (-1, 0),
@@ -149,11 +150,12 @@ impl RouteSearch {
                     continue;
                 }
                 let nk = nj as usize * cols + ni as usize;
+                let q = centre_ij(ni as usize, nj as usize);
                 let Some(n) = touch(nodes, stamp, nk) else {
                     continue;
                 };
                 if n.cost.is_nan() {
-                    n.cost = cost_of(nk);
+                    n.cost = cost_of(q);
                 }
                 if !n.cost.is_finite() {
                     continue;
@@ -168,7 +170,7 @@ impl RouteSearch {
                 if ng < n.g {
                     n.g = ng;
                     n.parent = k as u32;
-                    open.push(key(ng + centre(nk).distance(to), nk));
+                    open.push(key(ng + q.distance(to), nk));
                 }
             }
         }
@@ -197,7 +199,7 @@ impl RouteSearch {
                         continue;
                     };
                     if n.cost.is_nan() {
-                        n.cost = cost_of(nk);
+                        n.cost = cost_of(centre(nk));
                     }
                     if !n.cost.is_finite() {
                         continue;

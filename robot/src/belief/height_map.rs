@@ -71,6 +71,10 @@ pub struct HeightMap {
     /// Tiles along the map's side.
     tiles_across: usize,
     tiles: Vec<Option<Box<Tile>>>,
+    /// The last depth image integrated and how: the same image again adds nothing (a
+    /// cell's highest and lowest points are a running max and min, and only
+    /// `mark_blocked`, which forgets it, sets them otherwise), so it is skipped.
+    last: Option<(DepthImage, f32, u32)>,
 }
 
 impl HeightMap {
@@ -88,6 +92,7 @@ impl HeightMap {
             side,
             tiles_across,
             tiles: vec![None; tiles_across * tiles_across],
+            last: None,
         }
     }
 
@@ -119,8 +124,19 @@ impl HeightMap {
         if !depth.pose.is_valid() {
             return;
         }
-        let eye = depth.pose.position_m();
         let stride = stride.max(1);
+        if self.last.as_ref().is_some_and(|(d, range, s)| {
+            *range == max_range_m
+                && *s == stride
+                && d.pose == depth.pose
+                && d.intrinsics == depth.intrinsics
+                && d.sigma_k_per_m == depth.sigma_k_per_m
+                && d.depth_m[..] == depth.depth_m[..]
+        }) {
+            return;
+        }
+        self.last = Some((depth.clone(), max_range_m, stride));
+        let eye = depth.pose.position_m();
         for v in (0..depth.height()).step_by(stride as usize) {
             for u in (0..depth.width()).step_by(stride as usize) {
                 let Some(p) = depth.point_at(u, v) else {
@@ -200,6 +216,8 @@ impl HeightMap {
 
     /// Marks the cell at `p` an obstacle (a stalled route's cell ahead).
     pub fn mark_blocked(&mut self, p: Vec2) {
+        // It may lower a cell's highest point: the next image is integrated in full.
+        self.last = None;
         let Some((i, j)) = self.grid(p) else { return };
         let Some(c) = self.at(i, j) else { return };
         let Some(tile) = self.tile_mut(c) else { return };
@@ -217,6 +235,52 @@ impl HeightMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every cell's highest, lowest and ground heights, for comparing maps.
+    fn cells(map: &HeightMap) -> Vec<(f32, f32, f32)> {
+        map.tiles
+            .iter()
+            .flatten()
+            .flat_map(|t| (0..TILE * TILE).map(|k| (t.max_z[k], t.min_z[k], t.ground_z[k])))
+            .collect()
+    }
+
+    /// The same image again is skipped, and a map that forgot it (after `mark_blocked`)
+    /// integrates it in full: either way the map is what integrating every image gives.
+    #[test]
+    fn an_image_integrated_again_changes_nothing_and_is_skipped() {
+        use crate::camera::{CameraPose, Intrinsics};
+        use glam::Vec3;
+        let k = Intrinsics::PAPER.at_resolution(40, 30);
+        let image = |x_m: f32| DepthImage {
+            intrinsics: k,
+            pose: CameraPose::from_yaw_decline(Vec3::new(0.0, 0.0, 1.5), 0.0, 0.0),
+            depth_m: std::sync::Arc::from(vec![x_m; (k.width_px * k.height_px) as usize]),
+            sigma_k_per_m: 0.0,
+        };
+        let wall = Vec2::new(3.0, 0.0);
+        let mut once = HeightMap::new(Vec2::ZERO, 20.0);
+        once.integrate(&image(3.0), 12.0, 1);
+        assert_eq!(once.state(wall), CellState::Obstacle);
+        let mut twice = once.clone();
+        twice.integrate(&image(3.0), 12.0, 1);
+        assert_eq!(cells(&twice), cells(&once));
+        // Marking lowers the wall cell's top; the image seen again raises it back.
+        let mut marked = once.clone();
+        marked.mark_blocked(wall);
+        let lowered = cells(&marked);
+        marked.integrate(&image(3.0), 12.0, 1);
+        let mut full = once.clone();
+        full.mark_blocked(wall);
+        full.last = None;
+        full.integrate(&image(3.0), 12.0, 1);
+        assert_eq!(cells(&marked), cells(&full));
+        assert_ne!(cells(&marked), lowered, "the wall's top came back");
+        // Another image is integrated.
+        let mut other = once.clone();
+        other.integrate(&image(5.0), 12.0, 1);
+        assert_eq!(other.state(Vec2::new(5.0, 0.0)), CellState::Obstacle);
+    }
 
     #[test]
     fn a_wall_beside_seen_ground_is_an_obstacle_across_a_tile_edge() {

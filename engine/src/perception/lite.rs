@@ -105,6 +105,18 @@ pub struct LiteDetector {
     /// Candidates farther than this are not considered, metres.
     pub max_range_m: f32,
     scratch: Vec<u32>,
+    /// The last frame's visible boxes (catalog entry, box) and the camera they were seen
+    /// from: the world is static, so a camera that has not moved sees the same boxes, and
+    /// only the calibration's draws are made again.
+    seen: Option<Box<Seen>>,
+}
+
+/// What a camera saw of the catalog: each visible entry's box.
+struct Seen {
+    pose: CameraPose,
+    intrinsics: Intrinsics,
+    max_range_m: f32,
+    boxes: Vec<(u32, PixelBox)>,
 }
 
 impl LiteDetector {
@@ -116,10 +128,13 @@ impl LiteDetector {
             rng,
             max_range_m: 150.0,
             scratch: Vec::new(),
+            seen: None,
         }
     }
 
-    /// Detects from `pose` for goal `goal`, with visibility from `world`'s ray casts.
+    /// Detects from `pose` for goal `goal`, with visibility from `world`'s ray casts
+    /// (`world` is the scene's, static: a camera that has not moved since the last call
+    /// reuses what it saw then).
     pub fn detect(
         &mut self,
         world: &World,
@@ -132,6 +147,57 @@ impl LiteDetector {
             log::warn!("lite detector: camera pose rejected");
             return out;
         }
+        let image = (intrinsics.width_px as f32, intrinsics.height_px as f32);
+        let seen = match self.seen.take() {
+            Some(seen)
+                if seen.pose == *pose
+                    && seen.intrinsics == *intrinsics
+                    && seen.max_range_m == self.max_range_m =>
+            {
+                seen
+            }
+            _ => Box::new(Seen {
+                pose: *pose,
+                intrinsics: *intrinsics,
+                max_range_m: self.max_range_m,
+                boxes: self.visible_boxes(world, pose, intrinsics),
+            }),
+        };
+        let mut others: Vec<PixelBox> = Vec::new();
+        for &(k, tight) in &seen.boxes {
+            let Some(e) = self.catalog.entries.get(k as usize) else {
+                continue;
+            };
+            if e.label != goal && tight.height_px() >= 8.0 {
+                others.push(tight);
+            }
+            calibration::respond(
+                &self.vocabulary,
+                &mut self.rng,
+                goal,
+                &e.label,
+                tight,
+                image,
+                &mut out,
+            );
+        }
+        self.seen = Some(seen);
+        if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
+            if let Some(tight) = self.rng.pick(&others).copied() {
+                out.push(calibration::phantom_on(&mut self.rng, goal, tight, image));
+            }
+        }
+        out
+    }
+
+    /// Each candidate's visible box from `pose`: the projection of the visible slab of its
+    /// bounds, where any of it is visible and big enough to report.
+    fn visible_boxes(
+        &mut self,
+        world: &World,
+        pose: &CameraPose,
+        intrinsics: &Intrinsics,
+    ) -> Vec<(u32, PixelBox)> {
         let eye = pose.position_m();
         let image = (intrinsics.width_px as f32, intrinsics.height_px as f32);
         // Every point of this frame is projected through the same inverse pose.
@@ -140,7 +206,7 @@ impl LiteDetector {
         let mut candidates = std::mem::take(&mut self.scratch);
         self.catalog
             .near(eye.truncate(), self.max_range_m, &mut candidates);
-        let mut others: Vec<PixelBox> = Vec::new();
+        let mut boxes = Vec::new();
         for &k in &candidates {
             let Some(e) = self.catalog.entries.get(k as usize) else {
                 continue;
@@ -191,26 +257,10 @@ impl LiteDetector {
             if !tight.is_valid() {
                 continue;
             }
-            if e.label != goal && tight.height_px() >= 8.0 {
-                others.push(tight);
-            }
-            calibration::respond(
-                &self.vocabulary,
-                &mut self.rng,
-                goal,
-                &e.label,
-                tight,
-                image,
-                &mut out,
-            );
+            boxes.push((k, tight));
         }
         self.scratch = candidates;
-        if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
-            if let Some(tight) = self.rng.pick(&others).copied() {
-                out.push(calibration::phantom_on(&mut self.rng, goal, tight, image));
-            }
-        }
-        out
+        boxes
     }
 }
 
@@ -252,4 +302,43 @@ fn box_of(
         v1: hi.y.min(image.1),
     };
     (clamped, all_in_front)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Tier;
+
+    /// A camera that has not moved is answered from the boxes it saw: the same detections
+    /// (calibration draws included) as a detector that looks afresh every frame.
+    #[test]
+    fn a_still_camera_detects_what_a_fresh_look_would() {
+        let (scene, world) = crate::world::test_world(Tier::Disaster, 2);
+        let Ok(vocabulary) = Vocabulary::builtin() else {
+            panic!("vocabulary");
+        };
+        let catalog = LiteCatalog::new(&scene, &vocabulary);
+        let rng = || Rng::new(7, "lite test");
+        let mut remembering = LiteDetector::new(catalog.clone(), vocabulary.clone(), rng());
+        let mut fresh = LiteDetector::new(catalog, vocabulary, rng());
+        let Some(target) = scene.primary_target() else {
+            panic!("target");
+        };
+        let goal = target.label.clone();
+        let k = Intrinsics::PAPER;
+        let mut seen = 0;
+        for n in 0..12 {
+            let yaw = n as f32 * 0.5;
+            let from = target.position_xy() - Vec2::from_angle(yaw) * (4.0 + n as f32);
+            let eye = from.extend(world.ground_height_m(from) + 0.7);
+            let pose = CameraPose::from_yaw_decline(eye, yaw, 0.1);
+            for _ in 0..3 {
+                let a = remembering.detect(&world, &pose, &k, &goal);
+                fresh.seen = None;
+                assert_eq!(a, fresh.detect(&world, &pose, &k, &goal), "pose {n}");
+                seen += a.len();
+            }
+        }
+        assert!(seen > 10, "{seen} detections");
+    }
 }

@@ -297,8 +297,9 @@ impl Occluders {
     /// what [`Occluders::cast`] gives ray by ray, found object by object. The primitives
     /// within reach of the eye and inside its frustum are gathered once for the frame;
     /// each is tested only against the rays through the pixels its bounds project onto
-    /// (to within rounding). `rays[v * width + u]` is the unit ray through pixel (u, v) and its limit;
-    /// `camera_from_world` and `k` are the camera's, with `width x height` pixels.
+    /// (to within rounding). `rays[v * width + u]` is the unit ray through pixel (u, v)
+    /// and its limit; `camera_from_world` and `k` are the camera's, with `width x height`
+    /// pixels.
     pub(crate) fn cast_frame(
         &self,
         eye_m: Vec3,
@@ -393,10 +394,10 @@ impl Occluders {
     }
 }
 
-/// A camera's viewing frustum, for culling a frame's primitives: the four
-/// planes through the eye and the image's edges (every pixel ray lies inside them, pixel
-/// centres being half a pixel in from the edges) and the plane the rays leave the eye
-/// across, each as a world-frame inward normal and offset.
+/// A camera's viewing frustum, for culling a frame's primitives: the four planes through
+/// the eye and the image's edges (every pixel ray lies inside them, pixel centres being
+/// half a pixel in from the edges) and the plane the rays leave the eye across, each as a
+/// world-frame inward normal and offset.
 struct Frustum {
     planes: [(Vec3, f32); 5],
 }
@@ -435,8 +436,8 @@ impl Frustum {
 }
 
 /// The pixels (u0..=u1, v0..=v1) a primitive's bounds can cover: the box of its corners'
-/// projections widened by [`PIXEL_MARGIN_PX`], or every pixel when a corner is not in front of
-/// the camera; `None` when the bounds lie wholly behind it or off the image.
+/// projections widened by [`PIXEL_MARGIN_PX`], or every pixel when a corner is not in
+/// front of the camera; `None` when the bounds lie wholly behind it or off the image.
 fn pixel_rect(
     camera_from_world: glam::Affine3A,
     k: &crate::camera::Intrinsics,

@@ -38,8 +38,9 @@ pub fn plan(map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
 /// How far beyond the box of start and goal a search may go, metres.
 const MARGIN_M: f32 = 12.0;
 
-/// A* over 0.5 m cells, with memory kept from search to search: its cells are stamped with the search that last touched them, so a search starts without
-/// clearing what the last one wrote.
+/// A* over 0.5 m cells, with memory kept from search to search: its cells are stamped
+/// with the search that last touched them, so a search starts without clearing what the
+/// last one wrote.
 #[derive(Clone, Debug, Default)]
 pub struct RouteSearch {
     nodes: Vec<Node>,

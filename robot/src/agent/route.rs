@@ -3,9 +3,6 @@
 //! ending at the reachable cell nearest the target within 4.5 m when the target itself is
 //! blocked (a victim behind a wall is reached from outside it).
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use glam::Vec2;
 
 use crate::belief::{CellState, HeightMap};
@@ -18,8 +15,65 @@ const CELL: f32 = paper::HEIGHT_MAP_CELL_M;
 /// An open cell's queue key: its f = g + h (never negative, so its bits order as the
 /// float does) above its index, so the queue pops the lowest f, ties to the lowest index,
 /// with one integer comparison.
-fn key(f: f32, k: usize) -> Reverse<u64> {
-    Reverse((u64::from(f.max(0.0).to_bits()) << 32) | (k as u64 & 0xFFFF_FFFF))
+fn key(f: f32, k: usize) -> u64 {
+    (u64::from(f.max(0.0).to_bits()) << 32) | (k as u64 & 0xFFFF_FFFF)
+}
+
+/// A min-heap of keys with four children a node: half the depth of a binary heap, and a
+/// node's children share a cache line. It pops the least key, as any heap does.
+#[derive(Clone, Debug, Default)]
+struct QuadHeap {
+    keys: Vec<u64>,
+}
+
+impl QuadHeap {
+    fn clear(&mut self) {
+        self.keys.clear();
+    }
+
+    fn push(&mut self, key: u64) {
+        let mut i = self.keys.len();
+        self.keys.push(key);
+        while i > 0 {
+            let parent = (i - 1) / 4;
+            if self.keys[parent] <= key {
+                break;
+            }
+            self.keys[i] = self.keys[parent];
+            i = parent;
+        }
+        self.keys[i] = key;
+    }
+
+    fn pop(&mut self) -> Option<u64> {
+        let last = self.keys.pop()?;
+        let Some(&top) = self.keys.first() else {
+            return Some(last);
+        };
+        // Sift the last key down from the root.
+        let n = self.keys.len();
+        let mut i = 0;
+        loop {
+            let first = 4 * i + 1;
+            if first >= n {
+                break;
+            }
+            let end = (first + 4).min(n);
+            let (mut child, mut least) = (first, self.keys[first]);
+            for c in first + 1..end {
+                if self.keys[c] < least {
+                    (child, least) = (c, self.keys[c]);
+                }
+            }
+            if last <= least {
+                break;
+            }
+            self.keys[i] = least;
+            i = child;
+        }
+        self.keys[i] = last;
+        Some(top)
+    }
 }
 
 /// Whether the straight segment from `a` to `b` crosses an obstacle cell.
@@ -45,7 +99,7 @@ const MARGIN_M: f32 = 12.0;
 pub struct RouteSearch {
     nodes: Vec<Node>,
     stamp: u32,
-    open: BinaryHeap<Reverse<u64>>,
+    open: QuadHeap,
 }
 
 /// One cell's search state.
@@ -116,7 +170,7 @@ impl RouteSearch {
         open.push(key(from.distance(to), start));
         let mut expansions = 0;
         let mut reached = None;
-        while let Some(Reverse(top)) = open.pop() {
+        while let Some(top) = open.pop() {
             let k = (top & 0xFFFF_FFFF) as usize;
             let Some(n) = touch(nodes, stamp, k) else {
                 break;
@@ -272,6 +326,29 @@ pub fn lookahead(map: &HeightMap, path: &[Vec2], from: Vec2, lookahead_m: f32) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pushes and pops in any mix: the quad heap pops what a binary heap pops.
+    #[test]
+    fn the_quad_heap_pops_the_least_key_as_a_binary_heap_does() {
+        use std::cmp::Reverse;
+        let mut rng = crate::rng::Rng::new(2, "quad heap");
+        let mut quad = QuadHeap::default();
+        let mut binary = std::collections::BinaryHeap::new();
+        for _ in 0..20_000 {
+            if rng.chance(0.55) {
+                let key = u64::from(rng.range_usize(0, 5000) as u32) << 32
+                    | rng.range_usize(0, 64) as u64;
+                quad.push(key);
+                binary.push(Reverse(key));
+            } else {
+                assert_eq!(quad.pop(), binary.pop().map(|Reverse(k)| k));
+            }
+        }
+        while let Some(Reverse(k)) = binary.pop() {
+            assert_eq!(quad.pop(), Some(k));
+        }
+        assert_eq!(quad.pop(), None);
+    }
 
     /// One search's memory reused across searches of every size gives what fresh
     /// searches give.

@@ -250,7 +250,7 @@ impl Mission {
 
     /// The scene (the console and the scorer may look; agents cannot).
     pub fn scene(&self) -> &Scene {
-        &self.site.scene
+        self.site.scene()
     }
 
     /// The UAV's body.

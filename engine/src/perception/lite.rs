@@ -156,12 +156,17 @@ impl LiteDetector {
             {
                 seen
             }
-            _ => Box::new(Seen {
-                pose: *pose,
-                intrinsics: *intrinsics,
-                max_range_m: self.max_range_m,
-                boxes: self.visible_boxes(world, pose, intrinsics),
-            }),
+            stale => {
+                // The last frame's allocation, refilled.
+                let mut boxes = stale.map(|s| s.boxes).unwrap_or_default();
+                self.visible_boxes(world, pose, intrinsics, &mut boxes);
+                Box::new(Seen {
+                    pose: *pose,
+                    intrinsics: *intrinsics,
+                    max_range_m: self.max_range_m,
+                    boxes,
+                })
+            }
         };
         let mut others: Vec<PixelBox> = Vec::new();
         for &(k, tight) in &seen.boxes {
@@ -190,14 +195,16 @@ impl LiteDetector {
         out
     }
 
-    /// Each candidate's visible box from `pose`: the projection of the visible slab of its
-    /// bounds, where any of it is visible and big enough to report.
+    /// Each candidate's visible box from `pose`, into `boxes`: the projection of the
+    /// visible slab of its bounds, where any of it is visible and big enough to report.
     fn visible_boxes(
         &mut self,
         world: &World,
         pose: &CameraPose,
         intrinsics: &Intrinsics,
-    ) -> Vec<(u32, PixelBox)> {
+        boxes: &mut Vec<(u32, PixelBox)>,
+    ) {
+        boxes.clear();
         let eye = pose.position_m();
         let image = (intrinsics.width_px as f32, intrinsics.height_px as f32);
         // Every point of this frame is projected through the same inverse pose.
@@ -206,7 +213,6 @@ impl LiteDetector {
         let mut candidates = std::mem::take(&mut self.scratch);
         self.catalog
             .near(eye.truncate(), self.max_range_m, &mut candidates);
-        let mut boxes = Vec::new();
         for &k in &candidates {
             let Some(e) = self.catalog.entries.get(k as usize) else {
                 continue;
@@ -260,7 +266,6 @@ impl LiteDetector {
             boxes.push((k, tight));
         }
         self.scratch = candidates;
-        boxes
     }
 }
 

@@ -206,15 +206,9 @@ impl RouteSearch {
                 }
                 let nk = nj as usize * cols + ni as usize;
                 let q = centre_ij(ni as usize, nj as usize);
-                let Some(n) = touch(nodes, stamp, nk) else {
+                let Some(n) = passable(nodes, stamp, nk, || cost_of(q)) else {
                     continue;
                 };
-                if n.cost.is_nan() {
-                    n.cost = cost_of(q);
-                }
-                if !n.cost.is_finite() {
-                    continue;
-                }
                 let step = if di != 0 && dj != 0 {
                     std::f32::consts::SQRT_2
                 } else {
@@ -250,15 +244,9 @@ impl RouteSearch {
                     if seen.contains(&nk) || !inside(nk) {
                         continue;
                     }
-                    let Some(n) = touch(nodes, stamp, nk) else {
+                    let Some(n) = passable(nodes, stamp, nk, || cost_of(centre(nk))) else {
                         continue;
                     };
-                    if n.cost.is_nan() {
-                        n.cost = cost_of(centre(nk));
-                    }
-                    if !n.cost.is_finite() {
-                        continue;
-                    }
                     n.parent = c as u32;
                     seen.insert(nk);
                     let d = centre(nk).distance(to);
@@ -297,6 +285,21 @@ impl RouteSearch {
             self.stamp = 1;
         }
     }
+}
+
+/// Node `k` of the search stamped `stamp` if its cell can be crossed, its cost per metre
+/// worked out by `cost` the first time it is asked for.
+fn passable(
+    nodes: &mut [Node],
+    stamp: u32,
+    k: usize,
+    cost: impl FnOnce() -> f32,
+) -> Option<&mut Node> {
+    let n = touch(nodes, stamp, k)?;
+    if n.cost.is_nan() {
+        n.cost = cost();
+    }
+    n.cost.is_finite().then_some(n)
 }
 
 /// Node `k` of the search stamped `stamp`, fresh if an older search last wrote it.

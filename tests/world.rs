@@ -421,3 +421,52 @@ fn the_fast_ray_cast_agrees_with_the_mesh_ray_cast() {
         assert!(agree as f32 >= 0.99 * n as f32, "{tier}: {agree}/{n}");
     }
 }
+
+/// The batch line of sight skips the terrain march where another object blocks the line
+/// first: it still says what the fast cast says, sight line by sight line (the terrain
+/// before the target, another object before it, nothing before it).
+#[test]
+fn the_fast_line_of_sight_reads_the_fast_cast() {
+    let mut rng = Rng::new(22, "fast sight");
+    for tier in Tier::ALL {
+        let scene = Scene::generate(tier, 3).unwrap();
+        let world = World::from_scene(&scene).unwrap();
+        // Sight lines seen, blocked by the terrain, blocked by another object.
+        let mut cases = [0; 3];
+        for _ in 0..3000 {
+            let eye = rng
+                .in_disk(scene.search_disk.radius_m)
+                .extend(if rng.chance(0.5) {
+                    rng.range(0.2, 30.0)
+                } else {
+                    0.05
+                });
+            let eye = eye + Vec3::Z * scene.terrain.height_at(eye.truncate());
+            // A point on an entity (its own id the target), or on open ground; low points
+            // and eyes make sight lines that graze the terrain.
+            let e = &scene.entities[rng.range_usize(0, scene.entities.len() - 1)];
+            let (to, target) = if rng.chance(0.8) {
+                let up = e.size_m.z * rng.range(0.0, 0.95);
+                (e.position_m + Vec3::Z * up, Some(e.id))
+            } else {
+                let p = rng.in_disk(scene.search_disk.radius_m);
+                (p.extend(scene.terrain.height_at(p) + 0.05), None)
+            };
+            let d = to - eye;
+            let hit = world.cast_ray_fast(eye, d / d.length(), d.length() - 1e-3);
+            let case = match hit {
+                None => 0,
+                Some(hit) if target.is_some() && hit.entity_id == target => 0,
+                Some(hit) if hit.entity_id.is_none() => 1,
+                Some(_) => 2,
+            };
+            cases[case] += 1;
+            assert_eq!(
+                world.line_of_sight_fast(eye, to, target),
+                case == 0,
+                "{tier}: {eye} -> {to} ({target:?})"
+            );
+        }
+        assert!(cases.iter().all(|n| *n > 10), "{tier}: {cases:?}");
+    }
+}

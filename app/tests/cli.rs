@@ -289,3 +289,34 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
         "--say",
     );
 }
+
+/// The Lite table's digest of every episode's event log is the same on one thread and on
+/// three (an episode is a pure function of its inputs, whoever runs it, in any order).
+#[test]
+fn the_lite_table_digest_does_not_depend_on_the_thread_count() {
+    let digest = |threads: &str| {
+        let o = heroic(&[
+            "bench",
+            "mission",
+            "--table-only",
+            "--lite-seeds",
+            "1",
+            "--digest",
+            "--threads",
+            threads,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = stdout(&o);
+        assert!(out.contains(&format!("on {threads} threads")), "{out}");
+        out.lines()
+            .find_map(|l| l.strip_prefix("event logs: digest "))
+            .map(|l| l.split_whitespace().next().unwrap_or_default().to_string())
+            .unwrap()
+    };
+    let one = digest("1");
+    assert_eq!(one.len(), 16, "{one}");
+    assert_eq!(digest("3"), one);
+    let o = heroic(&["bench", "mission", "--table-only", "--threads", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--threads"), "{}", stderr(&o));
+}

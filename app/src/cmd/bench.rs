@@ -8,7 +8,7 @@ use clap::{Args, Subcommand};
 use heroic_engine::agent::Method;
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
-use heroic_engine::mission::{Mission, MissionConfig, Mode, Site, StageTimes};
+use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Site, StageTimes};
 use heroic_engine::perception::{
     ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation, RenderedDetector,
     Vocabulary,
@@ -69,6 +69,13 @@ pub struct MissionBench {
     /// Run only the Lite table workload (no per-tier section, no GPU).
     #[arg(long)]
     pub table_only: bool,
+    /// Also hash every table episode's event log and print one digest of them all (a
+    /// check that a change left every episode as it was; about 2% of the table's time).
+    #[arg(long)]
+    pub digest: bool,
+    /// Worker threads for the lite episodes (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 /// Arguments of `heroic bench perception`.
@@ -271,10 +278,14 @@ fn perception(args: &PerceptionBench) -> Result<()> {
 }
 
 fn mission(args: &MissionBench) -> Result<()> {
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let workers = match args.threads {
+        Some(0) => anyhow::bail!("--threads: 0 is not a thread count (give 1 or more)"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
     if args.table_only {
         println!("lite episodes run on {workers} threads, one episode per thread at a time");
-        return lite_table(args.lite_seeds, workers);
+        return lite_table(args.lite_seeds, workers, args.digest);
     }
     let gpu = Gpu::headless()?;
     println!(
@@ -330,7 +341,7 @@ fn mission(args: &MissionBench) -> Result<()> {
         (6 * args.lite_seeds) as f64 / total_lite,
     );
     if args.table {
-        lite_table(args.lite_seeds, workers)?;
+        lite_table(args.lite_seeds, workers, args.digest)?;
     }
     Ok(())
 }
@@ -338,8 +349,9 @@ fn mission(args: &MissionBench) -> Result<()> {
 /// The paper's Lite table workload: its three shared tiers x every method, `seeds` paired
 /// episodes per cell, and the time 300 per cell (4,500 in all) would take at that rate. It
 /// runs as the table would: one queue of (tier, seed) sites over `workers` threads, each
-/// site's world built once and every method run on it (the pairing).
-fn lite_table(seeds: u64, workers: usize) -> Result<()> {
+/// site's world built once and every method run on it (the pairing). With `digest`, also
+/// one hash of every episode's event log.
+fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
     const TIERS: [Tier; 3] = [Tier::Standard, Tier::Forest, Tier::Disaster];
     let methods = Method::ALL;
     println!(
@@ -350,8 +362,9 @@ fn lite_table(seeds: u64, workers: usize) -> Result<()> {
     let sites: Vec<(usize, u64)> = (0..TIERS.len())
         .flat_map(|t| (0..seeds).map(move |seed| (t, seed)))
         .collect();
-    /// One episode: its cell (tier, method), success, thread seconds and stage times.
-    type Run = (usize, usize, bool, f64, StageTimes);
+    /// One episode: its cell (tier, method), success, thread seconds, stage times, and its
+    /// seed and event-log hash (for the table's digest).
+    type Run = (usize, usize, bool, f64, StageTimes, u64, u64);
     let next = std::sync::atomic::AtomicUsize::new(0);
     let runs = std::sync::Mutex::new(Vec::<Result<Run>>::new());
     let (site_s, started) = (std::sync::Mutex::new(0.0f64), Instant::now());
@@ -377,13 +390,16 @@ fn lite_table(seeds: u64, workers: usize) -> Result<()> {
                         let clock = Instant::now();
                         let run = Mission::on_site(site.clone(), config, Mode::Lite, None)
                             .and_then(|mut mission| {
-                                let (outcome, _) = mission.run()?;
+                                let (outcome, events) = mission.run()?;
+                                let elapsed_s = clock.elapsed().as_secs_f64();
                                 Ok((
                                     t,
                                     m,
                                     outcome.success,
-                                    clock.elapsed().as_secs_f64(),
+                                    elapsed_s,
                                     *mission.times(),
+                                    seed,
+                                    if digest { log_hash(&events) } else { 0 },
                                 ))
                             })
                             .map_err(Into::into);
@@ -394,11 +410,12 @@ fn lite_table(seeds: u64, workers: usize) -> Result<()> {
         }
     });
     let wall_s = started.elapsed().as_secs_f64();
-    let runs = runs
+    let mut runs = runs
         .into_inner()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
         .into_iter()
         .collect::<Result<Vec<Run>>>()?;
+    runs.sort_by_key(|r| (r.0, r.5, r.1));
     println!(
         "{:<10} {:<10} | {:>9} {:>8} | {:>28}",
         "tier", "method", "ms/ep", "success", "ms/ep: setup phys sense agent"
@@ -435,7 +452,22 @@ fn lite_table(seeds: u64, workers: usize) -> Result<()> {
         "{episodes} episodes in {wall_s:.1} s, {rate:.1} episodes/s on {workers} threads: the paper's Lite table (3 tiers x 5 methods x 300 seeds = 4,500 episodes) would take {:.0} s at this rate (goal: 60 s)",
         4500.0 / rate
     );
+    if digest {
+        println!(
+            "event logs: digest {:016x} (FNV-1a over every episode's log hash, in tier, seed, method order: the same for any thread count)",
+            table_digest(runs.iter().map(|r| r.6))
+        );
+    }
     Ok(())
+}
+
+/// One hash of many event-log hashes, in the order given (FNV-1a over their bytes).
+fn table_digest(hashes: impl Iterator<Item = u64>) -> u64 {
+    hashes
+        .flat_map(u64::to_le_bytes)
+        .fold(0xCBF2_9CE4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3)
+        })
 }
 
 /// A mutex's contents, poisoned or not (a panicking worker loses only its own episode).

@@ -393,11 +393,31 @@ impl World {
         }
     }
 
-    /// Line of sight for batch sensing, by [`World::cast_ray_fast`].
+    /// Line of sight for batch sensing: what [`World::cast_ray_fast`] says of the sight
+    /// line (as [`World::line_of_sight`] reads a cast), without marching the terrain where
+    /// an object other than `target` is met first: a terrain hit short of it would block
+    /// the line just the same.
     pub fn line_of_sight_fast(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> bool {
-        sight(from_m, to_m, target, |o, d, max| {
-            self.cast_ray_fast(o, d, max)
-        })
+        let d = to_m - from_m;
+        let length = d.length();
+        if length < 1e-4 {
+            return true;
+        }
+        let max_m = length - 1e-3;
+        let Some(dir) = (d / length).try_normalize() else {
+            return true;
+        };
+        if !from_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
+            return true;
+        }
+        let limit_m = self.object_limit(from_m, dir, max_m);
+        match self.occluders.cast(from_m, dir, limit_m) {
+            Some(hit) if Some(hit.entity_id) != target => false,
+            // Nothing, or the target itself: seen unless the terrain comes first.
+            object => self
+                .terrain_hit(from_m, dir, object.map_or(max_m, |h| h.distance_m))
+                .is_none(),
+        }
     }
 
     /// Where a ray meets the terrain (its 1 m raster): conservative steps along the ray

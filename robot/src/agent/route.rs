@@ -107,8 +107,10 @@ pub struct RouteSearch {
 struct Node {
     /// The search that last wrote it (older stamps read as untouched).
     stamp: u32,
-    /// Its step cost per metre: NaN not yet known, infinity an obstacle.
+    /// Its step cost per metre (infinity: an obstacle).
     cost: f32,
+    /// Its centre's distance to the target, metres.
+    to_target_m: f32,
     /// The cheapest cost to reach it so far.
     g: f32,
     /// The cell it is reached from (`u32::MAX`: none).
@@ -136,14 +138,18 @@ impl RouteSearch {
             (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < cols && (g.y as usize) < rows)
                 .then(|| g.y as usize * cols + g.x as usize)
         };
-        let cost_of = |p: Vec2| -> f32 {
-            match map.state(p) {
+        // Search cell (i, j) covers the map cell holding its centre: the cell (i, j) on
+        // from the one holding cell (0, 0)'s (the grids share a cell size).
+        let (base_i, base_j) = map.cell_index(centre_ij(0, 0))?;
+        let cost_of = |i: usize, j: usize| -> f32 {
+            let (i, j) = (base_i + i as i64, base_j + j as i64);
+            match map.state_at(i, j) {
                 CellState::Obstacle => f32::INFINITY,
                 CellState::Unknown => 1.5,
                 CellState::Free => {
-                    let near_wall = [Vec2::X, -Vec2::X, Vec2::Y, -Vec2::Y]
+                    let near_wall = [(1, 0), (-1, 0), (0, 1), (0, -1)]
                         .iter()
-                        .any(|d| map.state(p + *d * CELL) == CellState::Obstacle);
+                        .any(|(di, dj)| map.state_at(i + di, j + dj) == CellState::Obstacle);
                     if near_wall {
                         3.0
                     } else {
@@ -156,15 +162,15 @@ impl RouteSearch {
         let stamp = self.stamp;
         let nodes = &mut self.nodes;
         let start = index(from)?;
-        let target_free = map.state(to) != CellState::Obstacle;
-        let goal_ok = |p: Vec2| {
-            if target_free {
-                p.distance(to) <= CELL
-            } else {
-                p.distance(to) <= paper::ROUTE_END_RADIUS_M
-            }
+        let end_radius_m = if map.state(to) != CellState::Obstacle {
+            CELL
+        } else {
+            paper::ROUTE_END_RADIUS_M
         };
-        touch(nodes, stamp, start)?.g = 0.0;
+        // A cell's cost per metre and its distance to the target (the heuristic, and the
+        // goal test), worked out once a search, when the search first meets it.
+        let fresh = |i: usize, j: usize| (cost_of(i, j), centre_ij(i, j).distance(to));
+        visit(nodes, stamp, start, || fresh(start % cols, start / cols))?.g = 0.0;
         let open = &mut self.open;
         open.clear();
         open.push(key(from.distance(to), start));
@@ -172,7 +178,7 @@ impl RouteSearch {
         let mut reached = None;
         while let Some(top) = open.pop() {
             let k = (top & 0xFFFF_FFFF) as usize;
-            let Some(n) = touch(nodes, stamp, k) else {
+            let Some(n) = nodes.get_mut(k) else {
                 break;
             };
             // A cell is queued again whenever its cost improves: expand it once, at its best.
@@ -180,8 +186,7 @@ impl RouteSearch {
                 continue;
             }
             let g = n.g;
-            let (ci, cj) = (k % cols, k / cols);
-            if goal_ok(centre_ij(ci, cj)) {
+            if n.to_target_m <= end_radius_m {
                 reached = Some(k);
                 break;
             }
@@ -189,7 +194,7 @@ impl RouteSearch {
             if expansions > MAX_EXPANSIONS {
                 break;
             }
-            let (ci, cj) = (ci as i64, cj as i64);
+            let (ci, cj) = ((k % cols) as i64, (k / cols) as i64);
             for (di, dj) in [
                 (1, 0),
                 (-1, 0),
@@ -204,9 +209,9 @@ impl RouteSearch {
                 if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
                     continue;
                 }
-                let nk = nj as usize * cols + ni as usize;
-                let q = centre_ij(ni as usize, nj as usize);
-                let Some(n) = passable(nodes, stamp, nk, || cost_of(q)) else {
+                let (ni, nj) = (ni as usize, nj as usize);
+                let nk = nj * cols + ni;
+                let Some(n) = passable(nodes, stamp, nk, || fresh(ni, nj)) else {
                     continue;
                 };
                 let step = if di != 0 && dj != 0 {
@@ -219,12 +224,12 @@ impl RouteSearch {
                 if ng < n.g {
                     n.g = ng;
                     n.parent = k as u32;
-                    open.push(key(ng + q.distance(to), nk));
+                    open.push(key(ng + n.to_target_m, nk));
                 }
             }
         }
         let mut k = reached?;
-        if !target_free {
+        if end_radius_m > CELL {
             // The first cell reached inside the end radius is the cheapest to reach, not
             // the nearest the target: walk on inside the radius (only there) to the
             // reachable cell nearest it, so a UGV at a building stands as close to it as
@@ -244,7 +249,7 @@ impl RouteSearch {
                     if seen.contains(&nk) || !inside(nk) {
                         continue;
                     }
-                    let Some(n) = passable(nodes, stamp, nk, || cost_of(centre(nk))) else {
+                    let Some(n) = passable(nodes, stamp, nk, || fresh(nk % cols, nk / cols)) else {
                         continue;
                     };
                     n.parent = c as u32;
@@ -259,7 +264,9 @@ impl RouteSearch {
             k = best.1;
         }
         let mut path = vec![centre(k)];
-        while let Some(parent) = touch(nodes, stamp, k)
+        while let Some(parent) = nodes
+            .get(k)
+            .filter(|n| n.stamp == stamp)
             .map(|n| n.parent)
             .filter(|p| *p != u32::MAX)
         {
@@ -287,28 +294,31 @@ impl RouteSearch {
     }
 }
 
-/// Node `k` of the search stamped `stamp` if its cell can be crossed, its cost per metre
-/// worked out by `cost` the first time it is asked for.
+/// Node `k` of the search stamped `stamp` if its cell can be crossed, met by `visit`.
 fn passable(
     nodes: &mut [Node],
     stamp: u32,
     k: usize,
-    cost: impl FnOnce() -> f32,
+    fresh: impl FnOnce() -> (f32, f32),
 ) -> Option<&mut Node> {
-    let n = touch(nodes, stamp, k)?;
-    if n.cost.is_nan() {
-        n.cost = cost();
-    }
-    n.cost.is_finite().then_some(n)
+    visit(nodes, stamp, k, fresh).filter(|n| n.cost.is_finite())
 }
 
-/// Node `k` of the search stamped `stamp`, fresh if an older search last wrote it.
-fn touch(nodes: &mut [Node], stamp: u32, k: usize) -> Option<&mut Node> {
+/// Node `k` of the search stamped `stamp`; when an older search last wrote it, it starts
+/// afresh with the cost per metre and distance to the target that `fresh` gives.
+fn visit(
+    nodes: &mut [Node],
+    stamp: u32,
+    k: usize,
+    fresh: impl FnOnce() -> (f32, f32),
+) -> Option<&mut Node> {
     let n = nodes.get_mut(k)?;
     if n.stamp != stamp {
+        let (cost, to_target_m) = fresh();
         *n = Node {
             stamp,
-            cost: f32::NAN,
+            cost,
+            to_target_m,
             g: f32::INFINITY,
             parent: u32::MAX,
             closed: false,

@@ -55,6 +55,21 @@ impl Tile {
     }
 }
 
+/// The state of cell `at` of `tile`.
+#[inline]
+fn tile_state(tile: &Tile, at: usize) -> CellState {
+    let (Some(top), Some(ground)) = (tile.max_z.get(at), tile.ground_z.get(at)) else {
+        return CellState::Unknown;
+    };
+    if !top.is_finite() {
+        CellState::Unknown
+    } else if top - ground > paper::OBSTACLE_HEIGHT_M {
+        CellState::Obstacle
+    } else {
+        CellState::Free
+    }
+}
+
 /// A cell: its tile and its place in the tile.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct CellRef {
@@ -171,18 +186,32 @@ impl HeightMap {
         let Some(c) = self.grid(p).and_then(|(i, j)| self.at(i, j)) else {
             return CellState::Unknown;
         };
-        let Some(tile) = self.tiles.get(c.tile).and_then(Option::as_deref) else {
+        self.state_of(c)
+    }
+
+    /// The grid coordinates of the cell containing `p`, cells outside the map counted on
+    /// (`None` only for a point that is not finite): a walk over the map cell by cell,
+    /// with [`HeightMap::state_at`], needs no point arithmetic of its own.
+    pub fn cell_index(&self, p: Vec2) -> Option<(i64, i64)> {
+        let g = ((p - self.origin_m) / paper::HEIGHT_MAP_CELL_M).floor();
+        g.is_finite().then_some((g.x as i64, g.y as i64))
+    }
+
+    /// The state of the cell at grid coordinates `(i, j)` (as [`HeightMap::cell_index`]
+    /// gives them): [`CellState::Unknown`] outside the map.
+    pub fn state_at(&self, i: i64, j: i64) -> CellState {
+        let (Ok(i), Ok(j)) = (usize::try_from(i), usize::try_from(j)) else {
             return CellState::Unknown;
         };
-        let top = tile.max_z[c.at];
-        if !top.is_finite() {
-            return CellState::Unknown;
-        }
-        if top - tile.ground_z[c.at] > paper::OBSTACLE_HEIGHT_M {
-            CellState::Obstacle
-        } else {
-            CellState::Free
-        }
+        self.at(i, j)
+            .map_or(CellState::Unknown, |c| self.state_of(c))
+    }
+
+    fn state_of(&self, c: CellRef) -> CellState {
+        self.tiles
+            .get(c.tile)
+            .and_then(Option::as_deref)
+            .map_or(CellState::Unknown, |tile| tile_state(tile, c.at))
     }
 
     /// A new lowest point `z` in cell (i, j): the local ground of its 5x5 neighbourhood.
@@ -303,6 +332,40 @@ mod tests {
         assert_eq!(map.state(Vec2::new(100.0, 0.0)), CellState::Unknown);
         map.mark_blocked(Vec2::new(30.0, 30.0));
         assert_eq!(map.state(Vec2::new(30.0, 30.0)), CellState::Obstacle);
+    }
+
+    /// Cells read by index say what cells read by point say, inside the map, at its
+    /// edges and beyond them; neighbouring indices are neighbouring cells.
+    #[test]
+    fn cells_read_by_index_are_the_cells_read_by_point() {
+        let mut map = HeightMap::new(Vec2::new(3.0, -2.0), 20.0);
+        let mut rng = crate::rng::Rng::new(7, "cell index");
+        for _ in 0..3000 {
+            let p = Vec2::new(rng.range(-18.0, 24.0), rng.range(-23.0, 19.0));
+            map.add_point(p, rng.range(-0.2, 0.1));
+            if rng.chance(0.3) {
+                map.add_point(p + Vec2::new(0.5, 0.0), 1.0);
+            }
+        }
+        let (mut free, mut blocked) = (0, 0);
+        for _ in 0..5000 {
+            let p = Vec2::new(rng.range(-30.0, 36.0), rng.range(-35.0, 31.0));
+            let (i, j) = map.cell_index(p).unwrap();
+            assert_eq!(map.state_at(i, j), map.state(p), "{p}");
+            let east = p + Vec2::new(paper::HEIGHT_MAP_CELL_M, 0.0);
+            if map.cell_index(east) == Some((i + 1, j)) {
+                assert_eq!(map.state_at(i + 1, j), map.state(east), "{east}");
+            }
+            free += usize::from(map.state(p) == CellState::Free);
+            blocked += usize::from(map.state(p) == CellState::Obstacle);
+        }
+        assert!(
+            free > 500 && blocked > 200,
+            "{free} free, {blocked} blocked"
+        );
+        assert_eq!(map.cell_index(Vec2::NAN), None);
+        assert_eq!(map.state_at(-1, 0), CellState::Unknown);
+        assert_eq!(map.state_at(0, i64::MAX), CellState::Unknown);
     }
 
     #[test]

@@ -12,7 +12,7 @@ use crate::camera::Intrinsics;
 use crate::render::CameraPose;
 use crate::rng::Rng;
 use crate::scene::Scene;
-use crate::world::World;
+use crate::world::{Sight, World};
 
 /// Sample points up each candidate's height.
 const HEIGHT_SAMPLES: usize = 6;
@@ -111,6 +111,15 @@ pub struct LiteDetector {
     seen: Option<Box<Seen>>,
 }
 
+/// Whether a frame's sight lines try the last blocker first (what a detector does) or
+/// are each cast in full (what the tests compare it with).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shadows {
+    Kept,
+    #[cfg_attr(not(test), expect(dead_code, reason = "the tests' full casts"))]
+    Cast,
+}
+
 /// What a camera saw of the catalog: each visible entry's box.
 struct Seen {
     pose: CameraPose,
@@ -159,7 +168,7 @@ impl LiteDetector {
             stale => {
                 // The last frame's allocation, refilled.
                 let mut boxes = stale.map(|s| s.boxes).unwrap_or_default();
-                self.visible_boxes(world, pose, intrinsics, &mut boxes);
+                self.visible_boxes(world, pose, intrinsics, Shadows::Kept, &mut boxes);
                 Box::new(Seen {
                     pose: *pose,
                     intrinsics: *intrinsics,
@@ -202,6 +211,7 @@ impl LiteDetector {
         world: &World,
         pose: &CameraPose,
         intrinsics: &Intrinsics,
+        shadows: Shadows,
         boxes: &mut Vec<(u32, PixelBox)>,
     ) {
         boxes.clear();
@@ -213,6 +223,7 @@ impl LiteDetector {
         let mut candidates = std::mem::take(&mut self.scratch);
         self.catalog
             .near(eye.truncate(), self.max_range_m, &mut candidates);
+        let mut blocker = None;
         for &k in &candidates {
             let Some(e) = self.catalog.entries.get(k as usize) else {
                 continue;
@@ -240,11 +251,30 @@ impl LiteDetector {
             // the lowest visible sample from below, the highest from above (the ones
             // between do not change it, so they are not cast).
             let step = e.height_m / HEIGHT_SAMPLES as f32;
-            let visible = |s: usize| {
-                let p = e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
-                project(p).is_some_and(|(px, _)| {
+            let point = |s: usize| e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
+            // The last primitive that blocked a sight line from this eye is tried first
+            // (one wall hides many samples and objects), where it lies clear of this
+            // object: then it blocks a line it meets, as the cast would find.
+            let (bottom, top) = (point(0), point(HEIGHT_SAMPLES - 1));
+            let clear = |p: &u32| world.clear_of(*p, e.id, bottom, top);
+            let mut shadow = blocker.filter(clear).filter(|_| shadows == Shadows::Kept);
+            let mut visible = |s: usize| {
+                let p = point(s);
+                let on_image = project(p).is_some_and(|(px, _)| {
                     px.x >= 0.0 && px.y >= 0.0 && px.x < image.0 && px.y < image.1
-                }) && world.line_of_sight_fast(eye, p, Some(e.id))
+                });
+                if !on_image || shadow.is_some_and(|b| world.sight_blocked_by(b, eye, p)) {
+                    return false;
+                }
+                match world.sight_fast(eye, p, Some(e.id)) {
+                    Sight::Clear => true,
+                    Sight::Terrain => false,
+                    Sight::Object { primitive } => {
+                        blocker = Some(primitive);
+                        shadow = blocker.filter(clear).filter(|_| shadows == Shadows::Kept);
+                        false
+                    }
+                }
             };
             let Some(lowest) = (0..HEIGHT_SAMPLES).find(|s| visible(*s)) else {
                 continue;
@@ -345,5 +375,50 @@ mod tests {
             }
         }
         assert!(seen > 10, "{seen} detections");
+    }
+
+    /// Trying the last blocker first changes no box: every tier, cameras low and high,
+    /// the same boxes as casting every sight line in full.
+    #[test]
+    fn the_shadow_of_the_last_blocker_hides_what_a_full_cast_hides() {
+        let Ok(vocabulary) = Vocabulary::builtin() else {
+            panic!("vocabulary");
+        };
+        let k = Intrinsics::PAPER;
+        let mut rng = Rng::new(8, "shadow test");
+        for tier in Tier::ALL {
+            let (scene, world) = crate::world::test_world(tier, 4);
+            let mut detector = LiteDetector::new(
+                LiteCatalog::new(&scene, &vocabulary),
+                vocabulary.clone(),
+                rng.clone(),
+            );
+            let (mut kept, mut cast) = (Vec::new(), Vec::new());
+            let mut seen = 0;
+            for n in 0..60 {
+                let xy = rng.in_disk(scene.search_disk.radius_m) + scene.search_disk.centre_m;
+                let up = if n % 3 == 0 {
+                    rng.range(6.0, 25.0)
+                } else {
+                    0.7
+                };
+                let eye = xy.extend(world.ground_height_m(xy) + up);
+                let decline = if up > 1.0 {
+                    rng.range(0.3, 1.2)
+                } else {
+                    rng.range(-0.1, 0.2)
+                };
+                let pose = CameraPose::from_yaw_decline(
+                    eye,
+                    rng.range(-std::f32::consts::PI, std::f32::consts::PI),
+                    decline,
+                );
+                detector.visible_boxes(&world, &pose, &k, Shadows::Kept, &mut kept);
+                detector.visible_boxes(&world, &pose, &k, Shadows::Cast, &mut cast);
+                assert_eq!(kept, cast, "{tier}: pose {n}");
+                seen += kept.len();
+            }
+            assert!(seen > 20, "{tier}: {seen} boxes");
+        }
     }
 }

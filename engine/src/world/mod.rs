@@ -394,30 +394,79 @@ impl World {
     }
 
     /// Line of sight for batch sensing: what [`World::cast_ray_fast`] says of the sight
-    /// line (as [`World::line_of_sight`] reads a cast), without marching the terrain where
-    /// an object other than `target` is met first: a terrain hit short of it would block
-    /// the line just the same.
+    /// line, as [`World::line_of_sight`] reads a cast.
     pub fn line_of_sight_fast(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> bool {
+        self.sight_fast(from_m, to_m, target) == Sight::Clear
+    }
+
+    /// What the sight line from `from_m` to `to_m` meets first by
+    /// [`World::cast_ray_fast`] (`target` itself does not block it). The terrain is not
+    /// marched where another object is met first: a terrain hit short of it would block
+    /// the line just the same, so an object is named whenever one blocks it (and the
+    /// terrain may lie before it).
+    pub(crate) fn sight_fast(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> Sight {
         let d = to_m - from_m;
         let length = d.length();
         if length < 1e-4 {
-            return true;
+            return Sight::Clear;
         }
         let max_m = length - 1e-3;
         let Some(dir) = (d / length).try_normalize() else {
-            return true;
+            return Sight::Clear;
         };
         if !from_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
-            return true;
+            return Sight::Clear;
         }
         let limit_m = self.object_limit(from_m, dir, max_m);
         match self.occluders.cast(from_m, dir, limit_m) {
-            Some(hit) if Some(hit.entity_id) != target => false,
+            Some(hit) if Some(hit.entity_id) != target => Sight::Object {
+                primitive: hit.primitive,
+            },
             // Nothing, or the target itself: seen unless the terrain comes first.
-            object => self
-                .terrain_hit(from_m, dir, object.map_or(max_m, |h| h.distance_m))
-                .is_none(),
+            object => match self.terrain_hit(from_m, dir, object.map_or(max_m, |h| h.distance_m)) {
+                Some(_) => Sight::Terrain,
+                None => Sight::Clear,
+            },
         }
+    }
+
+    /// Whether the bounds of object primitive `primitive` lie clear (by a centimetre) of
+    /// the bounds of `target`'s primitives and of the points `a_m` and `b_m`: the test
+    /// [`World::sight_blocked_by`] asks for.
+    pub(crate) fn clear_of(&self, primitive: u32, target: u32, a_m: Vec3, b_m: Vec3) -> bool {
+        let Some((lo, hi)) = self.occluders.bounds(primitive) else {
+            return false;
+        };
+        let (mut t_lo, mut t_hi) = (a_m.min(b_m), a_m.max(b_m));
+        if let Some((e_lo, e_hi)) = self.occluders.entity_bounds(target) {
+            (t_lo, t_hi) = (t_lo.min(e_lo), t_hi.max(e_hi));
+        }
+        let (t_lo, t_hi) = (t_lo - Vec3::splat(0.01), t_hi + Vec3::splat(0.01));
+        (0..3).any(|k| hi[k] < t_lo[k] || lo[k] > t_hi[k])
+    }
+
+    /// Whether object primitive `primitive` blocks the sight line from `from_m` to
+    /// `to_m`: it meets the line before its end, by the cast's own tests. When the
+    /// primitive is [`World::clear_of`] the target and `to_m`, this is what
+    /// [`World::sight_fast`] would find, without the cast: the cast meets the primitive
+    /// there or something else before it, and a plane between the two bounds has the eye
+    /// and that hit on one side, the target on the other, so the target is not met first.
+    /// (A blocker found for one sight line is tried on the next, as shadow rays do.)
+    pub(crate) fn sight_blocked_by(&self, primitive: u32, from_m: Vec3, to_m: Vec3) -> bool {
+        let d = to_m - from_m;
+        let length = d.length();
+        if length < 1e-4 {
+            return false;
+        }
+        let max_m = length - 1e-3;
+        let Some(dir) = (d / length).try_normalize() else {
+            return false;
+        };
+        if !from_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
+            return false;
+        }
+        let limit_m = self.object_limit(from_m, dir, max_m);
+        self.occluders.meets(primitive, from_m, dir, limit_m)
     }
 
     /// Where a ray meets the terrain (its 1 m raster): conservative steps along the ray
@@ -588,6 +637,20 @@ fn box_probe(min_m: Vec3, max_m: Vec3) -> (Pose, rapier3d::parry::shape::Cuboid)
         Pose::from_translation(0.5 * (min_m + max_m)),
         rapier3d::parry::shape::Cuboid::new(0.5 * (max_m - min_m)),
     )
+}
+
+/// What a sight line meets first ([`World::sight_fast`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Sight {
+    /// Nothing before its end but the target.
+    Clear,
+    /// The terrain, and no object.
+    Terrain,
+    /// An object's primitive (the terrain may come before it).
+    Object {
+        /// The primitive, for [`World::sight_blocked_by`].
+        primitive: u32,
+    },
 }
 
 /// Line of sight by a given ray cast: nothing hit before `to_m`, or only `target` itself.

@@ -60,6 +60,8 @@ pub(crate) struct PrimitiveHit {
     pub normal: Vec3,
     /// The entity the primitive belongs to.
     pub entity_id: u32,
+    /// The primitive, for [`Occluders::bounds`].
+    pub primitive: u32,
 }
 
 /// The solid parts of a scene in a planar grid, for analytic ray casts.
@@ -77,6 +79,8 @@ pub(crate) struct Occluders {
     cells: Vec<Cell>,
     items: Vec<u32>,
     top_m: f32,
+    /// (entity id, primitive index) for every primitive, sorted.
+    by_entity: Vec<(u32, u32)>,
 }
 
 impl Occluders {
@@ -155,6 +159,12 @@ impl Occluders {
             .iter()
             .map(|p| p.max_m.z)
             .fold(f32::NEG_INFINITY, f32::max);
+        let mut by_entity: Vec<(u32, u32)> = primitives
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (p.entity_id, k as u32))
+            .collect();
+        by_entity.sort_unstable();
         let item_bounds = items
             .iter()
             .filter_map(|&k| primitives.get(k as usize))
@@ -170,6 +180,7 @@ impl Occluders {
             cells,
             items,
             top_m,
+            by_entity,
         }
     }
 
@@ -288,7 +299,35 @@ impl Occluders {
             distance_m,
             normal: p.part_from_world.transpose() * n,
             entity_id: p.entity_id,
+            primitive: k as u32,
         })
+    }
+
+    /// Whether primitive `primitive` meets the unit ray `origin_m + t * dir` with
+    /// `t <= max_m`, by the same tests [`Occluders::cast`] makes of it.
+    pub(crate) fn meets(&self, primitive: u32, origin_m: Vec3, dir: Vec3, max_m: f32) -> bool {
+        self.primitives.get(primitive as usize).is_some_and(|p| {
+            slab(origin_m, dir.recip(), p.min_m, p.max_m, max_m)
+                && p.intersect(origin_m, dir).is_some_and(|(t, _)| t <= max_m)
+        })
+    }
+
+    /// The bounds (min, max) of primitive `primitive`, world frame.
+    pub(crate) fn bounds(&self, primitive: u32) -> Option<(Vec3, Vec3)> {
+        let p = self.primitives.get(primitive as usize)?;
+        Some((p.min_m, p.max_m))
+    }
+
+    /// The bounds (min, max) of every primitive of entity `entity_id`; `None` when it has
+    /// none.
+    pub(crate) fn entity_bounds(&self, entity_id: u32) -> Option<(Vec3, Vec3)> {
+        let first = self.by_entity.partition_point(|(id, _)| *id < entity_id);
+        self.by_entity[first..]
+            .iter()
+            .take_while(|(id, _)| *id == entity_id)
+            .filter_map(|(_, k)| self.primitives.get(*k as usize))
+            .map(|p| (p.min_m, p.max_m))
+            .reduce(|(lo, hi), (a, b)| (lo.min(a), hi.max(b)))
     }
 }
 

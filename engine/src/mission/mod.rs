@@ -116,6 +116,9 @@ pub struct Mission {
     commands: [Command; 2],
     stalled: [bool; 2],
     uav_stall_s: f32,
+    /// The ground heights under the UAV's commands, remembered (a command stands for a
+    /// second, ten physics steps).
+    uav_command_ground: crate::world::GroundMemo,
     verify: [Option<Vec3>; 2],
     verdicts: [Option<Verdict>; 2],
     last_detections: [Vec<Detection>; 2],
@@ -128,6 +131,9 @@ pub struct Mission {
 
 const UAV: usize = 0;
 const UGV: usize = 1;
+
+/// Physics wall time is read on one step in this many and scaled up ([`StageTimes`]).
+const PHYSICS_TIMED_EVERY: u64 = 8;
 
 /// The team at mission start: the UGV at its spawn, the UAV already airborne, hovering at
 /// the scale law's altitude above its spawn with the law's camera decline.
@@ -229,6 +235,7 @@ impl Mission {
             commands,
             stalled: [false; 2],
             uav_stall_s: 0.0,
+            uav_command_ground: crate::world::GroundMemo::default(),
             verify: [None; 2],
             verdicts: [None; 2],
             last_detections: [Vec::new(), Vec::new()],
@@ -365,15 +372,21 @@ impl Mission {
         let t = self.t_s();
         let dt = self.config.dt_s;
 
-        // Physics: each robot toward its command.
-        let clock = std::time::Instant::now();
+        // Physics: each robot toward its command (its wall time sampled, one step in
+        // PHYSICS_TIMED_EVERY: a clock read costs about what a step in open ground does).
+        let clock = self
+            .step_index
+            .is_multiple_of(PHYSICS_TIMED_EVERY)
+            .then(std::time::Instant::now);
         let target = self.commands[UGV].target_m.truncate();
         let report =
             self.ugv
                 .drive_toward(&self.site.world, target, self.ugv.params.max_speed_mps, dt);
         self.stalled[UGV] |= report.stalled;
         let c = self.commands[UAV];
-        let ground = self.site.world.ground_height_m(c.target_m.truncate());
+        let ground = self
+            .uav_command_ground
+            .height_m(&self.site.world, c.target_m.truncate());
         self.uav.gimbal_decline_rad = c.gimbal_decline_rad;
         let flight = self.uav.fly_toward(
             &self.site.world,
@@ -387,7 +400,9 @@ impl Mission {
             self.uav_stall_s = 0.0;
         }
         self.stalled[UAV] |= self.uav_stall_s >= 1.0;
-        self.times.physics_s += clock.elapsed().as_secs_f64();
+        if let Some(clock) = clock {
+            self.times.physics_s += PHYSICS_TIMED_EVERY as f64 * clock.elapsed().as_secs_f64();
+        }
 
         // Messages in flight.
         for (to, envelope) in self.channel.deliver(t) {

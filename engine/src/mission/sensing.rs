@@ -19,7 +19,7 @@ use crate::perception::{
 use crate::render::{Frame, Gpu, RenderConfig, Renderer};
 use crate::rng::Rng;
 use crate::scene::Scene;
-use crate::world::World;
+use crate::world::{FrameCast, World};
 
 /// Full (rendered) or lite (analytic) perception.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -55,8 +55,8 @@ pub(crate) enum Stage {
         targets: Vec<(u32, Vec3, f32, f32, f32)>,
         confusers: Vec<Vec3>,
         intrinsics: Intrinsics,
-        /// Each robot's depth at the pose it was last computed at.
-        depth_memo: Box<[Option<DepthMemo>; 2]>,
+        /// Each robot's depth at the pose it was last computed at, and its memory.
+        depth: Box<[LiteDepth; 2]>,
     },
 }
 
@@ -129,7 +129,7 @@ impl Stage {
                     targets,
                     confusers,
                     intrinsics: Intrinsics::PAPER,
-                    depth_memo: Box::new([None, None]),
+                    depth: Box::default(),
                 }
             }
         })
@@ -184,7 +184,7 @@ impl Stage {
                 targets,
                 confusers,
                 intrinsics,
-                depth_memo,
+                depth,
             } => {
                 let k = *intrinsics;
                 let mut mk = |i: usize, detectors: &mut [LiteDetector; 2], rng: &mut Rng| {
@@ -196,7 +196,7 @@ impl Stage {
                         &k,
                         read_range_m[i],
                         &detections,
-                        &mut depth_memo[i],
+                        &mut depth[i],
                     );
                     let verdict = verify[i]
                         .map(|p| lite_verify(world, &pose, &k, p, targets, confusers, rng));
@@ -239,6 +239,19 @@ pub const LITE_DEPTH_PX: (u32, u32) = (12, 9);
 /// the rounding of the belief's own range test).
 const READ_RANGE_MARGIN_M: f32 = 1.0;
 
+/// One robot's lite depth: what it saw at the pose it was last computed at, and the
+/// memory its frames reuse.
+#[derive(Default)]
+pub(crate) struct LiteDepth {
+    memo: Option<DepthMemo>,
+    /// Each pixel's ray through the camera (unnormalized) and its length.
+    pixels: Vec<(Vec3, f32)>,
+    /// Each pixel's unit ray and limit.
+    rays: Vec<(Vec3, f32)>,
+    depth: Vec<f32>,
+    cast: FrameCast,
+}
+
 /// One robot's lite depth at the pose it was last computed at: every pixel's return within
 /// the read range, and the full-range returns of pixels that have sat behind a box. The
 /// world is static, so a camera that has not moved sees exactly this again (a hovering
@@ -266,7 +279,7 @@ fn lite_depth(
     full: &Intrinsics,
     read_range_m: f32,
     detections: &[Detection],
-    memo: &mut Option<DepthMemo>,
+    memory: &mut LiteDepth,
 ) -> DepthImage {
     let k = full.at_resolution(LITE_DEPTH_PX.0, LITE_DEPTH_PX.1);
     let (w, h) = (k.width_px as usize, k.height_px as usize);
@@ -290,29 +303,45 @@ fn lite_depth(
     } else {
         f32::INFINITY
     };
+    let LiteDepth {
+        memo,
+        pixels,
+        rays,
+        depth,
+        cast: frame,
+    } = memory;
     let memo = match memo {
         Some(m) if m.pose == *pose && m.read_range_m == read_m => m,
-        _ => {
-            let pixels: Vec<(Vec3, f32)> = (0..w * h).map(ray).collect();
-            let rays: Vec<(Vec3, f32)> = pixels
-                .iter()
-                .map(|(d, len)| (*d / *len, (80.0 * len).min(read_m)))
-                .collect();
-            let near = world
-                .ranges_fast_frame(pose, &k, &rays)
-                .iter()
-                .zip(&pixels)
-                .map(|(range_m, (_, len))| range_m.map_or(0.0, |r| r / len))
-                .collect();
-            memo.insert(DepthMemo {
+        stale => {
+            pixels.clear();
+            pixels.extend((0..w * h).map(ray));
+            rays.clear();
+            rays.extend(
+                pixels
+                    .iter()
+                    .map(|(d, len)| (*d / *len, (80.0 * len).min(read_m))),
+            );
+            let ranges = world.ranges_fast_frame_with(pose, &k, rays, frame);
+            // The last memo's allocations, refilled.
+            let (mut near, mut far) = stale.take().map(|m| (m.near, m.far)).unwrap_or_default();
+            near.clear();
+            near.extend(
+                ranges
+                    .iter()
+                    .zip(pixels.iter())
+                    .map(|(range_m, (_, len))| range_m.map_or(0.0, |r| r / len)),
+            );
+            far.clear();
+            far.resize(w * h, None);
+            stale.insert(DepthMemo {
                 pose: *pose,
                 read_range_m: read_m,
                 near,
-                far: vec![None; w * h],
+                far,
             })
         }
     };
-    let mut depth = memo.near.clone();
+    depth.clone_from(&memo.near);
     let (sx, sy) = (
         w as f32 / full.width_px as f32,
         h as f32 / full.height_px as f32,
@@ -333,7 +362,7 @@ fn lite_depth(
     DepthImage {
         intrinsics: k,
         pose: *pose,
-        depth_m: Arc::from(depth),
+        depth_m: Arc::from(&depth[..]),
         sigma_k_per_m: 0.0,
     }
 }
@@ -408,15 +437,22 @@ mod tests {
             (Vec3::new(0.0, 0.0, ground + 25.0), 0.0, 1.2),
         ] {
             let pose = CameraPose::from_yaw_decline(eye, yaw, decline);
-            let full = lite_depth(&world, &pose, &k, f32::INFINITY, &[], &mut None);
-            let near = lite_depth(&world, &pose, &k, 15.0, &[], &mut None);
+            let full = lite_depth(
+                &world,
+                &pose,
+                &k,
+                f32::INFINITY,
+                &[],
+                &mut LiteDepth::default(),
+            );
+            let near = lite_depth(&world, &pose, &k, 15.0, &[], &mut LiteDepth::default());
             let boxed = lite_depth(
                 &world,
                 &pose,
                 &k,
                 15.0,
                 std::slice::from_ref(&box_px),
-                &mut None,
+                &mut LiteDepth::default(),
             );
             let w = full.width() as usize;
             for (p, ((f, n), b)) in full
@@ -469,7 +505,7 @@ mod tests {
             },
             confidence: 0.8,
         };
-        let mut memo = None;
+        let mut memo = LiteDepth::default();
         let first = lite_depth(&world, &pose, &k, 13.8, &[], &mut memo);
         let again = lite_depth(
             &world,
@@ -485,12 +521,12 @@ mod tests {
             &k,
             13.8,
             std::slice::from_ref(&det),
-            &mut None,
+            &mut LiteDepth::default(),
         );
         assert_eq!(again.depth_m, fresh.depth_m);
         let moved = CameraPose::from_yaw_decline(eye + Vec3::X, 1.0, 0.1);
         let elsewhere = lite_depth(&world, &moved, &k, 13.8, &[], &mut memo);
-        let elsewhere_fresh = lite_depth(&world, &moved, &k, 13.8, &[], &mut None);
+        let elsewhere_fresh = lite_depth(&world, &moved, &k, 13.8, &[], &mut LiteDepth::default());
         assert_eq!(elsewhere.depth_m, elsewhere_fresh.depth_m);
         assert_ne!(first.depth_m, elsewhere.depth_m);
     }

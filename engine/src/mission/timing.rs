@@ -8,7 +8,9 @@ use std::ops::AddAssign;
 pub struct StageTimes {
     /// Building the world, the detector stage and the agents.
     pub setup_s: f64,
-    /// Both robots' bodies: the UGV's character controller and the UAV's flight.
+    /// Both robots' bodies: the UGV's character controller and the UAV's flight (an
+    /// estimate: the time of one step in eight, times eight, as two clock reads cost
+    /// about what a step in open ground does).
     pub physics_s: f64,
     /// The detector stage: rendering or lite geometry, detection, depth, verification.
     pub sensing_s: f64,

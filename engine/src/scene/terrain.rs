@@ -52,6 +52,19 @@ impl TerrainField {
             })
             .sum()
     }
+
+    /// Ground gradient (dz/dx, dz/dy), metres per metre: exactly what
+    /// [`Terrain::gradient_at`] gives.
+    pub fn gradient_at(&self, p: Vec2) -> Vec2 {
+        self.waves
+            .iter()
+            .map(|[cos, sin, wavelength_m, amplitude_m, phase_rad]| {
+                let dir = Vec2::new(*cos, *sin);
+                let k = std::f32::consts::TAU / wavelength_m;
+                dir * (amplitude_m * k * (k * p.dot(dir) + phase_rad).cos())
+            })
+            .sum()
+    }
 }
 
 impl Terrain {
@@ -177,7 +190,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_prepared_field_gives_the_same_heights_bit_for_bit() {
+    fn the_prepared_field_gives_the_same_heights_and_slopes_bit_for_bit() {
         for seed in 0..8 {
             let mut rng = Rng::new(seed, "t");
             let t = Terrain::random(&mut rng, 100.0, 1.5, [20.0, 80.0], 4);
@@ -189,6 +202,11 @@ mod tests {
                         field.height_at(p).to_bits(),
                         t.height_at(p).to_bits(),
                         "{p}"
+                    );
+                    let (a, b) = (field.gradient_at(p), t.gradient_at(p));
+                    assert_eq!(
+                        (a.x.to_bits(), a.y.to_bits()),
+                        (b.x.to_bits(), b.y.to_bits())
                     );
                 }
             }

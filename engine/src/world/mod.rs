@@ -256,41 +256,72 @@ impl World {
         k: &crate::camera::Intrinsics,
         rays: &[(Vec3, f32)],
     ) -> Vec<Option<f32>> {
+        let mut memory = FrameCast::default();
+        self.ranges_fast_frame_with(pose, k, rays, &mut memory);
+        memory.ranges
+    }
+
+    /// [`World::ranges_fast_frame`] in `memory`, kept from frame to frame (a camera's
+    /// frames need no allocation of their own): the ranges, in the same order.
+    pub fn ranges_fast_frame_with<'m>(
+        &self,
+        pose: &crate::camera::CameraPose,
+        k: &crate::camera::Intrinsics,
+        rays: &[(Vec3, f32)],
+        memory: &'m mut FrameCast,
+    ) -> &'m [Option<f32>] {
         let eye = pose.position_m();
         let valid = |d: Vec3, max_m: f32| eye.is_finite() && max_m.is_finite() && d.is_finite();
-        let units: Vec<Option<Vec3>> = rays.iter().map(|(d, _)| d.try_normalize()).collect();
-        let limited: Vec<(Vec3, f32)> = rays
-            .iter()
-            .zip(&units)
-            .map(|((_, max_m), unit)| match unit {
-                Some(dir) if valid(*dir, *max_m) => (*dir, self.object_limit(eye, *dir, *max_m)),
-                _ => (Vec3::Z, f32::NEG_INFINITY),
-            })
-            .collect();
-        let objects = self
-            .occluders
-            .cast_frame(eye, pose.camera_from_world(), k, &limited);
-        let marches: Vec<Option<(Vec3, f32)>> = rays
-            .iter()
-            .zip(&units)
-            .zip(&objects)
-            .map(|(((_, max_m), unit), object)| {
-                let dir = unit.filter(|d| valid(*d, *max_m))?;
-                Some((dir, object.unwrap_or(*max_m)))
-            })
-            .collect();
-        self.terrain_hits(eye, &marches)
-            .into_iter()
-            .zip(marches.iter().zip(objects))
-            .map(|(terrain, (march, object))| march.and(terrain.or(object)))
-            .collect()
+        let FrameCast {
+            marches,
+            limited,
+            objects,
+            terrain,
+            ranges,
+            cast,
+        } = memory;
+        // Each ray's unit direction and limit, where it has both.
+        marches.clear();
+        marches.extend(rays.iter().map(|(d, max_m)| {
+            d.try_normalize()
+                .filter(|dir| valid(*dir, *max_m))
+                .map(|dir| (dir, *max_m))
+        }));
+        limited.clear();
+        limited.extend(marches.iter().map(|march| match march {
+            Some((dir, max_m)) => (*dir, self.object_limit(eye, *dir, *max_m)),
+            None => (Vec3::Z, f32::NEG_INFINITY),
+        }));
+        self.occluders
+            .cast_frame(eye, pose.camera_from_world(), k, limited, cast, objects);
+        // The terrain is marched only up to each ray's first object.
+        for (march, object) in marches.iter_mut().zip(objects.iter()) {
+            if let (Some((_, max_m)), Some(t)) = (march.as_mut(), object) {
+                *max_m = *t;
+            }
+        }
+        self.terrain_hits(eye, marches, terrain);
+        ranges.clear();
+        ranges.extend(
+            terrain
+                .iter()
+                .zip(marches.iter().zip(objects.iter()))
+                .map(|(terrain, (march, object))| march.and(terrain.or(*object))),
+        );
+        ranges
     }
 
     /// [`World::terrain_hit`] for many rays from one origin (`None`: no ray), the same
     /// steps ray by ray, interleaved over [`MARCH_LANES`] rays at a time so that one ray's
     /// lookups and divisions overlap another's.
-    fn terrain_hits(&self, origin_m: Vec3, rays: &[Option<(Vec3, f32)>]) -> Vec<Option<f32>> {
-        let mut out = vec![None; rays.len()];
+    fn terrain_hits(
+        &self,
+        origin_m: Vec3,
+        rays: &[Option<(Vec3, f32)>],
+        out: &mut Vec<Option<f32>>,
+    ) {
+        out.clear();
+        out.resize(rays.len(), None);
         for (chunk, hits) in rays.chunks(MARCH_LANES).zip(out.chunks_mut(MARCH_LANES)) {
             let mut lanes: [Option<Lane>; MARCH_LANES] = [None; MARCH_LANES];
             for (lane, ray) in lanes.iter_mut().zip(chunk) {
@@ -324,7 +355,6 @@ impl World {
                 }
             }
         }
-        out
     }
 
     /// Where a march along the unit ray `dir` starts: the closing speed on the terrain
@@ -579,7 +609,55 @@ impl World {
 
     /// The terrain's gradient (dz/dx, dz/dy) at a planar point.
     pub fn ground_gradient(&self, p: Vec2) -> Vec2 {
-        self.terrain.gradient_at(p)
+        self.terrain_field.gradient_at(p)
+    }
+}
+
+/// Memory for a camera's frames of ray casts ([`World::ranges_fast_frame_with`]), kept
+/// from frame to frame so that a frame allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct FrameCast {
+    /// Each ray's unit direction and how far its terrain march goes (`None`: no ray).
+    marches: Vec<Option<(Vec3, f32)>>,
+    /// Each ray's unit direction and how far objects are looked for.
+    limited: Vec<(Vec3, f32)>,
+    objects: Vec<Option<f32>>,
+    terrain: Vec<Option<f32>>,
+    ranges: Vec<Option<f32>>,
+    cast: occluders::CastMemory,
+}
+
+/// The last two ground heights a body asked for, by point: a body asks of the point it
+/// moved to on one step again on the next, and a hovering UAV of the same points all
+/// along; the terrain is a pure function, so the memory answers exactly.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct GroundMemo {
+    slots: [(Vec2, f32); 2],
+    /// The slot the next new point replaces (not the one last asked for).
+    evict: usize,
+}
+
+impl Default for GroundMemo {
+    fn default() -> Self {
+        Self {
+            // NaN points are never equal to any asked for.
+            slots: [(Vec2::NAN, 0.0); 2],
+            evict: 0,
+        }
+    }
+}
+
+impl GroundMemo {
+    /// [`World::ground_height_m`] at `p`.
+    pub(crate) fn height_m(&mut self, world: &World, p: Vec2) -> f32 {
+        if let Some(k) = self.slots.iter().position(|(q, _)| *q == p) {
+            self.evict = 1 - k;
+            return self.slots[k].1;
+        }
+        let h = world.ground_height_m(p);
+        self.slots[self.evict] = (p, h);
+        self.evict = 1 - self.evict;
+        h
     }
 }
 
@@ -786,4 +864,32 @@ pub(crate) fn check_controller_skip(
         }
     }
     (skipped, asked)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A body's remembered ground heights are the world's, whatever the order of asking:
+    /// repeats, alternations, new points, the origin and its negative zero.
+    #[test]
+    fn remembered_ground_heights_are_the_worlds() {
+        let (_, world) = test_world(crate::scene::Tier::Hiker, 3);
+        let mut rng = crate::rng::Rng::new(4, "ground memo");
+        let mut memo = GroundMemo::default();
+        let mut points = vec![Vec2::ZERO, Vec2::new(-0.0, 0.0), Vec2::new(3.0, -7.5)];
+        for _ in 0..40 {
+            points.push(Vec2::new(rng.range(-60.0, 60.0), rng.range(-60.0, 60.0)));
+        }
+        let mut remembered = 0;
+        for _ in 0..2000 {
+            let p = points[rng
+                .range_usize(0, points.len() - 1)
+                .min(rng.range_usize(0, 3))];
+            remembered += usize::from(memo.slots.iter().any(|(q, _)| *q == p));
+            let h = memo.height_m(&world, p);
+            assert_eq!(h.to_bits(), world.ground_height_m(p).to_bits(), "{p}");
+        }
+        assert!(remembered > 500, "{remembered} answered from memory");
+    }
 }

@@ -338,28 +338,43 @@ impl Occluders {
     /// each is tested only against the rays through the pixels its bounds project onto
     /// (to within rounding). `rays[v * width + u]` is the unit ray through pixel (u, v)
     /// and its limit; `camera_from_world` and `k` are the camera's, with `width x height`
-    /// pixels.
+    /// pixels. The answers go to `best`; `memory` is reused from frame to frame.
     pub(crate) fn cast_frame(
         &self,
         eye_m: Vec3,
         camera_from_world: glam::Affine3A,
         k: &crate::camera::Intrinsics,
         rays: &[(Vec3, f32)],
-    ) -> Vec<Option<f32>> {
+        memory: &mut CastMemory,
+        best: &mut Vec<Option<f32>>,
+    ) {
         let (w, h) = (k.width_px as usize, k.height_px as usize);
-        let mut best: Vec<Option<f32>> = vec![None; rays.len()];
+        best.clear();
         if self.primitives.is_empty() {
-            return best;
+            best.resize(rays.len(), None);
+            return;
         }
         let reach_m = rays.iter().map(|(_, limit)| *limit).fold(0.0f32, f32::max);
         // Rays that are not one per pixel, or that look without limit: ray by ray.
         if !reach_m.is_finite() || rays.len() != w * h {
-            return rays
-                .iter()
-                .map(|(d, limit)| self.cast(eye_m, *d, *limit).map(|hit| hit.distance_m))
-                .collect();
+            best.extend(
+                rays.iter()
+                    .map(|(d, limit)| self.cast(eye_m, *d, *limit).map(|hit| hit.distance_m)),
+            );
+            return;
         }
-        let inv: Vec<Vec3> = rays.iter().map(|(d, _)| d.recip()).collect();
+        best.resize(rays.len(), None);
+        let CastMemory { inv, seen, stamp } = memory;
+        inv.clear();
+        inv.extend(rays.iter().map(|(d, _)| d.recip()));
+        // Primitives met this frame carry this frame's stamp.
+        *stamp = stamp.wrapping_add(1);
+        if *stamp == 0 || seen.len() != self.primitives.len() {
+            seen.clear();
+            seen.resize(self.primitives.len(), 0);
+            *stamp = 1;
+        }
+        let stamp = *stamp;
         // The cells within reach of the eye, each primitive once.
         let cell_of = |x: f32, o: f32, n: usize| {
             (((x - o) / self.cell_m).floor().max(0.0) as usize).min(n - 1)
@@ -377,7 +392,6 @@ impl Occluders {
             });
         // A centimetre over, for rounding.
         let (lo, hi) = (lo - Vec2::splat(0.01), hi + Vec2::splat(0.01));
-        let mut seen = vec![false; self.primitives.len()];
         for j in
             cell_of(lo.y, self.origin_m.y, self.rows)..=cell_of(hi.y, self.origin_m.y, self.rows)
         {
@@ -393,7 +407,7 @@ impl Occluders {
                     let (Some(p), Some(s)) = (self.primitives.get(kk), seen.get_mut(kk)) else {
                         continue;
                     };
-                    if std::mem::replace(s, true) {
+                    if std::mem::replace(s, stamp) == stamp {
                         continue;
                     }
                     // Out of reach of every ray: nothing of it is within the limit.
@@ -429,8 +443,16 @@ impl Occluders {
                 }
             }
         }
-        best
     }
+}
+
+/// Memory [`Occluders::cast_frame`] reuses from frame to frame: each ray's reciprocal
+/// direction, and a stamp per primitive for "gathered this frame".
+#[derive(Clone, Debug, Default)]
+pub(crate) struct CastMemory {
+    inv: Vec<Vec3>,
+    seen: Vec<u32>,
+    stamp: u32,
 }
 
 /// A camera's viewing frustum, for culling a frame's primitives: the four planes through
@@ -703,6 +725,7 @@ mod tests {
         let k = Intrinsics::PAPER.at_resolution(12, 9);
         let mut rng = Rng::new(9, "frame cast");
         let (mut hits, mut rays_cast) = (0, 0);
+        let mut memory = crate::world::FrameCast::default();
         for tier in Tier::ALL {
             let Ok(scene) = Scene::generate(tier, 4) else {
                 panic!("scene");
@@ -731,6 +754,9 @@ mod tests {
                     })
                     .collect();
                 let frame = world.ranges_fast_frame(&pose, &k, &rays);
+                // Memory kept from frame to frame, and across worlds, answers the same.
+                let reused = world.ranges_fast_frame_with(&pose, &k, &rays, &mut memory);
+                assert_eq!(reused, &frame[..], "{tier:?} eye {eye}");
                 for ((d, max_m), got) in rays.iter().zip(frame) {
                     let want = world.range_fast(eye, *d, *max_m);
                     assert_eq!(got, want, "{tier:?} eye {eye} dir {d}");

@@ -9,7 +9,7 @@ use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
 use super::ugv::wrap_angle;
-use super::{Mover, World};
+use super::{GroundMemo, Mover, World};
 
 /// The UAV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,6 +62,7 @@ pub struct Uav {
     /// Gimbal pitch below the horizon, radians (pi/2 = nadir).
     pub gimbal_decline_rad: f32,
     mover: Mover,
+    ground: GroundMemo,
 }
 
 impl Uav {
@@ -83,6 +84,7 @@ impl Uav {
             yaw_rad,
             gimbal_decline_rad: std::f32::consts::FRAC_PI_2,
             mover: Mover::new(controller, SharedShape::ball(params.radius_m)),
+            ground: GroundMemo::default(),
         }
     }
 
@@ -122,7 +124,7 @@ impl Uav {
                 moved_m: 0.0,
             };
         }
-        let ground = world.ground_height_m(target_m.truncate());
+        let ground = self.ground.height_m(world, target_m.truncate());
         let z = target_m.z.clamp(
             ground + self.params.min_height_agl_m,
             ground + self.params.max_altitude_m,
@@ -145,7 +147,7 @@ impl Uav {
         let (moved, _) = self.mover.move_by(world, self.position_m, desired, dt);
         self.position_m += moved;
         // The terrain is not among the controller's colliders: keep the body above it.
-        let floor = world.ground_height_m(self.position_m.truncate()) + self.params.radius_m;
+        let floor = self.ground.height_m(world, self.position_m.truncate()) + self.params.radius_m;
         self.position_m.z = self.position_m.z.max(floor);
         FlyReport {
             commanded_m: desired.length(),

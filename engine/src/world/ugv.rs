@@ -11,7 +11,7 @@ use glam::{Vec2, Vec3};
 use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
-use super::{Mover, World};
+use super::{GroundMemo, Mover, World};
 
 /// The UGV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,6 +89,7 @@ pub struct Ugv {
     /// Whether the last step ended on the ground.
     pub grounded: bool,
     mover: Mover,
+    ground: GroundMemo,
 }
 
 impl Ugv {
@@ -118,6 +119,7 @@ impl Ugv {
                 controller,
                 SharedShape::capsule_z(params.half_segment_m, params.radius_m),
             ),
+            ground: GroundMemo::default(),
         }
     }
 
@@ -166,9 +168,10 @@ impl Ugv {
         // Vertically: on the terrain, follow it (the controller still stops the body on
         // any object in the way); on an object, the controller's own snapping keeps it
         // there; airborne, fall.
-        let ground_next = world.ground_height_m(here + step) + GROUND_CLEARANCE_M;
-        let on_terrain =
-            self.position_m.z - (world.ground_height_m(here) + GROUND_CLEARANCE_M) <= ON_TERRAIN_M;
+        let ground_next = self.ground.height_m(world, here + step) + GROUND_CLEARANCE_M;
+        let on_terrain = self.position_m.z
+            - (self.ground.height_m(world, here) + GROUND_CLEARANCE_M)
+            <= ON_TERRAIN_M;
         let dz = if on_terrain {
             ground_next - self.position_m.z
         } else if self.grounded {
@@ -181,7 +184,7 @@ impl Ugv {
         let (mut moved, on_object) = self.mover.move_by(world, centre, desired, dt);
         // Never below the terrain (a lift of millimetres on a rise).
         let next = self.position_m + moved;
-        let ground = world.ground_height_m(next.truncate()) + GROUND_CLEARANCE_M;
+        let ground = self.ground.height_m(world, next.truncate()) + GROUND_CLEARANCE_M;
         if next.z < ground {
             moved.z += ground - next.z;
         }

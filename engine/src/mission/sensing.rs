@@ -241,7 +241,6 @@ const READ_RANGE_MARGIN_M: f32 = 1.0;
 
 /// One robot's lite depth: what it saw at the pose it was last computed at, and the
 /// memory its frames reuse.
-#[derive(Default)]
 pub(crate) struct LiteDepth {
     memo: Option<DepthMemo>,
     /// Each pixel's ray through the camera (unnormalized) and its length.
@@ -250,6 +249,21 @@ pub(crate) struct LiteDepth {
     rays: Vec<(Vec3, f32)>,
     depth: Vec<f32>,
     cast: FrameCast,
+    /// The intrinsics and each pixel's ray through them in the camera frame.
+    camera_rays: (Intrinsics, Vec<Vec3>),
+}
+
+impl Default for LiteDepth {
+    fn default() -> Self {
+        Self {
+            memo: None,
+            pixels: Vec::new(),
+            rays: Vec::new(),
+            depth: Vec::new(),
+            cast: FrameCast::default(),
+            camera_rays: (Intrinsics::PAPER, Vec::new()),
+        }
+    }
 }
 
 /// One robot's lite depth at the pose it was last computed at: every pixel's return within
@@ -285,9 +299,21 @@ fn lite_depth(
     let (w, h) = (k.width_px as usize, k.height_px as usize);
     let eye = pose.position_m();
     let m = pose.world_from_camera.matrix3;
+    // Each pixel's ray in the camera frame, worked out once for these intrinsics.
+    if memory.camera_rays.0 != k || memory.camera_rays.1.len() != w * h {
+        memory.camera_rays = (
+            k,
+            (0..w * h)
+                .map(|p| {
+                    let (u, v) = ((p % w) as f32, (p / w) as f32);
+                    pixel_ray_camera(&k, Vec2::new(u + 0.5, v + 0.5))
+                })
+                .collect(),
+        );
+    }
+    let camera_rays = &memory.camera_rays.1;
     let ray = |p: usize| {
-        let (u, v) = ((p % w) as f32, (p / w) as f32);
-        let d_cam = pixel_ray_camera(&k, Vec2::new(u + 0.5, v + 0.5));
+        let d_cam = camera_rays.get(p).copied().unwrap_or(Vec3::Z);
         let d = Vec3::from(m * glam::Vec3A::from(d_cam));
         (d, d.length())
     };
@@ -309,6 +335,7 @@ fn lite_depth(
         rays,
         depth,
         cast: frame,
+        ..
     } = memory;
     let memo = match memo {
         Some(m) if m.pose == *pose && m.read_range_m == read_m => m,

@@ -534,17 +534,19 @@ impl World {
 
     /// Moves a body under `controller` by `desired` among the objects: the motion it
     /// makes and whether it ends standing on an object. Where no collider comes within
-    /// reach of the swept box (the body's `half_extent_m` plus [`CONTROLLER_REACH_M`]) the
-    /// controller is not asked: the motion is the commanded one.
+    /// reach of the swept box (the body's half extents plus [`CONTROLLER_REACH_M`]) the
+    /// controller is not asked: the motion is the commanded one. `near` is memory for the
+    /// colliders offered to it.
     pub(crate) fn move_body(
         &self,
         controller: &KinematicCharacterController,
         shape: &dyn ColliderShape,
         centre_m: Vec3,
-        half_extent_m: Vec3,
         desired: Vec3,
         dt_s: f32,
+        near: &mut Vec<ColliderHandle>,
     ) -> (Vec3, bool) {
+        let half_extent_m = shape.compute_local_aabb().half_extents();
         let reach = half_extent_m + Vec3::splat(CONTROLLER_REACH_M);
         let (lo, hi) = (
             centre_m.min(centre_m + desired),
@@ -569,10 +571,9 @@ impl World {
         );
         let (pose, probe) = box_probe(lo, hi);
         let everything = self.object_queries();
-        let near: Vec<ColliderHandle> = everything
-            .intersect_shape(pose, &probe)
-            .map(|(h, _)| h)
-            .collect();
+        near.clear();
+        near.extend(everything.intersect_shape(pose, &probe).map(|(h, _)| h));
+        let near = &*near;
         let keep = |h: ColliderHandle, _: &rapier3d::prelude::Collider| near.contains(&h);
         let nearby = self
             .physics
@@ -668,8 +669,9 @@ impl GroundMemo {
 pub(crate) struct Mover {
     controller: KinematicCharacterController,
     shape: SharedShape,
-    half_extent_m: Vec3,
     last: Option<(Vec3, Vec3, f32, (Vec3, bool))>,
+    /// Memory for the colliders offered to the controller.
+    near: Vec<ColliderHandle>,
 }
 
 impl Mover {
@@ -677,9 +679,9 @@ impl Mover {
     pub(crate) fn new(controller: KinematicCharacterController, shape: SharedShape) -> Self {
         Self {
             controller,
-            half_extent_m: shape.compute_local_aabb().half_extents(),
             shape,
             last: None,
+            near: Vec::new(),
         }
     }
 
@@ -700,9 +702,9 @@ impl Mover {
             &self.controller,
             &*self.shape,
             centre_m,
-            self.half_extent_m,
             desired,
             dt_s,
+            &mut self.near,
         );
         self.last = Some((centre_m, desired, dt_s, answer));
         answer
@@ -820,6 +822,7 @@ pub(crate) fn check_controller_skip(
     probe: &SkipProbe,
 ) -> (usize, usize) {
     let mut rng = crate::rng::Rng::new(11, "controller skip");
+    let mut near = Vec::new();
     let parts: Vec<Vec3> = scene
         .entities
         .iter()
@@ -843,7 +846,7 @@ pub(crate) fn check_controller_skip(
         };
         let step = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU)) * rng.range(0.0, scale);
         let desired = step.extend(rng.range(-0.3, 0.3) * scale);
-        let shortcut = world.move_body(controller, shape, centre, half, desired, 0.1);
+        let shortcut = world.move_body(controller, shape, centre, desired, 0.1, &mut near);
         let answer = World::ask_controller(
             &world.object_queries(),
             controller,

@@ -248,7 +248,8 @@ mod tests {
         let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
         let r = ugv.params.radius_m;
         let half = Vec3::new(r, r, r + ugv.params.half_segment_m);
-        assert_eq!(ugv.mover.half_extent_m, half, "the capsule's bounds");
+        let bounds = ugv.mover.shape.compute_local_aabb().half_extents();
+        assert_eq!(bounds, half, "the capsule's bounds");
         let (skipped, asked) = super::super::check_controller_skip(
             &world,
             &scene,

@@ -143,19 +143,11 @@ impl RouteSearch {
         let (base_i, base_j) = map.cell_index(centre_ij(0, 0))?;
         let cost_of = |i: usize, j: usize| -> f32 {
             let (i, j) = (base_i + i as i64, base_j + j as i64);
-            match map.state_at(i, j) {
-                CellState::Obstacle => f32::INFINITY,
-                CellState::Unknown => 1.5,
-                CellState::Free => {
-                    let near_wall = [(1, 0), (-1, 0), (0, 1), (0, -1)]
-                        .iter()
-                        .any(|(di, dj)| map.state_at(i + di, j + dj) == CellState::Obstacle);
-                    if near_wall {
-                        3.0
-                    } else {
-                        1.0
-                    }
-                }
+            match map.state_and_walls_at(i, j) {
+                (CellState::Obstacle, _) => f32::INFINITY,
+                (CellState::Unknown, _) => 1.5,
+                (CellState::Free, true) => 3.0,
+                (CellState::Free, false) => 1.0,
             }
         };
         self.begin(cells);

@@ -207,6 +207,37 @@ impl HeightMap {
             .map_or(CellState::Unknown, |c| self.state_of(c))
     }
 
+    /// The state of the cell at grid coordinates `(i, j)` and, for a free cell, whether
+    /// one of its four edge neighbours is an obstacle (false for any other cell): what
+    /// [`HeightMap::state_at`] says of the five, the tile read once where they share it.
+    pub fn state_and_walls_at(&self, i: i64, j: i64) -> (CellState, bool) {
+        let edge = |x: i64| !(1..TILE as i64 - 1).contains(&x.rem_euclid(TILE as i64));
+        let side = self.side as i64;
+        if edge(i) || edge(j) || !(0..side).contains(&i) || !(0..side).contains(&j) {
+            let state = self.state_at(i, j);
+            let walls = state == CellState::Free
+                && [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                    .iter()
+                    .any(|(di, dj)| self.state_at(i + di, j + dj) == CellState::Obstacle);
+            return (state, walls);
+        }
+        let (i, j) = (i as usize, j as usize);
+        let Some(tile) = self
+            .tiles
+            .get((j / TILE) * self.tiles_across + i / TILE)
+            .and_then(Option::as_deref)
+        else {
+            return (CellState::Unknown, false);
+        };
+        let at = (j % TILE) * TILE + i % TILE;
+        let state = tile_state(tile, at);
+        let walls = state == CellState::Free
+            && [at + 1, at - 1, at + TILE, at - TILE]
+                .iter()
+                .any(|k| tile_state(tile, *k) == CellState::Obstacle);
+        (state, walls)
+    }
+
     fn state_of(&self, c: CellRef) -> CellState {
         self.tiles
             .get(c.tile)
@@ -347,11 +378,17 @@ mod tests {
                 map.add_point(p + Vec2::new(0.5, 0.0), 1.0);
             }
         }
-        let (mut free, mut blocked) = (0, 0);
+        let (mut free, mut blocked, mut walled) = (0, 0, 0);
         for _ in 0..5000 {
             let p = Vec2::new(rng.range(-30.0, 36.0), rng.range(-35.0, 31.0));
             let (i, j) = map.cell_index(p).unwrap();
             assert_eq!(map.state_at(i, j), map.state(p), "{p}");
+            let walls = map.state(p) == CellState::Free
+                && [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                    .iter()
+                    .any(|(di, dj)| map.state_at(i + di, j + dj) == CellState::Obstacle);
+            assert_eq!(map.state_and_walls_at(i, j), (map.state(p), walls), "{p}");
+            walled += usize::from(walls);
             let east = p + Vec2::new(paper::HEIGHT_MAP_CELL_M, 0.0);
             if map.cell_index(east) == Some((i + 1, j)) {
                 assert_eq!(map.state_at(i + 1, j), map.state(east), "{east}");
@@ -363,6 +400,7 @@ mod tests {
             free > 500 && blocked > 200,
             "{free} free, {blocked} blocked"
         );
+        assert!(walled > 100, "{walled} beside a wall");
         assert_eq!(map.cell_index(Vec2::NAN), None);
         assert_eq!(map.state_at(-1, 0), CellState::Unknown);
         assert_eq!(map.state_at(0, i64::MAX), CellState::Unknown);

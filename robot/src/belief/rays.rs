@@ -61,8 +61,12 @@ impl Track {
     /// Where the track is thought to be: the triangulation, else the mean depth point.
     pub fn position_m(&self) -> Option<Vec3> {
         self.estimate_m.or_else(|| {
-            let pts: Vec<Vec3> = self.rays.iter().filter_map(|r| r.depth_point_m).collect();
-            (!pts.is_empty()).then(|| pts.iter().copied().sum::<Vec3>() / pts.len() as f32)
+            let (sum, n) = self
+                .rays
+                .iter()
+                .filter_map(|r| r.depth_point_m)
+                .fold((Vec3::ZERO, 0usize), |(sum, n), p| (sum + p, n + 1));
+            (n > 0).then(|| sum / n as f32)
         })
     }
 
@@ -118,13 +122,10 @@ pub fn triangulate(rays: &[TrackRay]) -> (Option<Vec3>, f32) {
     if rays.len() < 2 {
         return (None, f32::INFINITY);
     }
-    let dirs: Vec<Vec3> = rays
-        .iter()
-        .map(|r| r.direction.normalize_or_zero())
-        .collect();
+    let dirs = || rays.iter().map(|r| (r, r.direction.normalize_or_zero()));
     let mut a = Mat3::ZERO;
     let mut b = Vec3::ZERO;
-    for (r, &d) in rays.iter().zip(&dirs) {
+    for (r, d) in dirs() {
         let m = Mat3::IDENTITY - Mat3::from_cols(d * d.x, d * d.y, d * d.z);
         a += m;
         b += m * r.origin_m;
@@ -139,7 +140,7 @@ pub fn triangulate(rays: &[TrackRay]) -> (Option<Vec3>, f32) {
     // Information from each ray: (I - d d^T) / (sigma_theta r)^2.
     let mut info = Mat3::ZERO;
     let mut residual2 = 0.0;
-    for (r, &d) in rays.iter().zip(&dirs) {
+    for (r, d) in dirs() {
         let to = p - r.origin_m;
         let range = to.dot(d).max(0.5);
         let m = Mat3::IDENTITY - Mat3::from_cols(d * d.x, d * d.y, d * d.z);

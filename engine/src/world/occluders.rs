@@ -421,6 +421,7 @@ impl Occluders {
                     let Some((u0, u1, v0, v1)) = pixel_rect(camera_from_world, k, p) else {
                         continue;
                     };
+                    let eye_local = p.local_origin(eye_m);
                     for v in v0..=v1.min(h - 1) {
                         for u in u0..=u1.min(w - 1) {
                             let r = v * w + u;
@@ -433,7 +434,7 @@ impl Occluders {
                             if !slab(eye_m, *inv_r, p.min_m, p.max_m, best_t) {
                                 continue;
                             }
-                            if let Some((t, _)) = p.intersect(eye_m, *dir) {
+                            if let Some((t, _)) = p.intersect_local(eye_local, *dir) {
                                 if t <= best_t {
                                     *b = Some(t);
                                 }
@@ -564,7 +565,19 @@ impl Primitive {
     /// outward normal in the primitive's own frame.
     #[inline]
     fn intersect(&self, origin_m: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
-        let o = self.part_from_world * (origin_m - self.centre_m);
+        self.intersect_local(self.local_origin(origin_m), dir)
+    }
+
+    /// `origin_m` in the primitive's frame (for [`Primitive::intersect_local`]: many rays
+    /// from one eye share it).
+    #[inline]
+    fn local_origin(&self, origin_m: Vec3) -> Vec3 {
+        self.part_from_world * (origin_m - self.centre_m)
+    }
+
+    /// [`Primitive::intersect`] from the origin `o` in the primitive's frame.
+    #[inline]
+    fn intersect_local(&self, o: Vec3, dir: Vec3) -> Option<(f32, Vec3)> {
         let d = self.part_from_world * dir;
         match self.kind {
             Kind::Cuboid { half_m } => cuboid(o, d, half_m),

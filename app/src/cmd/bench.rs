@@ -287,11 +287,22 @@ fn mission(args: &MissionBench) -> Result<()> {
         println!("lite episodes run on {workers} threads, one episode per thread at a time");
         return lite_table(args.lite_seeds, workers, args.digest);
     }
-    let gpu = Gpu::headless()?;
+    // Full mode needs an adapter; lite mode (and `--full-s 0`) none.
+    let gpu = if args.full_s > 0.0 {
+        Some(Gpu::headless()?)
+    } else {
+        None
+    };
+    let full = match &gpu {
+        Some(gpu) => format!(
+            "full mode {} s simulated per tier (renderer + rendered detector on {})",
+            args.full_s,
+            gpu.describe()
+        ),
+        None => "full mode skipped (--full-s 0)".to_string(),
+    };
     println!(
-        "mission benchmark: full mode {} s simulated per tier (renderer + rendered detector on {}); lite mode {} episodes per tier (each to success or the budget)\n",
-        args.full_s,
-        gpu.describe(),
+        "mission benchmark: {full}; lite mode {} episodes per tier (each to success or the budget)\n",
         args.lite_seeds
     );
     println!("lite episodes run on {workers} threads, one episode per thread at a time\n");
@@ -305,16 +316,16 @@ fn mission(args: &MissionBench) -> Result<()> {
             budget_s: args.full_s,
             ..MissionConfig::default()
         };
-        let rtf = if args.full_s > 0.0 {
-            let mut full = Mission::new(Scene::generate(tier, 0)?, config, Mode::Full, Some(&gpu))?;
+        let rtf = if let Some(gpu) = &gpu {
+            let mut full = Mission::new(Scene::generate(tier, 0)?, config, Mode::Full, Some(gpu))?;
             let t = Instant::now();
             let mut events = Vec::new();
             while !full.done() {
                 full.step(&mut events)?;
             }
-            f64::from(full.t_s()) / t.elapsed().as_secs_f64()
+            format!("{:.1}", f64::from(full.t_s()) / t.elapsed().as_secs_f64())
         } else {
-            f64::NAN
+            "skipped".to_string()
         };
         let t = Instant::now();
         let (outcomes, times) = lite_episodes(tier, Method::Heroic, args.lite_seeds, workers)?;
@@ -324,7 +335,7 @@ fn mission(args: &MissionBench) -> Result<()> {
         total_lite += secs;
         let ms = |s: f64| 1e3 * s / args.lite_seeds.max(1) as f64;
         println!(
-            "{:<10} | {:>14.1} | {:>14.1} {:>9}/{} | {:>10.1} {:>5.1} {:>5.1} {:>5.1}",
+            "{:<10} | {:>14} | {:>14.1} {:>9}/{} | {:>10.1} {:>5.1} {:>5.1} {:>5.1}",
             tier.name(),
             rtf,
             eps,

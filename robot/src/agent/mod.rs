@@ -440,12 +440,15 @@ impl Agent {
     pub fn with_planner(setup: AgentSetup, planner: Box<dyn Planner>) -> Self {
         let law = setup.law;
         let cue_prior = planner.cue_prior(&setup.brief);
-        let belief = Belief::new(setup.disk_centre_m, setup.disk_radius_m);
+        let mut belief = Belief::new(setup.disk_centre_m, setup.disk_radius_m);
         let role = match (setup.robot, law.blind && setup.method == Method::Heroic) {
             (Sender::Ugv | Sender::Operator, _) => Role::Ground,
             (Sender::Uav, true) => Role::Triage,
             (Sender::Uav, false) => Role::Searcher,
         };
+        // A searcher UAV stays one (only the blind roles change, between themselves) and
+        // never guides a route, the one use a UAV has for heights: it keeps no height map.
+        belief.keeps_height_map = role != Role::Searcher;
         let (c, r) = (setup.disk_centre_m, setup.disk_radius_m);
         let uav = setup.robot == Sender::Uav;
         let spacing = if role == Role::Triage {
@@ -1783,6 +1786,37 @@ mod tests {
             Role::Triage
         );
         assert_eq!(agent(Sender::Ugv, "Find the church.").role(), Role::Ground);
+    }
+
+    /// Only a robot that may plan a ground route keeps a height map: the UGV and a blind
+    /// UAV (the route guide). A searcher UAV stays a searcher whatever it is told (a
+    /// [HELP], empty sweeps that lower nu), so its map would never be read.
+    #[test]
+    fn only_route_planners_keep_a_height_map() {
+        let blind = agent(
+            Sender::Uav,
+            "Find the person trapped in the collapsed house.",
+        );
+        assert!(blind.belief.keeps_height_map);
+        assert!(
+            agent(Sender::Ugv, "Find the church.")
+                .belief
+                .keeps_height_map
+        );
+        let mut searcher = agent(Sender::Uav, "Find the church.");
+        assert!(!searcher.belief.keeps_height_map);
+        let help = Message::new(Sender::Ugv, Tag::Help, Some(Vec2::new(5.0, 5.0)), "stuck");
+        for t in 0..3000 {
+            let heard = if t % 50 == 0 {
+                vec![help.clone()]
+            } else {
+                Vec::new()
+            };
+            let p = Vec3::new((t % 80) as f32 - 40.0, ((t / 80) % 80) as f32 - 40.0, 20.0);
+            tick_at(&mut searcher, t as f32, p, &heard);
+            assert_eq!(searcher.role(), Role::Searcher, "t = {t}");
+        }
+        assert!(!searcher.belief.keeps_height_map);
     }
 
     #[test]

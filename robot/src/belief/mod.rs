@@ -72,6 +72,9 @@ pub struct Belief {
     pub context: ContextTracker,
     /// Heights from depth.
     pub height_map: HeightMap,
+    /// Whether depth goes into `height_map` (a robot that never plans a ground route
+    /// keeps none).
+    pub keeps_height_map: bool,
 }
 
 impl Belief {
@@ -83,11 +86,13 @@ impl Belief {
             blacklist: Blacklist::new(),
             context: ContextTracker::new(),
             height_map: HeightMap::new(disk_centre_m, disk_radius_m + 20.0),
+            keeps_height_map: true,
         }
     }
 
     /// Folds one observation in: goal detections become rays (and ridges), others context
-    /// objects; the depth gives negative evidence out to `sensing_radius_m` and heights.
+    /// objects; the depth gives negative evidence out to `sensing_radius_m` and heights
+    /// (where the belief keeps a height map).
     pub fn integrate(
         &mut self,
         obs: &Observation,
@@ -136,11 +141,13 @@ impl Belief {
             sensing_radius_m,
             depth_stride(NEGATIVE_STRIDE, obs),
         );
-        self.height_map.integrate(
-            &obs.depth,
-            HEIGHT_MAP_RANGE_M,
-            depth_stride(HEIGHT_MAP_STRIDE, obs),
-        );
+        if self.keeps_height_map {
+            self.height_map.integrate(
+                &obs.depth,
+                HEIGHT_MAP_RANGE_M,
+                depth_stride(HEIGHT_MAP_STRIDE, obs),
+            );
+        }
         out
     }
 

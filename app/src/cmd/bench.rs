@@ -8,7 +8,7 @@ use clap::{Args, Subcommand};
 use heroic_engine::agent::Method;
 use heroic_engine::belief::Belief;
 use heroic_engine::camera::Intrinsics;
-use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Site, StageTimes};
+use heroic_engine::mission::{log_hash, Fnv1a, Mission, MissionConfig, Mode, Site, StageTimes};
 use heroic_engine::perception::{
     ClassMap, DepthNoise, Detector, LiteCatalog, LiteDetector, Observation, RenderedDetector,
     Vocabulary,
@@ -373,9 +373,6 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
     let sites: Vec<(usize, u64)> = (0..TIERS.len())
         .flat_map(|t| (0..seeds).map(move |seed| (t, seed)))
         .collect();
-    /// One episode: its cell (tier, method), success, thread seconds, stage times, and its
-    /// seed and event-log hash (for the table's digest).
-    type Run = (usize, usize, bool, f64, StageTimes, u64, u64);
     let next = std::sync::atomic::AtomicUsize::new(0);
     let runs = std::sync::Mutex::new(Vec::<Result<Run>>::new());
     let (site_s, started) = (std::sync::Mutex::new(0.0f64), Instant::now());
@@ -402,16 +399,16 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
                         let run = Mission::on_site(site.clone(), config, Mode::Lite, None)
                             .and_then(|mut mission| {
                                 let (outcome, events) = mission.run()?;
-                                let elapsed_s = clock.elapsed().as_secs_f64();
-                                Ok((
-                                    t,
-                                    m,
-                                    outcome.success,
-                                    elapsed_s,
-                                    *mission.times(),
+                                let thread_s = clock.elapsed().as_secs_f64();
+                                Ok(Run {
+                                    tier: t,
                                     seed,
-                                    if digest { log_hash(&events) } else { 0 },
-                                ))
+                                    method: m,
+                                    success: outcome.success,
+                                    thread_s,
+                                    times: *mission.times(),
+                                    log_hash: if digest { log_hash(&events) } else { 0 },
+                                })
                             })
                             .map_err(Into::into);
                         lock(&runs).push(run);
@@ -426,25 +423,28 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
         .into_iter()
         .collect::<Result<Vec<Run>>>()?;
-    runs.sort_by_key(|r| (r.0, r.5, r.1));
+    runs.sort_by_key(|r| (r.tier, r.seed, r.method));
     println!(
         "{:<10} {:<10} | {:>9} {:>8} | {:>28}",
         "tier", "method", "ms/ep", "success", "ms/ep: setup phys sense agent"
     );
     for (t, tier) in TIERS.iter().enumerate() {
         for (m, method) in methods.iter().enumerate() {
-            let cell: Vec<&Run> = runs.iter().filter(|r| r.0 == t && r.1 == m).collect();
+            let cell: Vec<&Run> = runs
+                .iter()
+                .filter(|r| r.tier == t && r.method == m)
+                .collect();
             let mut times = StageTimes::default();
             for r in &cell {
-                times += r.4;
+                times += r.times;
             }
             let ms = |s: f64| 1e3 * s / cell.len().max(1) as f64;
             println!(
                 "{:<10} {:<10} | {:>9.1} {:>5}/{} | {:>13.1} {:>5.1} {:>5.1} {:>5.1}",
                 tier.name(),
                 method.name(),
-                ms(cell.iter().map(|r| r.3).sum()),
-                cell.iter().filter(|r| r.2).count(),
+                ms(cell.iter().map(|r| r.thread_s).sum()),
+                cell.iter().filter(|r| r.success).count(),
                 seeds,
                 ms(times.setup_s),
                 ms(times.physics_s),
@@ -466,19 +466,32 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
     if digest {
         println!(
             "event logs: digest {:016x} (FNV-1a over every episode's log hash, in tier, seed, method order: the same for any thread count)",
-            table_digest(runs.iter().map(|r| r.6))
+            table_digest(runs.iter().map(|r| r.log_hash))
         );
     }
     Ok(())
 }
 
+/// One Lite-table episode.
+struct Run {
+    tier: usize,
+    seed: u64,
+    method: usize,
+    success: bool,
+    /// One thread's seconds on it.
+    thread_s: f64,
+    times: StageTimes,
+    /// Its event log's hash (0 without `--digest`).
+    log_hash: u64,
+}
+
 /// One hash of many event-log hashes, in the order given (FNV-1a over their bytes).
 fn table_digest(hashes: impl Iterator<Item = u64>) -> u64 {
-    hashes
-        .flat_map(u64::to_le_bytes)
-        .fold(0xCBF2_9CE4_8422_2325, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3)
-        })
+    let mut h = Fnv1a::default();
+    for hash in hashes {
+        h.write(&hash.to_le_bytes());
+    }
+    h.finish()
 }
 
 /// A mutex's contents, poisoned or not (a panicking worker loses only its own episode).

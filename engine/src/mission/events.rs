@@ -105,12 +105,34 @@ impl Event {
 
 /// A stable 64-bit hash of an event log (FNV-1a over its JSON lines).
 pub fn log_hash(events: &[Event]) -> u64 {
-    let mut h: u64 = 0xCBF2_9CE4_8422_2325;
+    let mut h = Fnv1a::default();
     for e in events {
-        let line = serde_json::to_string(e).unwrap_or_default();
-        for b in line.bytes().chain(std::iter::once(b'\n')) {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3);
+        h.write(serde_json::to_string(e).unwrap_or_default().as_bytes());
+        h.write(b"\n");
+    }
+    h.finish()
+}
+
+/// FNV-1a, 64 bits: the event logs' hash, the same on every platform and run.
+#[derive(Clone, Copy, Debug)]
+pub struct Fnv1a(u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self(0xCBF2_9CE4_8422_2325)
+    }
+}
+
+impl Fnv1a {
+    /// Adds `bytes`.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01B3);
         }
     }
-    h
+
+    /// The hash so far.
+    pub fn finish(self) -> u64 {
+        self.0
+    }
 }

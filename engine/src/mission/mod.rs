@@ -16,7 +16,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
-pub use events::{log_hash, Event};
+pub use events::{log_hash, Event, Fnv1a};
 pub use sensing::Mode;
 pub use timing::StageTimes;
 

@@ -241,6 +241,7 @@ const READ_RANGE_MARGIN_M: f32 = 1.0;
 
 /// One robot's lite depth: what it saw at the pose it was last computed at, and the
 /// memory its frames reuse.
+#[derive(Default)]
 pub(crate) struct LiteDepth {
     memo: Option<DepthMemo>,
     /// Each pixel's ray through the camera (unnormalized) and its length.
@@ -250,20 +251,7 @@ pub(crate) struct LiteDepth {
     depth: Vec<f32>,
     cast: FrameCast,
     /// The intrinsics and each pixel's ray through them in the camera frame.
-    camera_rays: (Intrinsics, Vec<Vec3>),
-}
-
-impl Default for LiteDepth {
-    fn default() -> Self {
-        Self {
-            memo: None,
-            pixels: Vec::new(),
-            rays: Vec::new(),
-            depth: Vec::new(),
-            cast: FrameCast::default(),
-            camera_rays: (Intrinsics::PAPER, Vec::new()),
-        }
-    }
+    camera_rays: Option<(Intrinsics, Vec<Vec3>)>,
 }
 
 /// One robot's lite depth at the pose it was last computed at: every pixel's return within
@@ -300,8 +288,9 @@ fn lite_depth(
     let eye = pose.position_m();
     let m = pose.world_from_camera.matrix3;
     // Each pixel's ray in the camera frame, worked out once for these intrinsics.
-    if memory.camera_rays.0 != k || memory.camera_rays.1.len() != w * h {
-        memory.camera_rays = (
+    let (_, camera_rays) = match &mut memory.camera_rays {
+        Some(known) if known.0 == k => known,
+        stale => stale.insert((
             k,
             (0..w * h)
                 .map(|p| {
@@ -309,9 +298,9 @@ fn lite_depth(
                     pixel_ray_camera(&k, Vec2::new(u + 0.5, v + 0.5))
                 })
                 .collect(),
-        );
-    }
-    let camera_rays = &memory.camera_rays.1;
+        )),
+    };
+    let camera_rays = &*camera_rays;
     let ray = |p: usize| {
         let d_cam = camera_rays.get(p).copied().unwrap_or(Vec3::Z);
         let d = Vec3::from(m * glam::Vec3A::from(d_cam));

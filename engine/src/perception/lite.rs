@@ -256,8 +256,11 @@ impl LiteDetector {
             // (one wall hides many samples and objects), where it lies clear of this
             // object: then it blocks a line it meets, as the cast would find.
             let (bottom, top) = (point(0), point(HEIGHT_SAMPLES - 1));
-            let clear = |p: &u32| world.clear_of(*p, e.id, bottom, top);
-            let mut shadow = blocker.filter(clear).filter(|_| shadows == Shadows::Kept);
+            let shadow_of = |b: Option<u32>| {
+                b.filter(|_| shadows == Shadows::Kept)
+                    .filter(|p| world.clear_of(*p, e.id, bottom, top))
+            };
+            let mut shadow = shadow_of(blocker);
             let mut visible = |s: usize| {
                 let p = point(s);
                 let on_image = project(p).is_some_and(|(px, _)| {
@@ -271,7 +274,7 @@ impl LiteDetector {
                     Sight::Terrain => false,
                     Sight::Object { primitive } => {
                         blocker = Some(primitive);
-                        shadow = blocker.filter(clear).filter(|_| shadows == Shadows::Kept);
+                        shadow = shadow_of(blocker);
                         false
                     }
                 }

@@ -435,19 +435,9 @@ impl World {
     /// the line just the same, so an object is named whenever one blocks it (and the
     /// terrain may lie before it).
     pub(crate) fn sight_fast(&self, from_m: Vec3, to_m: Vec3, target: Option<u32>) -> Sight {
-        let d = to_m - from_m;
-        let length = d.length();
-        if length < 1e-4 {
-            return Sight::Clear;
-        }
-        let max_m = length - 1e-3;
-        let Some(dir) = (d / length).try_normalize() else {
+        let Some((dir, max_m, limit_m)) = self.sight_ray(from_m, to_m) else {
             return Sight::Clear;
         };
-        if !from_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
-            return Sight::Clear;
-        }
-        let limit_m = self.object_limit(from_m, dir, max_m);
         match self.occluders.cast(from_m, dir, limit_m) {
             Some(hit) if Some(hit.entity_id) != target => Sight::Object {
                 primitive: hit.primitive,
@@ -483,20 +473,26 @@ impl World {
     /// and that hit on one side, the target on the other, so the target is not met first.
     /// (A blocker found for one sight line is tried on the next, as shadow rays do.)
     pub(crate) fn sight_blocked_by(&self, primitive: u32, from_m: Vec3, to_m: Vec3) -> bool {
+        self.sight_ray(from_m, to_m)
+            .is_some_and(|(dir, _, limit_m)| self.occluders.meets(primitive, from_m, dir, limit_m))
+    }
+
+    /// The sight line from `from_m` to `to_m` as [`World::cast_ray_fast`] casts it for
+    /// [`World::line_of_sight`]'s reading: its unit direction, how far it looks (a
+    /// millimetre short of its end) and how far objects are looked for; `None` for a line
+    /// too short or not finite, which nothing blocks.
+    fn sight_ray(&self, from_m: Vec3, to_m: Vec3) -> Option<(Vec3, f32, f32)> {
         let d = to_m - from_m;
         let length = d.length();
         if length < 1e-4 {
-            return false;
+            return None;
         }
         let max_m = length - 1e-3;
-        let Some(dir) = (d / length).try_normalize() else {
-            return false;
-        };
+        let dir = (d / length).try_normalize()?;
         if !from_m.is_finite() || !max_m.is_finite() || !dir.is_finite() {
-            return false;
+            return None;
         }
-        let limit_m = self.object_limit(from_m, dir, max_m);
-        self.occluders.meets(primitive, from_m, dir, limit_m)
+        Some((dir, max_m, self.object_limit(from_m, dir, max_m)))
     }
 
     /// Where a ray meets the terrain (its 1 m raster): conservative steps along the ray
@@ -535,18 +531,16 @@ impl World {
     /// Moves a body under `controller` by `desired` among the objects: the motion it
     /// makes and whether it ends standing on an object. Where no collider comes within
     /// reach of the swept box (the body's half extents plus [`CONTROLLER_REACH_M`]) the
-    /// controller is not asked: the motion is the commanded one. `near` is memory for the
-    /// colliders offered to it.
+    /// controller is not asked: the motion is the commanded one. (Without the mover's
+    /// memory of its last answer: [`Mover::move_by`] adds that.)
     pub(crate) fn move_body(
         &self,
-        controller: &KinematicCharacterController,
-        shape: &dyn ColliderShape,
+        mover: &mut Mover,
         centre_m: Vec3,
         desired: Vec3,
         dt_s: f32,
-        near: &mut Vec<ColliderHandle>,
     ) -> (Vec3, bool) {
-        let half_extent_m = shape.compute_local_aabb().half_extents();
+        let half_extent_m = mover.half_extent_m;
         let reach = half_extent_m + Vec3::splat(CONTROLLER_REACH_M);
         let (lo, hi) = (
             centre_m.min(centre_m + desired),
@@ -571,9 +565,11 @@ impl World {
         );
         let (pose, probe) = box_probe(lo, hi);
         let everything = self.object_queries();
-        near.clear();
-        near.extend(everything.intersect_shape(pose, &probe).map(|(h, _)| h));
-        let near = &*near;
+        mover.near.clear();
+        mover
+            .near
+            .extend(everything.intersect_shape(pose, &probe).map(|(h, _)| h));
+        let near = &mover.near;
         let keep = |h: ColliderHandle, _: &rapier3d::prelude::Collider| near.contains(&h);
         let nearby = self
             .physics
@@ -581,7 +577,14 @@ impl World {
                 predicate: Some(&keep),
                 ..rapier3d::prelude::QueryFilter::default()
             });
-        Self::ask_controller(&nearby, controller, shape, centre_m, desired, dt_s)
+        Self::ask_controller(
+            &nearby,
+            &mover.controller,
+            &*mover.shape,
+            centre_m,
+            desired,
+            dt_s,
+        )
     }
 
     /// The character controller's own answer among `queries`' colliders, with no shortcut.
@@ -669,6 +672,8 @@ impl GroundMemo {
 pub(crate) struct Mover {
     controller: KinematicCharacterController,
     shape: SharedShape,
+    /// The shape's half extents about its centre.
+    half_extent_m: Vec3,
     last: Option<(Vec3, Vec3, f32, (Vec3, bool))>,
     /// Memory for the colliders offered to the controller.
     near: Vec<ColliderHandle>,
@@ -679,6 +684,7 @@ impl Mover {
     pub(crate) fn new(controller: KinematicCharacterController, shape: SharedShape) -> Self {
         Self {
             controller,
+            half_extent_m: shape.compute_local_aabb().half_extents(),
             shape,
             last: None,
             near: Vec::new(),
@@ -698,14 +704,7 @@ impl Mover {
                 return answer;
             }
         }
-        let answer = world.move_body(
-            &self.controller,
-            &*self.shape,
-            centre_m,
-            desired,
-            dt_s,
-            &mut self.near,
-        );
+        let answer = world.move_body(self, centre_m, desired, dt_s);
         self.last = Some((centre_m, desired, dt_s, answer));
         answer
     }
@@ -817,12 +816,11 @@ pub(crate) struct SkipProbe {
 pub(crate) fn check_controller_skip(
     world: &World,
     scene: &Scene,
-    controller: &KinematicCharacterController,
-    shape: &dyn ColliderShape,
+    mover: &Mover,
     probe: &SkipProbe,
 ) -> (usize, usize) {
     let mut rng = crate::rng::Rng::new(11, "controller skip");
-    let mut near = Vec::new();
+    let mut mover = mover.clone();
     let parts: Vec<Vec3> = scene
         .entities
         .iter()
@@ -846,11 +844,11 @@ pub(crate) fn check_controller_skip(
         };
         let step = Vec2::from_angle(rng.range(0.0, std::f32::consts::TAU)) * rng.range(0.0, scale);
         let desired = step.extend(rng.range(-0.3, 0.3) * scale);
-        let shortcut = world.move_body(controller, shape, centre, desired, 0.1, &mut near);
+        let shortcut = world.move_body(&mut mover, centre, desired, 0.1);
         let answer = World::ask_controller(
             &world.object_queries(),
-            controller,
-            shape,
+            &mover.controller,
+            &*mover.shape,
             centre,
             desired,
             0.1,

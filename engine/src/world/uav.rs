@@ -168,8 +168,7 @@ mod tests {
         let (skipped, asked) = super::super::check_controller_skip(
             &world,
             &scene,
-            &uav.mover.controller,
-            &*uav.mover.shape,
+            &uav.mover,
             &super::super::SkipProbe {
                 half_extent_m: Vec3::splat(uav.params.radius_m),
                 lift_m: (0.5, 8.0),

@@ -248,13 +248,11 @@ mod tests {
         let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
         let r = ugv.params.radius_m;
         let half = Vec3::new(r, r, r + ugv.params.half_segment_m);
-        let bounds = ugv.mover.shape.compute_local_aabb().half_extents();
-        assert_eq!(bounds, half, "the capsule's bounds");
+        assert_eq!(ugv.mover.half_extent_m, half, "the capsule's bounds");
         let (skipped, asked) = super::super::check_controller_skip(
             &world,
             &scene,
-            &ugv.mover.controller,
-            &*ugv.mover.shape,
+            &ugv.mover,
             &super::super::SkipProbe {
                 half_extent_m: half,
                 lift_m: (GROUND_CLEARANCE_M, GROUND_CLEARANCE_M),

@@ -207,6 +207,15 @@ impl RayTracker {
         &self.tracks
     }
 
+    /// The tracks whose estimate lies within `radius_m` of `site_m` in the plane, in
+    /// creation order (tracks with no estimate yet are left out).
+    pub fn tracks_near(&self, site_m: glam::Vec2, radius_m: f32) -> impl Iterator<Item = &Track> {
+        self.tracks.iter().filter(move |tr| {
+            tr.position_m()
+                .is_some_and(|p| p.truncate().distance(site_m) < radius_m)
+        })
+    }
+
     /// Adds a ray: joins the nearest track within the gate, or starts a new one. Returns
     /// the track id, or `None` for a malformed ray.
     pub fn add(&mut self, ray: TrackRay) -> Option<u32> {

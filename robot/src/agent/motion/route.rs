@@ -119,91 +119,164 @@ struct Node {
     closed: bool,
 }
 
+/// The search's window on the height map: the cells round `from` and `to`, and the
+/// target.
+struct Window<'m> {
+    map: &'m HeightMap,
+    /// The window's lower corner, world x and y.
+    lo: Vec2,
+    cols: usize,
+    rows: usize,
+    /// The map cell holding search cell (0, 0)'s centre.
+    base: (i64, i64),
+    to: Vec2,
+}
+
+impl<'m> Window<'m> {
+    /// The window for a search from `from` to `to`, if it fits.
+    fn new(map: &'m HeightMap, from: Vec2, to: Vec2) -> Option<(Self, usize)> {
+        let lo = from.min(to) - Vec2::splat(MARGIN_M);
+        let hi = from.max(to) + Vec2::splat(MARGIN_M);
+        let cols = ((hi.x - lo.x) / CELL).ceil() as usize + 1;
+        let rows = ((hi.y - lo.y) / CELL).ceil() as usize + 1;
+        let cells = cols.checked_mul(rows).filter(|n| *n <= u32::MAX as usize)?;
+        let mut w = Self {
+            map,
+            lo,
+            cols,
+            rows,
+            base: (0, 0),
+            to,
+        };
+        // Search cell (i, j) covers the map cell holding its centre: the cell (i, j) on
+        // from the one holding cell (0, 0)'s (the grids share a cell size).
+        w.base = map.cell_index(w.centre_ij(0, 0))?;
+        Some((w, cells))
+    }
+
+    /// Search cell (i, j)'s centre.
+    #[inline]
+    fn centre_ij(&self, i: usize, j: usize) -> Vec2 {
+        self.lo + (Vec2::new(i as f32, j as f32) + 0.5) * CELL
+    }
+
+    /// Search cell `k`'s centre.
+    #[inline]
+    fn centre(&self, k: usize) -> Vec2 {
+        self.centre_ij(k % self.cols, k / self.cols)
+    }
+
+    /// The search cell holding `p`.
+    fn index(&self, p: Vec2) -> Option<usize> {
+        let g = (p - self.lo) / CELL;
+        (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < self.cols && (g.y as usize) < self.rows)
+            .then(|| g.y as usize * self.cols + g.x as usize)
+    }
+
+    /// Cell `k`'s grid coordinates.
+    #[inline]
+    fn ij(&self, k: usize) -> (i64, i64) {
+        ((k % self.cols) as i64, (k / self.cols) as i64)
+    }
+
+    /// The neighbour (i + di, j + dj) of cell (i, j), if inside the window.
+    #[inline]
+    fn neighbour(&self, (i, j): (i64, i64), di: i64, dj: i64) -> Option<(usize, usize)> {
+        let (ni, nj) = (i + di, j + dj);
+        if ni < 0 || nj < 0 || ni >= self.cols as i64 || nj >= self.rows as i64 {
+            return None;
+        }
+        Some((ni as usize, nj as usize))
+    }
+
+    /// A cell's cost per metre and its distance to the target (the heuristic, and the
+    /// goal test), worked out once a search, when the search first meets it.
+    #[inline]
+    fn fresh(&self, i: usize, j: usize) -> (f32, f32) {
+        let (mi, mj) = (self.base.0 + i as i64, self.base.1 + j as i64);
+        let cost = match self.map.state_and_walls_at(mi, mj) {
+            (CellState::Obstacle, _) => f32::INFINITY,
+            (CellState::Unknown, _) => 1.5,
+            (CellState::Free, true) => 3.0,
+            (CellState::Free, false) => 1.0,
+        };
+        (cost, self.centre_ij(i, j).distance(self.to))
+    }
+}
+
+/// The eight neighbours of a cell, straight ones first.
+const NEIGHBOURS: [(i64, i64); 8] = [
+    (1, 0),
+    (-1, 0),
+    (0, 1),
+    (0, -1),
+    (1, 1),
+    (1, -1),
+    (-1, 1),
+    (-1, -1),
+];
+
 impl RouteSearch {
     /// [`plan`], with this search's memory.
     pub fn plan(&mut self, map: &HeightMap, from: Vec2, to: Vec2) -> Option<Vec<Vec2>> {
         if !(from.is_finite() && to.is_finite()) {
             return None;
         }
-        let lo = from.min(to) - Vec2::splat(MARGIN_M);
-        let hi = from.max(to) + Vec2::splat(MARGIN_M);
-        let cols = ((hi.x - lo.x) / CELL).ceil() as usize + 1;
-        let rows = ((hi.y - lo.y) / CELL).ceil() as usize + 1;
-        let cells = cols.checked_mul(rows).filter(|n| *n <= u32::MAX as usize)?;
-        // Search cell (i, j)'s centre; `centre` by index where only the index is at hand.
-        let centre_ij = |i: usize, j: usize| lo + (Vec2::new(i as f32, j as f32) + 0.5) * CELL;
-        let centre = |k: usize| centre_ij(k % cols, k / cols);
-        let index = |p: Vec2| -> Option<usize> {
-            let g = (p - lo) / CELL;
-            (g.x >= 0.0 && g.y >= 0.0 && (g.x as usize) < cols && (g.y as usize) < rows)
-                .then(|| g.y as usize * cols + g.x as usize)
-        };
-        // Search cell (i, j) covers the map cell holding its centre: the cell (i, j) on
-        // from the one holding cell (0, 0)'s (the grids share a cell size).
-        let (base_i, base_j) = map.cell_index(centre_ij(0, 0))?;
-        let cost_of = |i: usize, j: usize| -> f32 {
-            let (i, j) = (base_i + i as i64, base_j + j as i64);
-            match map.state_and_walls_at(i, j) {
-                (CellState::Obstacle, _) => f32::INFINITY,
-                (CellState::Unknown, _) => 1.5,
-                (CellState::Free, true) => 3.0,
-                (CellState::Free, false) => 1.0,
-            }
-        };
+        let (w, cells) = Window::new(map, from, to)?;
         self.begin(cells);
-        let stamp = self.stamp;
-        let nodes = &mut self.nodes;
-        let start = index(from)?;
+        let start = w.index(from)?;
         let end_radius_m = if map.state(to) != CellState::Obstacle {
             CELL
         } else {
             paper::ROUTE_END_RADIUS_M
         };
-        // A cell's cost per metre and its distance to the target (the heuristic, and the
-        // goal test), worked out once a search, when the search first meets it.
-        let fresh = |i: usize, j: usize| (cost_of(i, j), centre_ij(i, j).distance(to));
-        visit(nodes, stamp, start, || fresh(start % cols, start / cols))?.g = 0.0;
+        visit(&mut self.nodes, self.stamp, start, || {
+            w.fresh(start % w.cols, start / w.cols)
+        })?
+        .g = 0.0;
+        let mut k = self.expand(&w, start, from.distance(to), end_radius_m)?;
+        if end_radius_m > CELL {
+            k = self.nearest_inside(&w, k);
+        }
+        self.path_to(&w, k, cells)
+    }
+
+    /// A* from `start` until a cell within `end_radius_m` of the target is expanded.
+    fn expand(
+        &mut self,
+        w: &Window<'_>,
+        start: usize,
+        h0: f32,
+        end_radius_m: f32,
+    ) -> Option<usize> {
+        let stamp = self.stamp;
+        let nodes = &mut self.nodes;
         let open = &mut self.open;
         open.clear();
-        open.push(key(from.distance(to), start));
+        open.push(key(h0, start));
         let mut expansions = 0;
-        let mut reached = None;
         while let Some(top) = open.pop() {
             let k = (top & 0xFFFF_FFFF) as usize;
-            let Some(n) = nodes.get_mut(k) else {
-                break;
-            };
+            let n = nodes.get_mut(k)?;
             // A cell is queued again whenever its cost improves: expand it once, at its best.
             if std::mem::replace(&mut n.closed, true) {
                 continue;
             }
             let g = n.g;
             if n.to_target_m <= end_radius_m {
-                reached = Some(k);
-                break;
+                return Some(k);
             }
             expansions += 1;
             if expansions > MAX_EXPANSIONS {
-                break;
+                return None;
             }
-            let (ci, cj) = ((k % cols) as i64, (k / cols) as i64);
-            for (di, dj) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                let (ni, nj) = (ci + di, cj + dj);
-                if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
+            let ij = w.ij(k);
+            for (di, dj) in NEIGHBOURS {
+                let Some((ni, nj)) = w.neighbour(ij, di, dj) else {
                     continue;
-                }
-                let (ni, nj) = (ni as usize, nj as usize);
-                let nk = nj * cols + ni;
-                let Some(n) = passable(nodes, stamp, nk, || fresh(ni, nj)) else {
+                };
+                let nk = nj * w.cols + ni;
+                let Some(n) = passable(nodes, stamp, nk, || w.fresh(ni, nj)) else {
                     continue;
                 };
                 let step = if di != 0 && dj != 0 {
@@ -220,50 +293,57 @@ impl RouteSearch {
                 }
             }
         }
-        let mut k = reached?;
-        if end_radius_m > CELL {
-            // The first cell reached inside the end radius is the cheapest to reach, not
-            // the nearest the target: walk on inside the radius (only there) to the
-            // reachable cell nearest it, so a UGV at a building stands as close to it as
-            // the walls allow.
-            let inside = |k: usize| centre(k).distance(to) <= paper::ROUTE_END_RADIUS_M;
-            let mut frontier = std::collections::VecDeque::from([k]);
-            let mut seen = std::collections::HashSet::from([k]);
-            let mut best = (centre(k).distance(to), k);
-            while let Some(c) = frontier.pop_front() {
-                let (i, j) = ((c % cols) as i64, (c / cols) as i64);
-                for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
-                    let (ni, nj) = (i + di, j + dj);
-                    if ni < 0 || nj < 0 || ni >= cols as i64 || nj >= rows as i64 {
-                        continue;
-                    }
-                    let nk = nj as usize * cols + ni as usize;
-                    if seen.contains(&nk) || !inside(nk) {
-                        continue;
-                    }
-                    let Some(n) = passable(nodes, stamp, nk, || fresh(nk % cols, nk / cols)) else {
-                        continue;
-                    };
-                    n.parent = c as u32;
-                    seen.insert(nk);
-                    let d = centre(nk).distance(to);
-                    if d < best.0 {
-                        best = (d, nk);
-                    }
-                    frontier.push_back(nk);
+        None
+    }
+
+    /// The first cell reached inside the end radius is the cheapest to reach, not the
+    /// nearest the target: walk on inside the radius (only there) to the reachable cell
+    /// nearest it, so a UGV at a building stands as close to it as the walls allow.
+    fn nearest_inside(&mut self, w: &Window<'_>, k: usize) -> usize {
+        let stamp = self.stamp;
+        let nodes = &mut self.nodes;
+        let inside = |k: usize| w.centre(k).distance(w.to) <= paper::ROUTE_END_RADIUS_M;
+        let mut frontier = std::collections::VecDeque::from([k]);
+        let mut seen = std::collections::HashSet::from([k]);
+        let mut best = (w.centre(k).distance(w.to), k);
+        while let Some(c) = frontier.pop_front() {
+            let ij = w.ij(c);
+            for (di, dj) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                let Some((ni, nj)) = w.neighbour(ij, di, dj) else {
+                    continue;
+                };
+                let nk = nj * w.cols + ni;
+                if seen.contains(&nk) || !inside(nk) {
+                    continue;
                 }
+                let Some(n) = passable(nodes, stamp, nk, || w.fresh(nk % w.cols, nk / w.cols))
+                else {
+                    continue;
+                };
+                n.parent = c as u32;
+                seen.insert(nk);
+                let d = w.centre(nk).distance(w.to);
+                if d < best.0 {
+                    best = (d, nk);
+                }
+                frontier.push_back(nk);
             }
-            k = best.1;
         }
-        let mut path = vec![centre(k)];
-        while let Some(parent) = nodes
+        best.1
+    }
+
+    /// The cell centres from the start to `k`, along the parents.
+    fn path_to(&self, w: &Window<'_>, mut k: usize, cells: usize) -> Option<Vec<Vec2>> {
+        let mut path = vec![w.centre(k)];
+        while let Some(parent) = self
+            .nodes
             .get(k)
-            .filter(|n| n.stamp == stamp)
+            .filter(|n| n.stamp == self.stamp)
             .map(|n| n.parent)
             .filter(|p| *p != u32::MAX)
         {
             k = parent as usize;
-            path.push(centre(k));
+            path.push(w.centre(k));
             if path.len() > cells {
                 return None;
             }

@@ -1,0 +1,92 @@
+//! The robot's side of the channel: what a delivered message means to this robot
+//! ([`hear`]), and the [POSITION] heartbeat. Routing what was heard to the state that owns
+//! it is the agent's (`Agent::tick`); every message this robot writes is worded where the
+//! decision behind it is made.
+
+use glam::Vec2;
+
+use super::leads::{Candidate, Source};
+use super::me::Me;
+use crate::paper;
+use crate::protocol::{Message, Sender, Tag};
+use crate::scale_law::ScaleLaw;
+
+/// What one delivered message asks of this robot.
+#[derive(Clone, Debug)]
+pub(crate) enum Heard {
+    /// Operator text, for the planner's next turn.
+    Operator(Message),
+    /// The partner's [POSITION].
+    PartnerAt(Vec2),
+    /// A partner [LEAD], unless the site is blacklisted.
+    Lead(Candidate),
+    /// A partner's verified arrival ([CONVERGE]).
+    Converge(Vec2),
+    /// A partner's [NOT FOUND] for a site.
+    NotFound(Vec2),
+    /// A [HELP]: the UGV asks the UAV for a route to a site.
+    Help(Vec2),
+    /// A [GUIDE]: the UAV's waypoints for the UGV.
+    Guide(Vec<Vec2>),
+}
+
+/// What `m` asks of `me`, if anything: operator text always; from the partner, its
+/// tagged messages with a point; nothing from anyone else.
+pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
+    if m.sender == Sender::Operator {
+        return Some(Heard::Operator(m.clone()));
+    }
+    if m.sender != me.partner() {
+        return None;
+    }
+    let p = m.point_m?;
+    match m.tag {
+        Some(Tag::Position) => Some(Heard::PartnerAt(p)),
+        Some(Tag::Lead) => {
+            // A blind partner's leads are its aerial triage.
+            let source = if me.heroic() && me.is_ugv() && law.blind {
+                Source::Triage
+            } else {
+                Source::Partner
+            };
+            Some(Heard::Lead(Candidate { site: p, source }))
+        }
+        Some(Tag::Converge) => Some(Heard::Converge(p)),
+        Some(Tag::NotFound) => Some(Heard::NotFound(p)),
+        Some(Tag::Help) if me.is_uav() => Some(Heard::Help(p)),
+        Some(Tag::Guide) if me.is_ugv() && !m.waypoints_m.is_empty() => {
+            Some(Heard::Guide(m.waypoints_m.clone()))
+        }
+        _ => None,
+    }
+}
+
+/// The [POSITION] heartbeat, every [`paper::HEARTBEAT_PERIOD_S`].
+#[derive(Clone, Debug)]
+pub(crate) struct Heartbeat {
+    last_s: f32,
+}
+
+impl Default for Heartbeat {
+    fn default() -> Self {
+        Self {
+            last_s: f32::NEG_INFINITY,
+        }
+    }
+}
+
+impl Heartbeat {
+    /// The heartbeat message, when one is due; `state` names the reflex state.
+    pub fn beat(&mut self, me: &Me<'_>, state: &str) -> Option<Message> {
+        if me.t_s - self.last_s < paper::HEARTBEAT_PERIOD_S {
+            return None;
+        }
+        self.last_s = me.t_s;
+        let at = me.at_m;
+        Some(me.say(
+            Tag::Position,
+            Some(at),
+            format!("{} at ({:.1}, {:.1}), {state}", me.setup.robot, at.x, at.y),
+        ))
+    }
+}

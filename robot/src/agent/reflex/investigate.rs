@@ -1,0 +1,343 @@
+//! Lead investigation (paper, Sec. "Lead Investigation"): approach the site, re-estimate it
+//! from the track there, micro-orbit for pose diversity, pass the arrival gate or give the
+//! site up (the 75 s refine window, a lead never reached, a sighting that did not recur, a
+//! full orbit that saw nothing), and [HELP] once per site when the UGV cannot get there.
+
+use glam::Vec2;
+
+use super::gate::{self, arrival_gate, CloseEvidence, GateDecision, Verdicts};
+use super::hold::start_hold;
+use super::{ReflexCtx, Step};
+use crate::agent::leads::{Candidate, Source};
+use crate::agent::me::Me;
+use crate::agent::tuning::{
+    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CONVERGE_HOLD_FRACTION, GATE_CLOSE_RANGE_UGV_M,
+    GATE_POSE_SEPARATION_M, HELP_AFTER_STALLS, HELP_RETRY_FRACTION, LEAD_TIMEOUT_S,
+    ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S, UAV_ORBIT_PERIOD_S, UAV_ORBIT_RADIUS_M,
+    UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD, UGV_ORBIT_PERIOD_S, UGV_ORBIT_RADIUS_M,
+    UGV_ORBIT_STEP_RAD, UGV_TRIAGE_ORBIT_RADIUS_M, VERIFY_HEIGHT_M,
+};
+use crate::agent::AgentEvent;
+use crate::belief::RayTracker;
+use crate::paper;
+use crate::perception::Verdict;
+use crate::protocol::Tag;
+use crate::scale_law::ScaleLaw;
+
+/// The sites this UGV asked [HELP] for (once per site).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct HelpLog {
+    asked: Vec<Vec2>,
+}
+
+impl HelpLog {
+    /// Whether this robot may ask a blind UAV partner for a route to `site`.
+    pub fn may_ask(&self, me: &Me<'_>, law: &ScaleLaw, site: Vec2) -> bool {
+        me.is_ugv()
+            && law.blind
+            && me.heroic()
+            && !self
+                .asked
+                .iter()
+                .any(|h| h.distance(site) < paper::TRIAGE_GRID_M)
+    }
+}
+
+/// A lead under investigation.
+#[derive(Clone, Debug)]
+pub(crate) struct Investigation {
+    /// The site, re-estimated from the track there.
+    pub site: Vec2,
+    source: Source,
+    started_s: f32,
+    arrived_s: Option<f32>,
+    closest_m: f32,
+    orbit_angle: f32,
+    orbited: f32,
+    next_orbit_s: f32,
+    confirmed: u32,
+    rejected: u32,
+    stalls: u32,
+    /// Turn of the approach bearing away from the straight line in, radians (grows while
+    /// the route parks the UGV short: come in from another side).
+    approach_turn_rad: f32,
+}
+
+impl Investigation {
+    /// Starts investigating `lead` at `me`'s time and place.
+    pub fn new(lead: Candidate, me: &Me<'_>) -> Self {
+        Self {
+            site: lead.site,
+            source: lead.source,
+            started_s: me.t_s,
+            arrived_s: None,
+            closest_m: f32::INFINITY,
+            orbit_angle: (me.at_m - lead.site).to_angle(),
+            orbited: 0.0,
+            next_orbit_s: me.t_s,
+            confirmed: 0,
+            rejected: 0,
+            stalls: 0,
+            approach_turn_rad: 0.0,
+        }
+    }
+
+    /// One tick of the investigation.
+    pub fn step(mut self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog) -> Step {
+        let me = cx.me;
+        self.re_estimate(&cx.belief.rays);
+        let dist = me.at_m.distance(self.site);
+        self.closest_m = self.closest_m.min(dist);
+        // Parked short of the approach point: as good as a stall (the site is walled in).
+        if me.stalled || (cx.parked_short && dist > APPROACH_REACHED_M) {
+            self.stalls += 1;
+            if self.stalls == HELP_AFTER_STALLS
+                && dist > paper::UNREACHED_RADIUS_M
+                && help.may_ask(&me, law, self.site)
+            {
+                return self.ask_help(cx, help, "the route stalled twice");
+            }
+        }
+        let radius = me.arrival_radius_m();
+        if dist <= radius && self.arrived_s.is_none() {
+            self.arrived_s = Some(me.t_s);
+        }
+        match cx.verdict {
+            Some(Verdict::Confirmed) => self.confirmed += 1,
+            Some(Verdict::Rejected) => self.rejected += 1,
+            _ => {}
+        }
+        // Parked short on the way in: come in from another side. (Where a blind UAV can
+        // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
+        if cx.parked_short && (self.source == Source::Converge || !law.blind) {
+            self.approach_turn_rad += APPROACH_TURN_STEP_RAD;
+        }
+        // A partner's verified arrival is trusted: go and hold.
+        if self.source == Source::Converge {
+            if dist <= CONVERGE_HOLD_FRACTION * radius {
+                return start_hold(self.site, &me, cx.said, false);
+            }
+            let target = approach(&me, self.site, self.approach_turn_rad);
+            return Step::to(super::Mode::Investigate(self), target);
+        }
+        if let Some(step) = self.gate(cx, law, help, dist, radius) {
+            return step;
+        }
+        if let Some(step) = self.windows(cx, law, help) {
+            return step;
+        }
+        self.motion(cx, law, help, dist)
+    }
+
+    /// Re-estimates the site from the best-supported track there.
+    fn re_estimate(&mut self, rays: &RayTracker) {
+        let best = rays
+            .tracks_near(self.site, paper::VETO_EVIDENCE_RADIUS_M)
+            .max_by_key(|tr| tr.rays.len());
+        if let Some(track) = best {
+            if let Some(p) = track.position_m() {
+                if track.committable() || track.close_rays(GATE_CLOSE_RANGE_UGV_M).count() >= 2 {
+                    self.site = p.truncate();
+                }
+            }
+        }
+    }
+
+    /// The arrival gate ([`gate`]): a pass starts the hold; close evidence asks the verifier.
+    fn gate(
+        &mut self,
+        cx: &mut ReflexCtx<'_>,
+        law: &ScaleLaw,
+        help: &mut HelpLog,
+        dist: f32,
+        radius: f32,
+    ) -> Option<Step> {
+        let range = if cx.me.is_uav() {
+            law.r_max_m.max(radius)
+        } else {
+            GATE_CLOSE_RANGE_UGV_M
+        };
+        let (site, since) = (self.site, self.started_s);
+        let rays = &cx.belief.rays;
+        let evidence = || CloseEvidence::read(rays, site, range, since, GATE_POSE_SEPARATION_M);
+        let verdicts = Verdicts {
+            confirmed: self.confirmed,
+            rejected: self.rejected,
+            latest: cx.verdict,
+        };
+        match arrival_gate(dist, radius, evidence, verdicts) {
+            GateDecision::Pass => {
+                cx.said.event(AgentEvent::Gate {
+                    site_m: site,
+                    passed: true,
+                    reason: gate::PASSED.into(),
+                });
+                Some(start_hold(site, &cx.me, cx.said, true))
+            }
+            GateDecision::Ask { exhausted } => {
+                cx.said.verify_at = Some(site.extend(VERIFY_HEIGHT_M));
+                exhausted.then(|| {
+                    self.clone()
+                        .give_up(cx, law, help, "the verifier rejected it three times")
+                })
+            }
+            GateDecision::Outside | GateDecision::Wait => None,
+        }
+    }
+
+    /// The time windows: the refine window after arrival, a sighting that does not recur,
+    /// a lead never reached.
+    fn windows(&self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog) -> Option<Step> {
+        let t = cx.me.t_s;
+        let Some(arrived) = self.arrived_s else {
+            return (t - self.started_s > LEAD_TIMEOUT_S).then(|| {
+                self.clone()
+                    .give_up(cx, law, help, "could not reach the site")
+            });
+        };
+        if t - arrived > paper::REFINE_WINDOW_S {
+            return Some(
+                self.clone()
+                    .give_up(cx, law, help, "the refine window expired"),
+            );
+        }
+        // A sighting that does not recur on arrival was a phantom: rule it out once the
+        // verifier has rejected it and 25 s on site brought no fresh goal evidence.
+        let fresh = cx
+            .belief
+            .rays
+            .tracks_near(self.site, paper::VETO_EVIDENCE_RADIUS_M)
+            .any(|tr| tr.rays.iter().any(|r| r.t_s > t - SIGHTING_RECUR_S));
+        let phantom = self.source == Source::Own
+            && t - arrived > SIGHTING_RECUR_S
+            && self.rejected > 0
+            && self.confirmed == 0
+            && !fresh;
+        phantom.then(|| {
+            self.clone()
+                .give_up(cx, law, help, "the sighting did not recur on site")
+        })
+    }
+
+    /// Motion: approach, then a micro-orbit for pose diversity (the UAV over the site; the
+    /// UGV round it, giving up after a full orbit that saw nothing of the goal).
+    fn motion(
+        mut self,
+        cx: &mut ReflexCtx<'_>,
+        law: &ScaleLaw,
+        help: &mut HelpLog,
+        dist: f32,
+    ) -> Step {
+        let me = cx.me;
+        let t = me.t_s;
+        let target = if me.is_uav() {
+            if dist > UAV_ORBIT_START_M {
+                self.site
+            } else {
+                if t >= self.next_orbit_s {
+                    self.orbit_angle += UAV_ORBIT_STEP_RAD;
+                    self.next_orbit_s = t + UAV_ORBIT_PERIOD_S;
+                }
+                self.site + Vec2::from_angle(self.orbit_angle) * UAV_ORBIT_RADIUS_M
+            }
+        } else if dist > APPROACH_REACHED_M && !(cx.parked_short && self.arrived_s.is_some()) {
+            approach(&me, self.site, self.approach_turn_rad)
+        } else {
+            // Close, or as close as the route gets (then orbit from here). An orbit point
+            // the route cannot reach is skipped, not waited for.
+            if t >= self.next_orbit_s || cx.parked_short {
+                self.orbit_angle += UGV_ORBIT_STEP_RAD;
+                self.orbited += UGV_ORBIT_STEP_RAD;
+                self.next_orbit_s = t + UGV_ORBIT_PERIOD_S;
+            }
+            let reach = paper::VETO_EVIDENCE_RADIUS_M + ORBIT_SIGHTING_MARGIN_M;
+            let sighted = cx
+                .belief
+                .rays
+                .tracks_near(self.site, reach)
+                .any(|tr| tr.rays.iter().any(|r| r.t_s >= self.started_s));
+            if self.orbited >= std::f32::consts::TAU && !sighted {
+                return self.give_up(cx, law, help, "a full orbit saw nothing of the goal");
+            }
+            // Tight around a sighting; wide around a triaged container, whose victim may
+            // be anywhere inside it.
+            let radius = if self.source == Source::Triage && self.confirmed == 0 {
+                UGV_TRIAGE_ORBIT_RADIUS_M
+            } else {
+                UGV_ORBIT_RADIUS_M
+            };
+            self.site + Vec2::from_angle(self.orbit_angle) * radius
+        };
+        Step::to(super::Mode::Investigate(self), target)
+    }
+
+    /// [HELP]: ask the UAV for a route to the site and keep at it for another window.
+    fn ask_help(mut self, cx: &mut ReflexCtx<'_>, help: &mut HelpLog, why: &str) -> Step {
+        help.asked.push(self.site);
+        let site = self.site;
+        cx.said.send(cx.me.say(
+            Tag::Help,
+            Some(site),
+            format!("need a route to ({:.1}, {:.1}): {why}", site.x, site.y),
+        ));
+        // One more, shorter try along the guide's route.
+        self.started_s = cx.me.t_s - HELP_RETRY_FRACTION * LEAD_TIMEOUT_S;
+        self.arrived_s = None;
+        self.stalls = 0;
+        Step::stay(super::Mode::Investigate(self))
+    }
+
+    /// Gives the site up: [UNREACHED] when the robot never got near it, else [NOT FOUND]
+    /// (and the site is ruled out); first a [HELP] where one may still be asked.
+    fn give_up(
+        self,
+        cx: &mut ReflexCtx<'_>,
+        law: &ScaleLaw,
+        help: &mut HelpLog,
+        why: &str,
+    ) -> Step {
+        let site = self.site;
+        let never_near = self.closest_m > paper::UNREACHED_RADIUS_M;
+        if never_near && help.may_ask(&cx.me, law, site) {
+            return self.ask_help(cx, help, why);
+        }
+        cx.said.event(AgentEvent::Gate {
+            site_m: site,
+            passed: false,
+            reason: why.into(),
+        });
+        cx.leads.inspected(site);
+        let message = if never_near {
+            cx.me.say(
+                Tag::Unreached,
+                Some(site),
+                format!(
+                    "could not get within {:.0} m of ({:.1}, {:.1}): {why}",
+                    paper::UNREACHED_RADIUS_M,
+                    site.x,
+                    site.y
+                ),
+            )
+        } else {
+            cx.belief.reject_site(site);
+            cx.me.say(
+                Tag::NotFound,
+                Some(site),
+                format!("nothing at ({:.1}, {:.1}): {why}", site.x, site.y),
+            )
+        };
+        cx.said.send(message);
+        Step::gave_up()
+    }
+}
+
+/// Where a goal-directed route ends: for the UGV the point at the hold's standoff short of
+/// the site on the way in, or on a bearing turned `turn_rad` from it when the way in is
+/// blocked; for the UAV the site itself.
+fn approach(me: &Me<'_>, site: Vec2, turn_rad: f32) -> Vec2 {
+    if me.is_uav() {
+        return site;
+    }
+    let back = Vec2::from_angle(turn_rad).rotate((me.at_m - site).normalize_or(Vec2::X));
+    site + back * paper::HOLD_STANDOFF_M
+}

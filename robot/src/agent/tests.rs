@@ -1,0 +1,250 @@
+//! The agent's behaviour through its public tick: roles, heartbeats, leads, redirects,
+//! the sweep's patience and the wedge escape.
+
+use glam::Vec3;
+
+use super::*;
+use crate::protocol::{Message, Tag};
+
+fn agent(robot: Sender, brief: &str) -> Agent {
+    let (brief, law) = ScaleLaw::from_text(brief).unwrap();
+    Agent::new(AgentSetup {
+        robot,
+        brief,
+        law,
+        disk_centre_m: Vec2::ZERO,
+        disk_radius_m: 40.0,
+        method: Method::Heroic,
+        seed: 1,
+    })
+}
+
+fn tick_at(agent: &mut Agent, t: f32, p: Vec3, messages: &[Message]) -> Act {
+    agent.tick(&Tick {
+        t_s: t,
+        state: RobotState {
+            position_m: p,
+            heading_rad: 0.0,
+        },
+        observation: None,
+        messages,
+        stalled: false,
+        verdict: None,
+    })
+}
+
+#[test]
+fn roles_follow_the_blind_bit() {
+    assert_eq!(
+        agent(Sender::Uav, "Find the church.").role(),
+        Role::Searcher
+    );
+    assert_eq!(
+        agent(
+            Sender::Uav,
+            "Find the person trapped in the collapsed house."
+        )
+        .role(),
+        Role::Triage
+    );
+    assert_eq!(agent(Sender::Ugv, "Find the church.").role(), Role::Ground);
+}
+
+/// Only a robot that may plan a ground route keeps a height map: the UGV and a blind
+/// UAV (the route guide). A searcher UAV stays a searcher whatever it is told (a
+/// [HELP], empty sweeps that lower nu), so its map would never be read.
+#[test]
+fn only_route_planners_keep_a_height_map() {
+    let blind = agent(
+        Sender::Uav,
+        "Find the person trapped in the collapsed house.",
+    );
+    assert!(blind.belief.keeps_height_map);
+    assert!(
+        agent(Sender::Ugv, "Find the church.")
+            .belief
+            .keeps_height_map
+    );
+    let mut searcher = agent(Sender::Uav, "Find the church.");
+    assert!(!searcher.belief.keeps_height_map);
+    let help = Message::new(Sender::Ugv, Tag::Help, Some(Vec2::new(5.0, 5.0)), "stuck");
+    for t in 0..3000 {
+        let heard = if t % 50 == 0 {
+            vec![help.clone()]
+        } else {
+            Vec::new()
+        };
+        let p = Vec3::new((t % 80) as f32 - 40.0, ((t / 80) % 80) as f32 - 40.0, 20.0);
+        tick_at(&mut searcher, t as f32, p, &heard);
+        assert_eq!(searcher.role(), Role::Searcher, "t = {t}");
+    }
+    assert!(!searcher.belief.keeps_height_map);
+}
+
+#[test]
+fn heartbeats_every_eight_seconds() {
+    let mut a = agent(Sender::Ugv, "Find the church.");
+    let beats: usize = (0..40)
+        .map(|t| {
+            tick_at(&mut a, t as f32, Vec3::ZERO, &[])
+                .outbox
+                .iter()
+                .filter(|m| m.tag == Some(Tag::Position))
+                .count()
+        })
+        .sum();
+    assert_eq!(beats, 5);
+}
+
+#[test]
+fn a_partner_converge_pre_empts_the_sweep() {
+    let mut a = agent(Sender::Ugv, "Find the church.");
+    tick_at(&mut a, 0.0, Vec3::ZERO, &[]);
+    let msg = Message::new(
+        Sender::Uav,
+        Tag::Converge,
+        Some(Vec2::new(20.0, 5.0)),
+        "verified church, holding",
+    );
+    let act = tick_at(&mut a, 1.0, Vec3::ZERO, &[msg]);
+    assert_eq!(a.state_name(), "investigate");
+    assert!(
+        act.command
+            .target_m
+            .truncate()
+            .distance(Vec2::new(20.0, 5.0))
+            < 3.0
+    );
+}
+
+#[test]
+fn an_operator_redirect_changes_the_next_goal() {
+    let mut a = agent(Sender::Ugv, "Find the church.");
+    tick_at(&mut a, 0.0, Vec3::ZERO, &[]);
+    let before = a.goal_m();
+    let msg = Message {
+        tag: None,
+        ..Message::new(
+            Sender::Operator,
+            Tag::Lead,
+            None,
+            "search the north-east corner first",
+        )
+    };
+    let act = tick_at(&mut a, 1.0, Vec3::ZERO, &[msg]);
+    let after = a.goal_m().unwrap();
+    assert_ne!(before, Some(after));
+    assert!(after.x > 15.0 && after.y > 15.0, "{after}");
+    assert!(act
+        .events
+        .iter()
+        .any(|e| matches!(e, AgentEvent::PlannerTool { .. })));
+}
+
+#[test]
+fn a_sweep_point_never_neared_is_given_up() {
+    // A UGV held at a wall (its position never changes) gives up its sweep point after
+    // the patience, once, and makes for another; a UGV still closing in does not.
+    let mut a = agent(Sender::Ugv, "Find the person.");
+    let here = Vec3::new(-30.0, -30.0, 0.0);
+    tick_at(&mut a, 0.0, here, &[]);
+    let first = a.goal_m();
+    assert!(first.is_some());
+    let mut abandoned = Vec::new();
+    for k in 1..=40 {
+        let act = tick_at(&mut a, k as f32, here, &[]);
+        for e in &act.events {
+            if let AgentEvent::SweepPointAbandoned { point_m } = e {
+                abandoned.push((k, *point_m));
+            }
+        }
+    }
+    assert_eq!(abandoned.len(), 1, "{abandoned:?}");
+    let (when, point) = abandoned[0];
+    assert_eq!(Some(point), first);
+    assert!((SWEEP_PATIENCE_S as i32..=SWEEP_PATIENCE_S as i32 + 1).contains(&when));
+    assert_ne!(a.goal_m(), first);
+
+    let mut b = agent(Sender::Ugv, "Find the person.");
+    tick_at(&mut b, 0.0, here, &[]);
+    let goal = b.goal_m().unwrap_or_default();
+    for k in 1..=40 {
+        // A metre closer every few seconds: slow progress is progress.
+        let p = here
+            .truncate()
+            .lerp(goal, (k / 3) as f32 * 1.2 / here.truncate().distance(goal));
+        let act = tick_at(&mut b, k as f32, p.extend(0.0), &[]);
+        assert!(!act
+            .events
+            .iter()
+            .any(|e| matches!(e, AgentEvent::SweepPointAbandoned { .. })));
+    }
+}
+
+#[test]
+fn a_wedged_ugv_retraces_its_trail() {
+    // Ten metres east along y = -20, then held at a wall for a minute while its sweep
+    // goal lies elsewhere: once the wedge window has passed it makes back along the
+    // way it came, to a crumb six metres off.
+    let mut a = agent(Sender::Ugv, "Find the person.");
+    let mut t = 0.0;
+    for k in 0..=10 {
+        tick_at(&mut a, t, Vec3::new(-30.0 + k as f32, -20.0, 0.0), &[]);
+        t += 1.0;
+    }
+    let wall = Vec3::new(-20.0, -20.0, 0.0);
+    let mut escape = None;
+    for _ in 0..60 {
+        let act = tick_at(&mut a, t, wall, &[]);
+        for e in &act.events {
+            if let AgentEvent::WedgeEscape { from_m, to_m } = e {
+                escape = Some((t, *from_m, *to_m, act.command.target_m.truncate()));
+            }
+        }
+        if escape.is_some() {
+            break;
+        }
+        t += 1.0;
+    }
+    let Some((when, from, to, target)) = escape else {
+        panic!("no escape");
+    };
+    // (The last two metres of the approach count as time at the wall.)
+    assert!(when >= 10.0 + WEDGE_WINDOW_S - 3.0, "escaped at {when} s");
+    assert_eq!(from, wall.truncate());
+    assert!(
+        to.distance(from) >= 6.0 && (to.y + 20.0).abs() < 1e-4,
+        "{to}"
+    );
+    // The first crumb back toward it, on the trail.
+    assert!(
+        target.x < wall.x && (target.y + 20.0).abs() < 1e-4,
+        "{target}"
+    );
+    // Held fast: the escape runs out without moving it, and it stands still a while.
+    let mut trapped = None;
+    for _ in 0..40 {
+        t += 1.0;
+        let act = tick_at(&mut a, t, wall, &[]);
+        if act
+            .events
+            .iter()
+            .any(|e| matches!(e, AgentEvent::Trapped { .. }))
+        {
+            trapped = Some(t);
+            break;
+        }
+    }
+    let Some(since) = trapped else {
+        panic!("never trapped");
+    };
+    assert!(
+        since >= when + 29.0,
+        "trapped at {since} s, escape at {when} s"
+    );
+    for _ in 0..10 {
+        t += 1.0;
+        let act = tick_at(&mut a, t, wall, &[]);
+        assert_eq!(act.command.target_m.truncate(), wall.truncate());
+    }
+}

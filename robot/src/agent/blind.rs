@@ -32,6 +32,13 @@ pub(crate) struct BlindInputs<'a> {
     pub partner_m: Option<Vec2>,
 }
 
+/// A [HELP] being answered: the site and when the UGV asked.
+#[derive(Clone, Copy, Debug)]
+struct GuideTask {
+    site_m: Vec2,
+    since_s: f32,
+}
+
 /// The blind UAV's roles and their state.
 #[derive(Clone, Debug)]
 pub(crate) struct BlindUav {
@@ -41,8 +48,8 @@ pub(crate) struct BlindUav {
     flagged: Vec<Vec2>,
     /// When the last one was flagged, seconds.
     last_triage_s: f32,
-    /// The route-guide task: the site and when it started.
-    guiding: Option<(Vec2, f32)>,
+    /// The route-guide task, while one is under way.
+    guiding: Option<GuideTask>,
     /// The route search's memory, kept between searches.
     route_search: RouteSearch,
 }
@@ -67,7 +74,10 @@ impl BlindUav {
 
     /// A [HELP] from the UGV: guide it to `site` (from `t_s`).
     pub fn help(&mut self, site: Vec2, t_s: f32) {
-        self.guiding = Some((site, t_s));
+        self.guiding = Some(GuideTask {
+            site_m: site,
+            since_s: t_s,
+        });
     }
 
     /// While escorting: the point at the standoff from the UGV on this side of it.
@@ -87,9 +97,9 @@ impl BlindUav {
     /// One tick while the reflex is idle: the route guide if asked, else triage and the
     /// role switch. Returns the route guide's motion target, which overrides the sweep's.
     pub fn step(&mut self, me: &Me<'_>, inputs: &BlindInputs<'_>, said: &mut Said) -> Option<Vec2> {
-        if let Some((site, since)) = self.guiding {
-            self.guide(site, since, me, inputs, said);
-            return Some(site);
+        if let Some(task) = self.guiding {
+            self.guide(task, me, inputs, said);
+            return Some(task.site_m);
         }
         let t = me.t_s;
         if t - self.last_triage_s >= paper::TRIAGE_LEAD_PERIOD_S {
@@ -131,7 +141,10 @@ impl BlindUav {
         let objects = inputs.belief.context.objects();
         let mut best: Option<(Vec2, f32, &str)> = None;
         for o in objects {
-            let Some(w) = container_weight(inputs.cue_prior, &o.label) else {
+            // (A NaN weight is not below the threshold: such a label is still a candidate.)
+            let Some(w) = cue_weight(inputs.cue_prior, &o.label)
+                .filter(|w| w.is_nan() || *w >= TRIAGE_CONTAINER_WEIGHT)
+            else {
                 continue;
             };
             let site = (o.position_m / grid).round() * grid;
@@ -155,15 +168,8 @@ impl BlindUav {
 
     /// The route guide: hover over the site while the depth camera fills the height map,
     /// then plan from the UGV to the site and answer [GUIDE] with the waypoints.
-    fn guide(
-        &mut self,
-        site: Vec2,
-        since: f32,
-        me: &Me<'_>,
-        inputs: &BlindInputs<'_>,
-        said: &mut Said,
-    ) {
-        let t = me.t_s;
+    fn guide(&mut self, task: GuideTask, me: &Me<'_>, inputs: &BlindInputs<'_>, said: &mut Said) {
+        let (t, site, since) = (me.t_s, task.site_m, task.since_s);
         let over = me.at_m.distance(site) < GUIDE_OVER_SITE_M;
         if !(over && t - since >= GUIDE_HOVER_S) && t - since < GUIDE_TIMEOUT_S {
             return;
@@ -208,13 +214,9 @@ impl BlindUav {
     }
 }
 
-/// The cue weight of `label` when it marks a triage container.
-fn container_weight(cue_prior: &[(String, f32)], label: &str) -> Option<f32> {
-    cue_prior
-        .iter()
-        .find(|(l, _)| l == label)
-        .map(|(_, w)| *w)
-        .filter(|w| *w >= TRIAGE_CONTAINER_WEIGHT)
+/// The cue weight of `label`, if the cue prior weighs it.
+fn cue_weight(cue_prior: &[(String, f32)], label: &str) -> Option<f32> {
+    cue_prior.iter().find(|(l, _)| l == label).map(|(_, w)| *w)
 }
 
 /// The summed container weight of other labels' objects near `o`.
@@ -224,6 +226,7 @@ fn nested_weight(cue_prior: &[(String, f32)], objects: &[ContextObject], o: &Con
         .filter(|q| {
             q.label != o.label && q.position_m.distance(o.position_m) < TRIAGE_NESTED_RADIUS_M
         })
-        .filter_map(|q| container_weight(cue_prior, &q.label))
+        .filter_map(|q| cue_weight(cue_prior, &q.label))
+        .filter(|w| *w >= TRIAGE_CONTAINER_WEIGHT)
         .sum()
 }

@@ -1,7 +1,7 @@
 //! The robot's side of the channel: what a delivered message means to this robot
 //! ([`hear`]), and the [POSITION] heartbeat. Routing what was heard to the state that owns
-//! it is the agent's (`Agent::tick`); every message this robot writes is worded where the
-//! decision behind it is made.
+//! it is the agent's (`Parts::deliver` in `agent/mod.rs`); every message this robot writes
+//! is worded where the decision behind it is made.
 
 use glam::Vec2;
 
@@ -18,7 +18,7 @@ pub(crate) enum Heard {
     Operator(Message),
     /// The partner's [POSITION].
     PartnerAt(Vec2),
-    /// A partner [LEAD], unless the site is blacklisted.
+    /// A partner [LEAD] (the queue drops it if the site is blacklisted).
     Lead(Candidate),
     /// A partner's verified arrival ([CONVERGE]).
     Converge(Vec2),
@@ -49,7 +49,7 @@ pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
             } else {
                 Source::Partner
             };
-            Some(Heard::Lead(Candidate { site: p, source }))
+            Some(Heard::Lead(Candidate { site_m: p, source }))
         }
         Some(Tag::Converge) => Some(Heard::Converge(p)),
         Some(Tag::NotFound) => Some(Heard::NotFound(p)),

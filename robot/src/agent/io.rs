@@ -107,7 +107,8 @@ pub enum AgentEvent {
         /// The new visible fraction.
         visible_fraction: f32,
     },
-    /// The UGV found itself wedged ([`WEDGE_WINDOW_S`](super::tuning::WEDGE_WINDOW_S)) and retraces its trail out.
+    /// The UGV found itself wedged ([`WEDGE_WINDOW_S`](super::tuning::WEDGE_WINDOW_S))
+    /// and retraces its trail out.
     WedgeEscape {
         /// Where it was wedged.
         from_m: Vec2,
@@ -120,8 +121,9 @@ pub enum AgentEvent {
         /// Where.
         at_m: Vec2,
     },
-    /// A sweep point the robot got no closer to for [`SWEEP_PATIENCE_S`](super::tuning::SWEEP_PATIENCE_S) was given up
-    /// (behind rubble or walls the routes cannot see round): the sweep moves on.
+    /// A sweep point the robot got no closer to for
+    /// [`SWEEP_PATIENCE_S`](super::tuning::SWEEP_PATIENCE_S) was given up (behind rubble or
+    /// walls the routes cannot see round): the sweep moves on.
     SweepPointAbandoned {
         /// The point.
         point_m: Vec2,

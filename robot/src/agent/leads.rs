@@ -4,13 +4,14 @@
 
 use glam::Vec2;
 
+use super::io::Said;
 use super::me::Me;
 use super::tuning::{
     CLOSE_SIGHTING_M, INSPECTED_RADIUS_M, LEAD_DISTANCE_PENALTY_PER_M, REDIRECT_LEAD_RADIUS_M,
 };
 use crate::belief::Belief;
 use crate::paper;
-use crate::protocol::{Message, Tag};
+use crate::protocol::Tag;
 use crate::scale_law::ScaleLaw;
 
 /// Where a lead came from.
@@ -42,7 +43,7 @@ impl Source {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Candidate {
     /// The site, world x and y.
-    pub site: Vec2,
+    pub site_m: Vec2,
     /// Whose lead.
     pub source: Source,
 }
@@ -61,7 +62,7 @@ pub(crate) struct LeadQueue {
 impl LeadQueue {
     /// Queues a partner lead, unless its site is blacklisted.
     pub fn push(&mut self, lead: Candidate, belief: &Belief) {
-        if !belief.blacklist.contains(lead.site) {
+        if !belief.blacklist.contains(lead.site_m) {
             self.candidates.push(lead);
         }
     }
@@ -72,7 +73,7 @@ impl LeadQueue {
         self.candidates.insert(
             0,
             Candidate {
-                site: p,
+                site_m: p,
                 source: Source::Converge,
             },
         );
@@ -85,13 +86,13 @@ impl LeadQueue {
     }
 
     /// Marks a site inspected (given up or released here).
-    pub fn inspected(&mut self, p: Vec2) {
+    pub fn mark_inspected(&mut self, p: Vec2) {
         self.inspected.push(p);
     }
 
     fn forget_near(&mut self, p: Vec2) {
         self.candidates
-            .retain(|c| c.site.distance(p) > paper::BLACKLIST_RADIUS_M);
+            .retain(|c| c.site_m.distance(p) > paper::BLACKLIST_RADIUS_M);
     }
 
     fn was_inspected(&self, p: Vec2) -> bool {
@@ -121,7 +122,7 @@ impl LeadQueue {
         if !uav_blind {
             if let Some(site) = self.best_own_track(me, belief) {
                 return Some(Candidate {
-                    site,
+                    site_m: site,
                     source: Source::Own,
                 });
             }
@@ -174,13 +175,13 @@ impl LeadQueue {
     ) -> Option<Candidate> {
         let deferred = |c: &Candidate| {
             redirect.is_some_and(|r| {
-                c.site.distance(r) > REDIRECT_LEAD_RADIUS_M
-                    && c.site.distance(at_m) > REDIRECT_LEAD_RADIUS_M
+                c.site_m.distance(r) > REDIRECT_LEAD_RADIUS_M
+                    && c.site_m.distance(at_m) > REDIRECT_LEAD_RADIUS_M
             })
         };
         let mut k = 0;
         while let Some(c) = self.candidates.get(k).copied() {
-            if belief.blacklist.contains(c.site) || self.was_inspected(c.site) {
+            if belief.blacklist.contains(c.site_m) || self.was_inspected(c.site_m) {
                 self.candidates.remove(k);
             } else if deferred(&c) {
                 k += 1;
@@ -192,28 +193,27 @@ impl LeadQueue {
     }
 
     /// The UAV searcher's [LEAD]s: each committable track outside the blacklist, once.
-    pub fn broadcast(&mut self, me: &Me<'_>, belief: &Belief) -> Vec<Message> {
-        let mut new = Vec::new();
+    pub fn broadcast(&mut self, me: &Me<'_>, belief: &Belief, said: &mut Said) {
         for track in belief.rays.tracks() {
             if !track.committable() || self.broadcast_tracks.contains(&track.id) {
                 continue;
             }
-            if let Some(p) = track.position_m() {
-                if !belief.blacklist.contains(p.truncate()) {
-                    new.push((track.id, p.truncate(), track.sigma_m, track.rays.len()));
-                }
+            let Some(p) = track.position_m().map(|p| p.truncate()) else {
+                continue;
+            };
+            if belief.blacklist.contains(p) {
+                continue;
             }
+            self.broadcast_tracks.push(track.id);
+            let (n, sigma) = (track.rays.len(), track.sigma_m);
+            said.send(me.say(
+                Tag::Lead,
+                Some(p),
+                format!(
+                    "{} triangulated from {n} rays, sigma {sigma:.1} m",
+                    me.goal_noun()
+                ),
+            ));
         }
-        let goal = me.goal_noun();
-        new.into_iter()
-            .map(|(id, p, sigma, n)| {
-                self.broadcast_tracks.push(id);
-                me.say(
-                    Tag::Lead,
-                    Some(p),
-                    format!("{goal} triangulated from {n} rays, sigma {sigma:.1} m"),
-                )
-            })
-            .collect()
     }
 }

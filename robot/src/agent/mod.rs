@@ -106,7 +106,7 @@ impl Agent {
             heartbeat: Heartbeat::default(),
             redirect: None,
             blind: (role == Role::Triage).then(BlindUav::default),
-            pilot: Pilot::for_robot(setup.is_uav()),
+            pilot: Pilot::for_robot(&setup),
         };
         Self {
             setup,
@@ -172,7 +172,11 @@ impl Parts {
                 belief.reject_site(p);
                 self.leads.not_found(p);
             }
-            Heard::Help(p) => self.blind.iter_mut().for_each(|b| b.help(p, t_s)),
+            Heard::Help(p) => {
+                if let Some(b) = &mut self.blind {
+                    b.help(p, t_s);
+                }
+            }
             Heard::Guide(waypoints) => self.pilot.guide(waypoints),
         }
     }
@@ -224,9 +228,7 @@ impl Parts {
     ) -> Vec2 {
         let mut target_m = intent.target_m.unwrap_or(me.at_m);
         if me.is_uav() && role == Role::Searcher {
-            for m in self.leads.broadcast(me, belief) {
-                said.send(m);
-            }
+            self.leads.broadcast(me, belief, said);
         }
         if let Some(b) = self.blind.as_mut().filter(|_| !self.reflex.busy()) {
             let inputs = BlindInputs {
@@ -287,8 +289,8 @@ impl Agent {
     /// The current goal point, if any (for the console and tests).
     pub fn goal_m(&self) -> Option<Vec2> {
         match &self.parts.reflex.mode {
-            Mode::Investigate(i) => Some(i.site),
-            Mode::Hold(h) => Some(h.site),
+            Mode::Investigate(i) => Some(i.site_m),
+            Mode::Hold(h) => Some(h.site_m),
             Mode::Sweep => self.parts.redirect.or(self.parts.sweeper.goal()),
         }
     }
@@ -301,7 +303,7 @@ impl Agent {
     /// The committed target, while the agent holds one.
     pub fn committed_m(&self) -> Option<Vec2> {
         match &self.parts.reflex.mode {
-            Mode::Hold(h) => Some(h.site),
+            Mode::Hold(h) => Some(h.site_m),
             _ => None,
         }
     }

@@ -32,6 +32,8 @@ pub const TRIAGE_SURVEY_SPACING_M: f32 = 16.0;
 pub const SALIENCE_RADIUS_M: f32 = 12.0;
 /// A cue weight adds salience only above this, unitless.
 pub const SALIENCE_CUE_FLOOR: f32 = 0.5;
+/// A sweep point counts as neared when the robot comes this much closer to it, metres.
+pub const SWEEP_PROGRESS_M: f32 = 1.0;
 /// A sweep point the robot has come no metre closer to for this long is given up, seconds:
 /// the routes only know what the robot has seen, and a point behind rubble can hold a robot
 /// at a wall for the rest of a mission.
@@ -49,14 +51,15 @@ pub const VERIFY_HEIGHT_M: f32 = 1.0;
 pub const GATE_MAX_REJECTIONS: u32 = 3;
 /// Give up on a lead never reached after this long, seconds.
 pub const LEAD_TIMEOUT_S: f32 = 60.0;
-/// A [HELP] buys another try of this fraction of [`LEAD_TIMEOUT_S`].
+/// After a [HELP] the lead's clock restarts with this fraction of [`LEAD_TIMEOUT_S`]
+/// counted as spent.
 pub const HELP_RETRY_FRACTION: f32 = 0.5;
 /// Route stalls on one lead after which the UGV asks for [HELP].
 pub const HELP_AFTER_STALLS: u32 = 2;
 /// A partner's [CONVERGE] is held once within this fraction of the arrival radius.
 pub const CONVERGE_HOLD_FRACTION: f32 = 0.8;
-/// The UGV's approach point lies this far from the site: beyond it the UGV approaches,
-/// within it it orbits, metres.
+/// Beyond this from the site the UGV makes for its approach point (at the hold's standoff);
+/// within it, it orbits, metres.
 pub const APPROACH_REACHED_M: f32 = 3.4;
 /// How far the UGV's approach bearing turns each tick its route parks it short, radians.
 pub const APPROACH_TURN_STEP_RAD: f32 = 0.6;
@@ -128,6 +131,8 @@ pub const GUIDE_MAX_WAYPOINTS: usize = 16;
 
 /// A waypoint (guide, breadcrumb) within this is passed, metres.
 pub const WAYPOINT_PASSED_M: f32 = 1.0;
+/// A goal nearer than this is driven to straight, without a route, metres.
+pub const ROUTE_NEEDED_BEYOND_M: f32 = 1.0;
 /// A route lookahead point lies this far along the path, metres.
 pub const ROUTE_LOOKAHEAD_M: f32 = 3.0;
 /// A UGV's route is kept while its goal moves less than this from the goal it was planned
@@ -147,10 +152,12 @@ pub const STALL_AHEAD_M: f32 = 0.8;
 pub const UGV_BACKOFF_BACK_M: f32 = 2.0;
 /// ... and this far to one side, metres, ...
 pub const UGV_BACKOFF_SIDE_M: f32 = 2.5;
-/// ... turning this far to that side, radians (times 0.4 for the way back), ...
+/// ... turning this far to that side, radians, ...
 pub const UGV_BACKOFF_TURN_RAD: f32 = 1.2;
 /// ... for this long, seconds.
 pub const UGV_BACKOFF_S: f32 = 4.0;
+/// The way back turns this fraction of [`UGV_BACKOFF_TURN_RAD`] to the side.
+pub const UGV_BACKOFF_BACK_TURN_FRACTION: f32 = 0.4;
 /// A stalled UAV backs off this far, metres, ...
 pub const UAV_BACKOFF_M: f32 = 3.0;
 /// ... for this long, seconds.
@@ -169,6 +176,9 @@ pub const UAV_DESCEND_AFTER_S: f32 = 10.0;
 pub const WEDGE_WINDOW_S: f32 = 45.0;
 /// See [`WEDGE_WINDOW_S`], metres.
 pub const WEDGE_RADIUS_M: f32 = 2.0;
+/// The positions kept span the wedge window when the oldest is at most this younger than
+/// it, seconds (ticks come a second apart).
+pub const WEDGE_SPAN_SLACK_S: f32 = 0.5;
 /// A UGV is bound elsewhere when its motion target is farther than this, metres.
 pub const WEDGE_BOUND_ELSEWHERE_M: f32 = 3.0;
 /// A wedge escape retraces the trail until this far from the wedge, metres.

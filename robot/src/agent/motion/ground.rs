@@ -13,8 +13,9 @@ use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
     PARKED_SHORT_GOAL_M, PARKED_SHORT_STEP_M, ROUTE_KEEP_GOAL_SHIFT_M, ROUTE_LOOKAHEAD_M,
-    ROUTE_RETRY_S, STALL_AHEAD_M, UGV_BACKOFF_BACK_M, UGV_BACKOFF_S, UGV_BACKOFF_SIDE_M,
-    UGV_BACKOFF_TURN_RAD, WAYPOINT_PASSED_M,
+    ROUTE_NEEDED_BEYOND_M, ROUTE_RETRY_S, STALL_AHEAD_M, UGV_BACKOFF_BACK_M,
+    UGV_BACKOFF_BACK_TURN_FRACTION, UGV_BACKOFF_S, UGV_BACKOFF_SIDE_M, UGV_BACKOFF_TURN_RAD,
+    WAYPOINT_PASSED_M,
 };
 use crate::belief::HeightMap;
 
@@ -50,7 +51,7 @@ pub(crate) struct GroundPilot {
 }
 
 impl GroundPilot {
-    /// See [`GroundPilot::parked_short`]'s field.
+    /// The last route ended short of a goal it cannot reach.
     pub fn parked_short(&self) -> bool {
         self.parked_short
     }
@@ -104,7 +105,9 @@ impl GroundPilot {
             } else {
                 -UGV_BACKOFF_TURN_RAD
             };
-            let back = Vec2::from_angle(heading + std::f32::consts::PI + side * 0.4);
+            let back = Vec2::from_angle(
+                heading + std::f32::consts::PI + side * UGV_BACKOFF_BACK_TURN_FRACTION,
+            );
             self.backoff = Backoff {
                 until_s: t + UGV_BACKOFF_S,
                 target_m: at
@@ -138,7 +141,7 @@ impl GroundPilot {
     /// in a second, and a failing search expands every cell in reach).
     fn route(&mut self, me: &Me<'_>, map: &HeightMap, goal: Vec2) -> Vec2 {
         let (t, at) = (me.t_s, me.at_m);
-        if goal.distance(at) < WAYPOINT_PASSED_M || !route::segment_blocked(map, at, goal) {
+        if goal.distance(at) < ROUTE_NEEDED_BEYOND_M || !route::segment_blocked(map, at, goal) {
             self.routes.current = None;
             return goal;
         }

@@ -15,6 +15,7 @@ use self::air::AirPilot;
 use self::ground::GroundPilot;
 use super::io::Said;
 use super::me::Me;
+use super::AgentSetup;
 use crate::belief::HeightMap;
 use crate::scale_law::ScaleLaw;
 
@@ -55,9 +56,9 @@ pub(crate) enum Pilot {
 }
 
 impl Pilot {
-    /// The pilot for `me`'s robot.
-    pub fn for_robot(uav: bool) -> Self {
-        if uav {
+    /// The pilot for `setup`'s robot.
+    pub fn for_robot(setup: &AgentSetup) -> Self {
+        if setup.is_uav() {
             Pilot::Air(AirPilot::default())
         } else {
             Pilot::Ground(Box::default())

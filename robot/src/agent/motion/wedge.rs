@@ -12,7 +12,8 @@ use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
     ESCAPE_DISTANCE_M, ESCAPE_TIMEOUT_S, TRAIL_LEN, TRAIL_SPACING_M, TRAPPED_MOVE_M,
-    TRAPPED_WAIT_S, WAYPOINT_PASSED_M, WEDGE_BOUND_ELSEWHERE_M, WEDGE_RADIUS_M, WEDGE_WINDOW_S,
+    TRAPPED_WAIT_S, WAYPOINT_PASSED_M, WEDGE_BOUND_ELSEWHERE_M, WEDGE_RADIUS_M, WEDGE_SPAN_SLACK_S,
+    WEDGE_WINDOW_S,
 };
 use crate::agent::AgentEvent;
 
@@ -149,7 +150,7 @@ impl WedgeWatch {
         let spanned = self
             .recent
             .front()
-            .is_some_and(|(t0, _)| t - *t0 >= WEDGE_WINDOW_S - 0.5);
+            .is_some_and(|(t0, _)| t - *t0 >= WEDGE_WINDOW_S - WEDGE_SPAN_SLACK_S);
         !holding
             && bound_elsewhere
             && spanned

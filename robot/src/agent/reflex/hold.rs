@@ -23,7 +23,7 @@ use crate::protocol::Tag;
 #[derive(Clone, Debug)]
 pub(crate) struct Hold {
     /// The committed site.
-    pub site: Vec2,
+    pub site_m: Vec2,
     /// When the hold (or its latest side) began, seconds.
     pub since_s: f32,
     faces: u32,
@@ -53,7 +53,7 @@ pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, announce: boo
         ));
     }
     Step::stay(Mode::Hold(Hold {
-        site,
+        site_m: site,
         since_s: me.t_s,
         faces: 0,
         next_face_s: me.t_s + HOLD_FACE_PERIOD_S,
@@ -78,7 +78,7 @@ impl Hold {
         // The partner on station?
         let partner_close = cx
             .partner_m
-            .is_some_and(|p| p.distance(self.site) <= me.partner_radius_m());
+            .is_some_and(|p| p.distance(self.site_m) <= me.partner_radius_m());
         self.partner_close_since_s = if partner_close {
             self.partner_close_since_s.or(Some(t))
         } else {
@@ -87,7 +87,7 @@ impl Hold {
         let fresh_rays = cx
             .belief
             .rays
-            .tracks_near(self.site, paper::VETO_EVIDENCE_RADIUS_M)
+            .tracks_near(self.site_m, paper::VETO_EVIDENCE_RADIUS_M)
             .flat_map(|tr| tr.rays.iter())
             .filter(|r| r.t_s > t - paper::VETO_NOTHING_S)
             .count();
@@ -103,11 +103,11 @@ impl Hold {
         // victims named, a failed co-location is more likely another victim than a badly
         // placed hold: move on.
         let single = me.setup.brief.victim_count.is_none_or(|n| n <= 1);
-        let sides_left = (self.moves as usize) < HOLD_SIDES.len();
-        if vetoed == Some(Veto::PartnerColocated) && single && sides_left {
-            self.move_side(&me, cx.said);
-        } else if let Some(why) = vetoed {
-            return self.release(cx, why);
+        let next_side_rad = HOLD_SIDES.get(self.moves as usize).filter(|_| single);
+        match (vetoed, next_side_rad) {
+            (Some(Veto::PartnerColocated), Some(side)) => self.move_side(*side, &me, cx.said),
+            (Some(why), _) => return self.release(cx, why),
+            (None, _) => {}
         }
         if self
             .partner_close_since_s
@@ -117,7 +117,7 @@ impl Hold {
             self.complete_sent = true;
             cx.said.send(me.say(
                 Tag::MissionComplete,
-                Some(self.site),
+                Some(self.site_m),
                 "both robots on station".into(),
             ));
         }
@@ -125,16 +125,14 @@ impl Hold {
         Step::to(Mode::Hold(self), target)
     }
 
-    /// Parks on the next side: the UGV on another bearing from the site, the UAV over it.
-    fn move_side(&mut self, me: &Me<'_>, said: &mut Said) {
-        let site = self.site;
+    /// Parks on the next side, `side_rad` from the first: the UGV on another bearing from
+    /// the site, the UAV over it.
+    fn move_side(&mut self, side_rad: f32, me: &Me<'_>, said: &mut Said) {
+        let site = self.site_m;
         let first = *self
             .first_bearing_rad
             .get_or_insert((me.at_m - site).normalize_or(Vec2::X).to_angle());
-        let Some(side) = HOLD_SIDES.get(self.moves as usize) else {
-            return;
-        };
-        let bearing = first + side;
+        let bearing = first + side_rad;
         self.moves += 1;
         self.partner_close_since_s = None;
         self.since_s = me.t_s;
@@ -148,13 +146,13 @@ impl Hold {
 
     /// Releases the hold: the site is ruled out and the partner told [NOT FOUND].
     fn release(self, cx: &mut ReflexCtx<'_>, why: Veto) -> Step {
-        let site = self.site;
+        let site = self.site_m;
         cx.said.event(AgentEvent::Vetoed {
             site_m: site,
             reason: why.reason().into(),
         });
         cx.belief.reject_site(site);
-        cx.leads.inspected(site);
+        cx.leads.mark_inspected(site);
         cx.said.send(cx.me.say(
             Tag::NotFound,
             Some(site),
@@ -166,7 +164,7 @@ impl Hold {
     /// Where to stand: the UAV over the site (over the UGV after a side move); the UGV at
     /// the standoff on the ray from the site, turning to face it now and then.
     fn park(&mut self, me: &Me<'_>, partner_m: Option<Vec2>) -> Vec2 {
-        let site = self.site;
+        let site = self.site_m;
         if me.is_uav() {
             return match partner_m {
                 Some(p) if self.moves > 0 && p.distance(site) <= me.partner_radius_m() => p,

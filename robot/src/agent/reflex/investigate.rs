@@ -44,16 +44,16 @@ impl HelpLog {
 }
 
 /// A lead under investigation.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct Investigation {
     /// The site, re-estimated from the track there.
-    pub site: Vec2,
+    pub site_m: Vec2,
     source: Source,
     started_s: f32,
     arrived_s: Option<f32>,
     closest_m: f32,
-    orbit_angle: f32,
-    orbited: f32,
+    orbit_angle_rad: f32,
+    orbited_rad: f32,
     next_orbit_s: f32,
     confirmed: u32,
     rejected: u32,
@@ -67,13 +67,13 @@ impl Investigation {
     /// Starts investigating `lead` at `me`'s time and place.
     pub fn new(lead: Candidate, me: &Me<'_>) -> Self {
         Self {
-            site: lead.site,
+            site_m: lead.site_m,
             source: lead.source,
             started_s: me.t_s,
             arrived_s: None,
             closest_m: f32::INFINITY,
-            orbit_angle: (me.at_m - lead.site).to_angle(),
-            orbited: 0.0,
+            orbit_angle_rad: (me.at_m - lead.site_m).to_angle(),
+            orbited_rad: 0.0,
             next_orbit_s: me.t_s,
             confirmed: 0,
             rejected: 0,
@@ -86,14 +86,14 @@ impl Investigation {
     pub fn step(mut self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog) -> Step {
         let me = cx.me;
         self.re_estimate(&cx.belief.rays);
-        let dist = me.at_m.distance(self.site);
+        let dist = me.at_m.distance(self.site_m);
         self.closest_m = self.closest_m.min(dist);
         // Parked short of the approach point: as good as a stall (the site is walled in).
         if me.stalled || (cx.parked_short && dist > APPROACH_REACHED_M) {
             self.stalls += 1;
             if self.stalls == HELP_AFTER_STALLS
                 && dist > paper::UNREACHED_RADIUS_M
-                && help.may_ask(&me, law, self.site)
+                && help.may_ask(&me, law, self.site_m)
             {
                 return self.ask_help(cx, help, "the route stalled twice");
             }
@@ -115,9 +115,9 @@ impl Investigation {
         // A partner's verified arrival is trusted: go and hold.
         if self.source == Source::Converge {
             if dist <= CONVERGE_HOLD_FRACTION * radius {
-                return start_hold(self.site, &me, cx.said, false);
+                return start_hold(self.site_m, &me, cx.said, false);
             }
-            let target = approach(&me, self.site, self.approach_turn_rad);
+            let target = approach(&me, self.site_m, self.approach_turn_rad);
             return Step::to(super::Mode::Investigate(self), target);
         }
         if let Some(step) = self.gate(cx, law, help, dist, radius) {
@@ -132,12 +132,12 @@ impl Investigation {
     /// Re-estimates the site from the best-supported track there.
     fn re_estimate(&mut self, rays: &RayTracker) {
         let best = rays
-            .tracks_near(self.site, paper::VETO_EVIDENCE_RADIUS_M)
+            .tracks_near(self.site_m, paper::VETO_EVIDENCE_RADIUS_M)
             .max_by_key(|tr| tr.rays.len());
         if let Some(track) = best {
             if let Some(p) = track.position_m() {
                 if track.committable() || track.close_rays(GATE_CLOSE_RANGE_UGV_M).count() >= 2 {
-                    self.site = p.truncate();
+                    self.site_m = p.truncate();
                 }
             }
         }
@@ -157,7 +157,7 @@ impl Investigation {
         } else {
             GATE_CLOSE_RANGE_UGV_M
         };
-        let (site, since) = (self.site, self.started_s);
+        let (site, since) = (self.site_m, self.started_s);
         let rays = &cx.belief.rays;
         let evidence = || CloseEvidence::read(rays, site, range, since, GATE_POSE_SEPARATION_M);
         let verdicts = Verdicts {
@@ -176,10 +176,8 @@ impl Investigation {
             }
             GateDecision::Ask { exhausted } => {
                 cx.said.verify_at = Some(site.extend(VERIFY_HEIGHT_M));
-                exhausted.then(|| {
-                    self.clone()
-                        .give_up(cx, law, help, "the verifier rejected it three times")
-                })
+                exhausted
+                    .then(|| self.give_up(cx, law, help, "the verifier rejected it three times"))
             }
             GateDecision::Outside | GateDecision::Wait => None,
         }
@@ -187,36 +185,28 @@ impl Investigation {
 
     /// The time windows: the refine window after arrival, a sighting that does not recur,
     /// a lead never reached.
-    fn windows(&self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog) -> Option<Step> {
+    fn windows(self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog) -> Option<Step> {
         let t = cx.me.t_s;
         let Some(arrived) = self.arrived_s else {
-            return (t - self.started_s > LEAD_TIMEOUT_S).then(|| {
-                self.clone()
-                    .give_up(cx, law, help, "could not reach the site")
-            });
+            return (t - self.started_s > LEAD_TIMEOUT_S)
+                .then(|| self.give_up(cx, law, help, "could not reach the site"));
         };
         if t - arrived > paper::REFINE_WINDOW_S {
-            return Some(
-                self.clone()
-                    .give_up(cx, law, help, "the refine window expired"),
-            );
+            return Some(self.give_up(cx, law, help, "the refine window expired"));
         }
         // A sighting that does not recur on arrival was a phantom: rule it out once the
         // verifier has rejected it and 25 s on site brought no fresh goal evidence.
         let fresh = cx
             .belief
             .rays
-            .tracks_near(self.site, paper::VETO_EVIDENCE_RADIUS_M)
+            .tracks_near(self.site_m, paper::VETO_EVIDENCE_RADIUS_M)
             .any(|tr| tr.rays.iter().any(|r| r.t_s > t - SIGHTING_RECUR_S));
         let phantom = self.source == Source::Own
             && t - arrived > SIGHTING_RECUR_S
             && self.rejected > 0
             && self.confirmed == 0
             && !fresh;
-        phantom.then(|| {
-            self.clone()
-                .give_up(cx, law, help, "the sighting did not recur on site")
-        })
+        phantom.then(|| self.give_up(cx, law, help, "the sighting did not recur on site"))
     }
 
     /// Motion: approach, then a micro-orbit for pose diversity (the UAV over the site; the
@@ -232,31 +222,31 @@ impl Investigation {
         let t = me.t_s;
         let target = if me.is_uav() {
             if dist > UAV_ORBIT_START_M {
-                self.site
+                self.site_m
             } else {
                 if t >= self.next_orbit_s {
-                    self.orbit_angle += UAV_ORBIT_STEP_RAD;
+                    self.orbit_angle_rad += UAV_ORBIT_STEP_RAD;
                     self.next_orbit_s = t + UAV_ORBIT_PERIOD_S;
                 }
-                self.site + Vec2::from_angle(self.orbit_angle) * UAV_ORBIT_RADIUS_M
+                self.site_m + Vec2::from_angle(self.orbit_angle_rad) * UAV_ORBIT_RADIUS_M
             }
         } else if dist > APPROACH_REACHED_M && !(cx.parked_short && self.arrived_s.is_some()) {
-            approach(&me, self.site, self.approach_turn_rad)
+            approach(&me, self.site_m, self.approach_turn_rad)
         } else {
             // Close, or as close as the route gets (then orbit from here). An orbit point
             // the route cannot reach is skipped, not waited for.
             if t >= self.next_orbit_s || cx.parked_short {
-                self.orbit_angle += UGV_ORBIT_STEP_RAD;
-                self.orbited += UGV_ORBIT_STEP_RAD;
+                self.orbit_angle_rad += UGV_ORBIT_STEP_RAD;
+                self.orbited_rad += UGV_ORBIT_STEP_RAD;
                 self.next_orbit_s = t + UGV_ORBIT_PERIOD_S;
             }
             let reach = paper::VETO_EVIDENCE_RADIUS_M + ORBIT_SIGHTING_MARGIN_M;
             let sighted = cx
                 .belief
                 .rays
-                .tracks_near(self.site, reach)
+                .tracks_near(self.site_m, reach)
                 .any(|tr| tr.rays.iter().any(|r| r.t_s >= self.started_s));
-            if self.orbited >= std::f32::consts::TAU && !sighted {
+            if self.orbited_rad >= std::f32::consts::TAU && !sighted {
                 return self.give_up(cx, law, help, "a full orbit saw nothing of the goal");
             }
             // Tight around a sighting; wide around a triaged container, whose victim may
@@ -266,15 +256,15 @@ impl Investigation {
             } else {
                 UGV_ORBIT_RADIUS_M
             };
-            self.site + Vec2::from_angle(self.orbit_angle) * radius
+            self.site_m + Vec2::from_angle(self.orbit_angle_rad) * radius
         };
         Step::to(super::Mode::Investigate(self), target)
     }
 
     /// [HELP]: ask the UAV for a route to the site and keep at it for another window.
     fn ask_help(mut self, cx: &mut ReflexCtx<'_>, help: &mut HelpLog, why: &str) -> Step {
-        help.asked.push(self.site);
-        let site = self.site;
+        help.asked.push(self.site_m);
+        let site = self.site_m;
         cx.said.send(cx.me.say(
             Tag::Help,
             Some(site),
@@ -296,7 +286,7 @@ impl Investigation {
         help: &mut HelpLog,
         why: &str,
     ) -> Step {
-        let site = self.site;
+        let site = self.site_m;
         let never_near = self.closest_m > paper::UNREACHED_RADIUS_M;
         if never_near && help.may_ask(&cx.me, law, site) {
             return self.ask_help(cx, help, why);
@@ -306,7 +296,7 @@ impl Investigation {
             passed: false,
             reason: why.into(),
         });
-        cx.leads.inspected(site);
+        cx.leads.mark_inspected(site);
         let message = if never_near {
             cx.me.say(
                 Tag::Unreached,
@@ -327,7 +317,7 @@ impl Investigation {
             )
         };
         cx.said.send(message);
-        Step::gave_up()
+        Step::abandoned()
     }
 }
 

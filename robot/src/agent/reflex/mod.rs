@@ -66,7 +66,7 @@ impl Step {
     }
 
     /// A lead given up: back to the sweep, staying put this tick.
-    pub fn gave_up() -> Self {
+    pub fn abandoned() -> Self {
         Self {
             gave_up: true,
             ..Self::stay(Mode::Sweep)
@@ -174,7 +174,7 @@ impl Reflex {
     fn sweep(&mut self, cx: &mut ReflexCtx<'_>, law: &mut ScaleLaw, idle: Idle<'_>) -> Step {
         if let Some(lead) = cx.leads.next(&cx.me, law, cx.belief, *idle.redirect) {
             cx.said.event(AgentEvent::LeadTaken {
-                site_m: lead.site,
+                site_m: lead.site_m,
                 source: lead.source.name().into(),
             });
             return Investigation::new(lead, &cx.me).step(cx, law, &mut self.help);

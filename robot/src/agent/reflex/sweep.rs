@@ -12,7 +12,7 @@ use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
     GROUND_SWEEP_MIN_SPACING_M, SALIENCE_CUE_FLOOR, SALIENCE_RADIUS_M, SWEEP_PATIENCE_S,
-    SWEEP_POINT_VISITED_M, TRIAGE_SURVEY_SPACING_M, WAYPOINT_REACHED_M,
+    SWEEP_POINT_VISITED_M, SWEEP_PROGRESS_M, TRIAGE_SURVEY_SPACING_M, WAYPOINT_REACHED_M,
 };
 use crate::agent::{AgentEvent, AgentSetup, Method, Role};
 use crate::belief::Belief;
@@ -150,7 +150,7 @@ impl Sweeper {
         let d = goal.distance(me.at_m);
         match &mut self.progress {
             Some(p) if p.point_m == goal => {
-                if d < p.closest_m - 1.0 {
+                if d < p.closest_m - SWEEP_PROGRESS_M {
                     (p.closest_m, p.since_s) = (d, t);
                 }
                 if t - p.since_s < SWEEP_PATIENCE_S {

@@ -9,8 +9,9 @@ use crate::paper;
 /// Why a hold is released.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Veto {
-    /// Veto 1: the partner has been on station [`paper::VETO_COLOCATED_S`] without the
-    /// episode ending (the one scorer feedback the paper gives the robots).
+    /// Veto 1: the partner has been on station [`paper::VETO_COLOCATED_S`] and the
+    /// episode goes on (a success would have ended it: the one implicit feedback the paper
+    /// allows the robots).
     PartnerColocated,
     /// The hold clock reached [`HOLD_CAP_S`].
     ClockCap,

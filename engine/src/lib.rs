@@ -10,11 +10,13 @@
 //! names carry frames and units (`world_from_camera`, `range_m`, `dt_s`).
 
 pub mod draw;
+pub mod error;
 pub mod mission;
 pub mod perception;
 pub mod render;
 pub mod scene;
 pub mod world;
 
-pub use heroic_robot::{agent, belief, camera, error, paper, protocol, rng, scale_law};
-pub use heroic_robot::{EngineError, Result};
+pub use error::{EngineError, Result};
+pub use heroic_robot::error::RobotError;
+pub use heroic_robot::{agent, belief, camera, paper, protocol, rng, scale_law};

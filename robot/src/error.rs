@@ -1,19 +1,13 @@
-//! The engine's error type: every failure names what was wrong (file, field, value).
+//! The robot crate's error type: every failure names what was wrong (file, field, value).
+//! Only what this crate raises: a brief without a known goal, and the height table's file,
+//! parse and value errors. The simulation's own failures are `heroic_engine::EngineError`.
 
 use std::path::PathBuf;
 
-/// Errors raised by the engine. Each variant's message is one line that names the
+/// Errors raised by the robot stack. Each variant's message is one line that names the
 /// offending input, so the CLI can print it as is.
 #[derive(Debug, thiserror::Error)]
-pub enum EngineError {
-    /// A tier name that is not one of the six tiers.
-    #[error("unknown tier '{name}' (expected one of: {expected})")]
-    UnknownTier {
-        /// The name that was given.
-        name: String,
-        /// The accepted names, comma separated.
-        expected: String,
-    },
+pub enum RobotError {
     /// A mission brief in which no goal noun from the height table was found.
     #[error(
         "the brief \"{brief}\" names no goal the height table knows (known goals include: {known})"
@@ -52,30 +46,21 @@ pub enum EngineError {
         /// Why it is invalid.
         reason: String,
     },
-    /// The physics world could not be built from a scene.
-    #[error("physics world: {0}")]
-    World(String),
-    /// The GPU could not be reached or failed.
-    #[error("GPU: {0}")]
-    Gpu(String),
-    /// A picture could not be drawn or encoded.
-    #[error("image: {0}")]
-    Image(String),
 }
 
-/// The engine's result type.
-pub type Result<T, E = EngineError> = std::result::Result<T, E>;
+/// The robot crate's result type.
+pub type Result<T, E = RobotError> = std::result::Result<T, E>;
 
 /// Reads a text file, naming it in the error.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| EngineError::Io {
+    std::fs::read_to_string(path).map_err(|source| RobotError::Io {
         path: path.to_path_buf(),
         source,
     })
 }
 
-impl EngineError {
-    /// Shorthand for [`EngineError::InvalidValue`].
+impl RobotError {
+    /// Shorthand for [`RobotError::InvalidValue`].
     pub fn invalid(
         context: impl Into<String>,
         field: impl Into<String>,

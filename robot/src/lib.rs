@@ -19,4 +19,4 @@ pub mod protocol;
 pub mod rng;
 pub mod scale_law;
 
-pub use error::{EngineError, Result};
+pub use error::{Result, RobotError};

@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use super::table::HeightTable;
-use crate::error::{EngineError, Result};
+use crate::error::{Result, RobotError};
 
 /// Phrases that imply the target is partly hidden, with the visible fraction they imply.
 /// Overlapping matches keep the longest phrase; separate cues combine by taking the minimum.
@@ -89,7 +89,7 @@ pub struct MissionBrief {
 }
 
 impl MissionBrief {
-    /// Parses `text` against `table`. Fails with [`EngineError::UnknownGoal`] when no goal
+    /// Parses `text` against `table`. Fails with [`RobotError::UnknownGoal`] when no goal
     /// noun of the table appears in the brief.
     pub fn parse(text: &str, table: &HeightTable) -> Result<Self> {
         let words = tokenize(text);
@@ -125,13 +125,13 @@ impl MissionBrief {
             .or_else(|| goal_hits.first())
             .ok_or_else(|| {
                 let known: Vec<&str> = table.goal.iter().take(8).map(|g| g.noun.as_str()).collect();
-                EngineError::UnknownGoal {
+                RobotError::UnknownGoal {
                     brief: text.to_string(),
                     known: known.join(", "),
                 }
             })?;
         let goal_entry = table.goal.get(goal_hit.entry).ok_or_else(|| {
-            EngineError::World("internal: goal table index out of range".to_string())
+            RobotError::invalid("the height table", "goal", goal_hit.entry, "no such entry")
         })?;
         let goal = GoalMatch {
             noun: goal_entry.noun.clone(),

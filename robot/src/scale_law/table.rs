@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{read_text, EngineError, Result};
+use crate::error::{read_text, Result, RobotError};
 
 /// The built-in table, compiled in from `assets/goal_heights.toml`.
 const BUILTIN_TOML: &str = include_str!("../../../assets/goal_heights.toml");
@@ -64,14 +64,14 @@ impl HeightTable {
 
     /// Parses a table from TOML text; `path` names the source in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let table: Self = toml::from_str(text).map_err(|e| EngineError::Parse {
+        let table: Self = toml::from_str(text).map_err(|e| RobotError::Parse {
             path: path.to_path_buf(),
             message: e.message().to_string(),
         })?;
         let context = path.display().to_string();
         for g in &table.goal {
             if !(g.height_m.is_finite() && g.height_m > 0.0) {
-                return Err(EngineError::invalid(
+                return Err(RobotError::invalid(
                     &context,
                     format!("goal '{}'.height_m", g.noun),
                     g.height_m,
@@ -81,7 +81,7 @@ impl HeightTable {
         }
         for s in &table.setting {
             if !(s.overhead_m.is_finite() && s.overhead_m >= 0.0) {
-                return Err(EngineError::invalid(
+                return Err(RobotError::invalid(
                     &context,
                     format!("setting '{}'.overhead_m", s.noun),
                     s.overhead_m,

@@ -1,0 +1,112 @@
+//! The engine's error type: every failure names what was wrong (file, field, value).
+//! The robot stack's own failures (a brief without a known goal, a bad height table) pass
+//! through unchanged as [`EngineError::Robot`], with the robot crate's words.
+
+use std::path::PathBuf;
+
+use heroic_robot::error::RobotError;
+
+/// Errors raised by the simulation (scenes, the physics world, the renderer, perception,
+/// pictures) or passed up from the robot stack. Each variant's message is one line that
+/// names the offending input, so the CLI can print it as is.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// The robot stack failed (its message as is).
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// A tier name that is not one of the six tiers.
+    #[error("unknown tier '{name}' (expected one of: {expected})")]
+    UnknownTier {
+        /// The name that was given.
+        name: String,
+        /// The accepted names, comma separated.
+        expected: String,
+    },
+    /// A scene, preset, picture or frame file that could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// A scene, preset or vocabulary whose contents could not be parsed.
+    #[error("{}: {message}", path.display())]
+    Parse {
+        /// The file (or a built-in asset's name).
+        path: PathBuf,
+        /// What the parser said, with line and column where known.
+        message: String,
+    },
+    /// A scene, preset or render setting outside its valid range.
+    #[error("{context}: field '{field}' = {value} is invalid: {reason}")]
+    InvalidValue {
+        /// Where the value came from (a file, a preset, a scene).
+        context: String,
+        /// The field's name.
+        field: String,
+        /// The offending value, formatted.
+        value: String,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// The physics world could not be built from a scene.
+    #[error("physics world: {0}")]
+    World(String),
+    /// The GPU could not be reached or failed.
+    #[error("GPU: {0}")]
+    Gpu(String),
+    /// A picture could not be drawn or encoded.
+    #[error("image: {0}")]
+    Image(String),
+}
+
+/// The engine's result type.
+pub type Result<T, E = EngineError> = std::result::Result<T, E>;
+
+/// Reads a text file, naming it in the error.
+pub fn read_text(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| EngineError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+impl EngineError {
+    /// Shorthand for [`EngineError::InvalidValue`].
+    pub fn invalid(
+        context: impl Into<String>,
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self::InvalidValue {
+            context: context.into(),
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A robot error reads as the robot crate wrote it; the engine's own keep their words.
+    #[test]
+    fn messages_keep_their_words() {
+        let robot = RobotError::UnknownGoal {
+            brief: "find it".into(),
+            known: "person".into(),
+        };
+        let words = robot.to_string();
+        assert_eq!(EngineError::from(robot).to_string(), words);
+        let invalid = EngineError::invalid("scene.toml", "seed", -1, "must be positive");
+        assert_eq!(
+            invalid.to_string(),
+            "scene.toml: field 'seed' = -1 is invalid: must be positive"
+        );
+        assert_eq!(EngineError::Gpu("lost".into()).to_string(), "GPU: lost");
+    }
+}

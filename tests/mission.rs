@@ -3,7 +3,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use heroic_engine::agent::{Method, Role};
-use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode, Site};
+use heroic_engine::mission::{log_hash, start_poses, Event, Mission, MissionConfig, Mode, Site};
+use heroic_engine::perception::camera_poses;
 use heroic_engine::protocol::{Envelope, Keyring, Sender};
 use heroic_engine::scene::{Scene, Tier};
 
@@ -83,6 +84,15 @@ fn missions_sharing_a_site_log_what_missions_on_their_own_sites_log() {
     for (method, got) in methods.iter().zip(shared) {
         assert_eq!(got, run_hash(Tier::Disaster, 3, *method), "{method:?}");
     }
+}
+
+/// The start poses (what `heroic render` draws) are where a mission's cameras start.
+#[test]
+fn the_start_poses_are_the_missions_first_camera_poses() {
+    let scene = Scene::generate(Tier::Farm, 3).unwrap();
+    let (uav, ugv) = start_poses(&scene).unwrap();
+    let m = lite(Tier::Farm, 3);
+    assert_eq!([uav, ugv], camera_poses(m.uav(), m.ugv()));
 }
 
 #[test]

@@ -6,11 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use heroic_engine::camera::Intrinsics;
-use heroic_engine::mission::spawn_bodies;
-use heroic_engine::render::{uav_camera, ugv_camera, CameraPose, Gpu, RenderConfig, Renderer};
-use heroic_engine::scale_law::ScaleLaw;
-use heroic_engine::scene::Scene;
-use heroic_engine::world::World;
+use heroic_engine::render::{CameraPose, Gpu, RenderConfig, Renderer};
 
 use super::SceneSource;
 
@@ -48,13 +44,8 @@ pub struct RenderArgs {
     pub height: u32,
 }
 
-/// The team's cameras at mission start (see `mission::spawn_bodies`).
-pub fn start_poses(scene: &Scene) -> Result<(CameraPose, CameraPose)> {
-    let world = World::from_scene(scene)?;
-    let (_, law) = ScaleLaw::from_text(&scene.mission)?;
-    let (uav, ugv) = spawn_bodies(&world, scene, &law);
-    Ok((uav_camera(&uav), ugv_camera(&ugv)))
-}
+/// The team's cameras at mission start (also the benches' start poses).
+pub(crate) use heroic_engine::mission::start_poses;
 
 /// Runs `heroic render`.
 pub fn run(args: &RenderArgs) -> Result<()> {

@@ -1,5 +1,7 @@
-//! Perception: the detector stage on rendered frames (or, in lite mode, on geometry), the
-//! RGB-D camera's depth model, back-projection of boxes to bearing rays, and the verifier.
+//! Perception: all of the robots' sensing. The sensing stage the mission calls
+//! ([`SensingStage`]: the detector on rendered frames or, in lite mode, on geometry), the
+//! RGB-D camera's depth model, back-projection of boxes to bearing rays, the verifier, and
+//! the [`Observation`] each robot is handed ([`observe`]).
 //!
 //! This is the boundary the paper draws: everything here may look at what the renderer
 //! drew (its depth and its segmentation of the frame into labelled instances); what leaves
@@ -8,9 +10,11 @@
 
 pub mod calibration;
 pub mod depth_sensor;
-mod lite;
+pub mod lite;
+mod observe;
 mod rendered;
 mod segments;
+pub mod stage;
 pub mod verifier;
 
 pub use calibration::Vocabulary;
@@ -18,12 +22,15 @@ pub use depth_sensor::{sense, DepthNoise};
 pub use heroic_robot::perception::{
     backproject, Bearing, DepthImage, Detection, Observation, PixelBox,
 };
-pub use lite::{LiteCatalog, LiteDetector};
+pub use lite::{LiteCatalog, LiteDetector, LiteTarget, LiteVerifier};
+pub use observe::{camera_poses, observe};
 pub use rendered::RenderedDetector;
 pub use segments::{ClassMap, Segment};
+pub use stage::{Mode, Sensed, SensingStage};
 pub use verifier::{CalibratedVerifier, Verdict, Verifier};
 
-use crate::render::Frame;
+/// The renderer's device and frames, as the stages after perception name them.
+pub use crate::render::{Frame, Gpu};
 
 /// The detector stage: a frame, the goal and the vocabulary in; detections out.
 pub trait Detector {

@@ -5,10 +5,10 @@
 
 use glam::{Vec2, Vec3};
 
-use super::calibration::{self, Vocabulary, BACKGROUND_PHANTOM_RATE};
-use super::{Detection, PixelBox};
 use crate::camera::project_camera;
 use crate::camera::Intrinsics;
+use crate::perception::calibration::{self, Vocabulary, BACKGROUND_PHANTOM_RATE};
+use crate::perception::{Detection, PixelBox};
 use crate::render::CameraPose;
 use crate::rng::Rng;
 use crate::scene::Scene;
@@ -228,64 +228,19 @@ impl LiteDetector {
             let Some(e) = self.catalog.entries.get(k as usize) else {
                 continue;
             };
-            let centre = e.base_m + Vec3::Z * (0.5 * e.height_m);
-            let Some((c_px, z)) = project(centre) else {
+            if !may_show(&project, intrinsics, e, image) {
+                continue;
+            }
+            let look = Look {
+                world,
+                eye,
+                image,
+                shadows,
+            };
+            let Some((lowest, highest)) = visible_samples(look, &project, e, &mut blocker) else {
                 continue;
             };
-            let margin = intrinsics.fx_px * (e.half_width_m + e.height_m) / z;
-            if c_px.x < -margin
-                || c_px.y < -margin
-                || c_px.x > image.0 + margin
-                || c_px.y > image.1 + margin
-            {
-                continue;
-            }
-            // Too small to report even if wholly visible: no box it could give reaches the
-            // calibration's smallest, so its visibility is not cast (the visible slab's box
-            // lies inside the whole object's when every corner is in front of the camera).
-            let (whole, all_in_front) = box_of(&project, e, 0.0, e.height_m, image);
-            if all_in_front && whole.height_px() < calibration::MIN_BOX_PX - 0.01 {
-                continue;
-            }
-            // Visible samples up the object's axis give the visible part of its height:
-            // the lowest visible sample from below, the highest from above (the ones
-            // between do not change it, so they are not cast).
             let step = e.height_m / HEIGHT_SAMPLES as f32;
-            let point = |s: usize| e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
-            // The last primitive that blocked a sight line from this eye is tried first
-            // (one wall hides many samples and objects), where it lies clear of this
-            // object: then it blocks a line it meets, as the cast would find.
-            let (bottom, top) = (point(0), point(HEIGHT_SAMPLES - 1));
-            let shadow_of = |b: Option<u32>| {
-                b.filter(|_| shadows == Shadows::Kept)
-                    .filter(|p| world.clear_of(*p, e.id, bottom, top))
-            };
-            let mut shadow = shadow_of(blocker);
-            let mut visible = |s: usize| {
-                let p = point(s);
-                let on_image = project(p).is_some_and(|(px, _)| {
-                    px.x >= 0.0 && px.y >= 0.0 && px.x < image.0 && px.y < image.1
-                });
-                if !on_image || shadow.is_some_and(|b| world.sight_blocked_by(b, eye, p)) {
-                    return false;
-                }
-                match world.sight_fast(eye, p, Some(e.id)) {
-                    Sight::Clear => true,
-                    Sight::Terrain => false,
-                    Sight::Object { primitive } => {
-                        blocker = Some(primitive);
-                        shadow = shadow_of(blocker);
-                        false
-                    }
-                }
-            };
-            let Some(lowest) = (0..HEIGHT_SAMPLES).find(|s| visible(*s)) else {
-                continue;
-            };
-            let highest = (lowest + 1..HEIGHT_SAMPLES)
-                .rev()
-                .find(|s| visible(*s))
-                .unwrap_or(lowest);
             // The sample's height minus half a step, in the same float operations as
             // ever, so boxes (and event logs) stay bit for bit what they were.
             let z_lo = step * (lowest as f32 + 0.5) - 0.5 * step;
@@ -300,6 +255,95 @@ impl LiteDetector {
         }
         self.scratch = candidates;
     }
+}
+
+/// What one frame's sight lines need: the world, the eye (world frame, metres), the image
+/// size in pixels and whether the last blocker is tried first.
+#[derive(Clone, Copy)]
+struct Look<'a> {
+    world: &'a World,
+    eye: Vec3,
+    image: (f32, f32),
+    shadows: Shadows,
+}
+
+/// Whether an entry could give a box worth casting for: its centre projects near the
+/// image, and it is not too small to report even if wholly visible.
+fn may_show(
+    project: &impl Fn(Vec3) -> Option<(Vec2, f32)>,
+    intrinsics: &Intrinsics,
+    e: &Entry,
+    image: (f32, f32),
+) -> bool {
+    let centre = e.base_m + Vec3::Z * (0.5 * e.height_m);
+    let Some((c_px, z)) = project(centre) else {
+        return false;
+    };
+    let margin = intrinsics.fx_px * (e.half_width_m + e.height_m) / z;
+    if c_px.x < -margin
+        || c_px.y < -margin
+        || c_px.x > image.0 + margin
+        || c_px.y > image.1 + margin
+    {
+        return false;
+    }
+    // Too small to report even if wholly visible: no box it could give reaches the
+    // calibration's smallest, so its visibility is not cast (the visible slab's box
+    // lies inside the whole object's when every corner is in front of the camera).
+    let (whole, all_in_front) = box_of(project, e, 0.0, e.height_m, image);
+    !(all_in_front && whole.height_px() < calibration::MIN_BOX_PX - 0.01)
+}
+
+/// The lowest and highest visible of an entry's samples up its axis (`None`: none is),
+/// from `look`'s eye: the visible part of its height, the lowest visible sample from
+/// below, the highest from above (the ones between do not change it, so they are not
+/// cast). `blocker` is the last primitive that blocked a sight line from this eye.
+fn visible_samples(
+    look: Look<'_>,
+    project: &impl Fn(Vec3) -> Option<(Vec2, f32)>,
+    e: &Entry,
+    blocker: &mut Option<u32>,
+) -> Option<(usize, usize)> {
+    let Look {
+        world,
+        eye,
+        image,
+        shadows,
+    } = look;
+    let step = e.height_m / HEIGHT_SAMPLES as f32;
+    let point = |s: usize| e.base_m + Vec3::Z * (step * (s as f32 + 0.5));
+    // The last primitive that blocked a sight line from this eye is tried first
+    // (one wall hides many samples and objects), where it lies clear of this
+    // object: then it blocks a line it meets, as the cast would find.
+    let (bottom, top) = (point(0), point(HEIGHT_SAMPLES - 1));
+    let shadow_of = |b: Option<u32>| {
+        b.filter(|_| shadows == Shadows::Kept)
+            .filter(|p| world.clear_of(*p, e.id, bottom, top))
+    };
+    let mut shadow = shadow_of(*blocker);
+    let mut visible = |s: usize| {
+        let p = point(s);
+        let on_image = project(p)
+            .is_some_and(|(px, _)| px.x >= 0.0 && px.y >= 0.0 && px.x < image.0 && px.y < image.1);
+        if !on_image || shadow.is_some_and(|b| world.sight_blocked_by(b, eye, p)) {
+            return false;
+        }
+        match world.sight_fast(eye, p, Some(e.id)) {
+            Sight::Clear => true,
+            Sight::Terrain => false,
+            Sight::Object { primitive } => {
+                *blocker = Some(primitive);
+                shadow = shadow_of(*blocker);
+                false
+            }
+        }
+    };
+    let lowest = (0..HEIGHT_SAMPLES).find(|s| visible(*s))?;
+    let highest = (lowest + 1..HEIGHT_SAMPLES)
+        .rev()
+        .find(|s| visible(*s))
+        .unwrap_or(lowest);
+    Some((lowest, highest))
 }
 
 /// The image box of the corners in front of the camera of an entry's bounds between

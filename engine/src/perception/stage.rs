@@ -1,0 +1,225 @@
+//! The sensing stage the mission calls once a reflex tick for both robots, per mode: full
+//! (render both cameras, detect on the frames, sense depth, verify on the robot's own
+//! frame) or lite (the same calibration from geometry: [`crate::perception::lite`]).
+
+use glam::Vec3;
+
+use heroic_robot::camera::{CameraPose, Intrinsics};
+use heroic_robot::perception::{DepthImage, Detection, Verdict};
+
+use crate::error::{EngineError, Result};
+use crate::perception::calibration::Vocabulary;
+use crate::perception::lite::{lite_depth, LiteCatalog, LiteDepth, LiteDetector, LiteVerifier};
+use crate::perception::verifier::VerifierRates;
+use crate::perception::{
+    sense, CalibratedVerifier, ClassMap, DepthNoise, Detector, RenderedDetector, Verifier,
+};
+use crate::render::{Frame, Gpu, RenderConfig, Renderer};
+use crate::rng::Rng;
+use crate::scene::Scene;
+use crate::world::World;
+
+/// Full (rendered) or lite (analytic) perception.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// The wgpu renderer and the rendered-frame detector.
+    Full,
+    /// The lite detector on geometry.
+    Lite,
+}
+
+/// What one robot's detector stage produced this frame.
+pub struct Sensed {
+    /// The detector's boxes.
+    pub detections: Vec<Detection>,
+    /// The depth image.
+    pub depth: DepthImage,
+    /// The verifier's answer, if one was asked.
+    pub verdict: Option<Verdict>,
+}
+
+/// Both robots' detector stage, UAV first: one per mission, its streams seeded by it.
+pub enum SensingStage {
+    /// Rendered frames.
+    Full(Box<FullSensing>),
+    /// Geometry.
+    Lite(Box<LiteSensing>),
+}
+
+/// The full stage: the renderer, and each robot's rendered-frame detector and verifier.
+pub struct FullSensing {
+    renderer: Renderer,
+    detectors: [RenderedDetector; 2],
+    verifiers: [CalibratedVerifier; 2],
+    noise: DepthNoise,
+    frames: u64,
+    last: Vec<Frame>,
+}
+
+/// The lite stage: each robot's lite detector and depth, and the shared lite verifier.
+pub struct LiteSensing {
+    detectors: [LiteDetector; 2],
+    verifier: LiteVerifier,
+    intrinsics: Intrinsics,
+    /// Each robot's depth at the pose it was last computed at, and its memory.
+    depth: [LiteDepth; 2],
+}
+
+impl SensingStage {
+    /// The stage for `mode` on `scene`, its streams drawn from `seed`, looking for `goal`;
+    /// full mode renders on `gpu` (or a new headless device).
+    pub fn new(
+        mode: Mode,
+        scene: &Scene,
+        gpu: Option<&Gpu>,
+        seed: u64,
+        goal: &str,
+    ) -> Result<Self> {
+        let vocabulary = Vocabulary::builtin()?;
+        Ok(match mode {
+            Mode::Full => Self::Full(Box::new(FullSensing::new(scene, gpu, seed, vocabulary)?)),
+            Mode::Lite => Self::Lite(Box::new(LiteSensing::new(scene, seed, vocabulary, goal))),
+        })
+    }
+
+    /// Runs both robots' detector stage from their camera `poses`; `verify[i]` asks robot
+    /// i's verifier about a point, `read_range_m[i]` is how far robot i's belief reads
+    /// depth outside its boxes (lite depth leaves farther returns out; full depth is the
+    /// sensor's to its own range).
+    pub fn sense(
+        &mut self,
+        world: &World,
+        poses: [CameraPose; 2],
+        goal: &str,
+        verify: [Option<Vec3>; 2],
+        read_range_m: [f32; 2],
+    ) -> Result<[Sensed; 2]> {
+        match self {
+            Self::Full(full) => full.sense(poses, goal, verify),
+            Self::Lite(lite) => {
+                let uav = lite.sense_one(0, world, &poses[0], goal, verify[0], read_range_m[0]);
+                let ugv = lite.sense_one(1, world, &poses[1], goal, verify[1], read_range_m[1]);
+                Ok([uav, ugv])
+            }
+        }
+    }
+
+    /// Full or lite.
+    pub fn mode(&self) -> Mode {
+        match self {
+            Self::Full(_) => Mode::Full,
+            Self::Lite(_) => Mode::Lite,
+        }
+    }
+
+    /// The last rendered frames (full mode), for the console and recorder.
+    pub fn last_frames(&self) -> &[Frame] {
+        match self {
+            Self::Full(full) => &full.last,
+            Self::Lite(_) => &[],
+        }
+    }
+}
+
+impl FullSensing {
+    fn new(scene: &Scene, gpu: Option<&Gpu>, seed: u64, vocabulary: Vocabulary) -> Result<Self> {
+        let rng = |name: &str| Rng::new(seed, name);
+        let owned;
+        let gpu = match gpu {
+            Some(g) => g,
+            None => {
+                owned = Gpu::headless()?;
+                &owned
+            }
+        };
+        let renderer = Renderer::new(&gpu.device, &gpu.queue, scene, RenderConfig::default())?;
+        let classes = ClassMap::from_scene(scene);
+        let det = |n: &str| RenderedDetector::new(classes.clone(), vocabulary.clone(), rng(n));
+        let ver = |n: &str| {
+            CalibratedVerifier::new(
+                classes.clone(),
+                vocabulary.clone(),
+                VerifierRates::default(),
+                rng(n),
+            )
+        };
+        Ok(Self {
+            renderer,
+            detectors: [det("detector/uav"), det("detector/ugv")],
+            verifiers: [ver("verifier/uav"), ver("verifier/ugv")],
+            noise: DepthNoise::default(),
+            frames: 0,
+            last: Vec::new(),
+        })
+    }
+
+    fn sense(
+        &mut self,
+        poses: [CameraPose; 2],
+        goal: &str,
+        verify: [Option<Vec3>; 2],
+    ) -> Result<[Sensed; 2]> {
+        let rendered = self.renderer.render(&poses)?;
+        let mut out = Vec::with_capacity(2);
+        for (i, frame) in rendered.iter().enumerate() {
+            self.frames += 1;
+            let detections = self.detectors[i].detect(frame, goal);
+            let depth = sense(frame, &self.noise, self.frames);
+            let verdict = verify[i].map(|p| self.verifiers[i].verify(frame, p, goal));
+            out.push(Sensed {
+                detections,
+                depth,
+                verdict,
+            });
+        }
+        self.last = rendered;
+        let b = out.pop();
+        let a = out.pop();
+        match (a, b) {
+            (Some(a), Some(b)) => Ok([a, b]),
+            _ => Err(EngineError::Gpu("renderer returned too few frames".into())),
+        }
+    }
+}
+
+impl LiteSensing {
+    fn new(scene: &Scene, seed: u64, vocabulary: Vocabulary, goal: &str) -> Self {
+        let rng = |name: &str| Rng::new(seed, name);
+        let catalog = LiteCatalog::new(scene, &vocabulary);
+        let det = |n: &str| LiteDetector::new(catalog.clone(), vocabulary.clone(), rng(n));
+        Self {
+            detectors: [det("lite/uav"), det("lite/ugv")],
+            verifier: LiteVerifier::new(scene, &vocabulary, goal, rng("lite/verifier")),
+            intrinsics: Intrinsics::PAPER,
+            depth: Default::default(),
+        }
+    }
+
+    /// Robot `i`'s detections, depth and verdict from `pose`.
+    fn sense_one(
+        &mut self,
+        i: usize,
+        world: &World,
+        pose: &CameraPose,
+        goal: &str,
+        verify: Option<Vec3>,
+        read_range_m: f32,
+    ) -> Sensed {
+        let k = self.intrinsics;
+        let detections = self.detectors[i].detect(world, pose, &k, goal);
+        let depth = lite_depth(
+            world,
+            pose,
+            &k,
+            read_range_m,
+            &detections,
+            &mut self.depth[i],
+        );
+        let verdict = verify.map(|p| self.verifier.verify(world, pose, &k, p));
+        Sensed {
+            detections,
+            depth,
+            verdict,
+        }
+    }
+}

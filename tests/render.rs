@@ -273,3 +273,31 @@ fn culling_changes_cost_not_pixels() {
     assert_eq!(a.ids, b.ids);
     assert_eq!(a.depth_m, b.depth_m);
 }
+
+/// Several cameras in one call each get their own targets and read-back: every frame is
+/// the one that camera gives alone, in pose order, and the stats sum over the cameras.
+#[test]
+fn one_call_for_two_cameras_gives_each_its_own_frame() {
+    let gpu = gpu();
+    let scene = Scene::generate(Tier::Forest, 3).unwrap();
+    let s = scene.spawn.ugv_m;
+    let ground = scene.terrain.height_at(s);
+    let low = CameraPose::from_yaw_decline(s.extend(ground + 0.7), scene.spawn.heading_rad, 0.1);
+    let high = CameraPose::from_yaw_decline(s.extend(ground + 25.0), 0.5, 0.9);
+    let mut both = Renderer::new(&gpu.device, &gpu.queue, &scene, RenderConfig::default()).unwrap();
+    let frames = both.render(&[low, high]).unwrap();
+    let together = both.stats();
+    let mut alone =
+        Renderer::new(&gpu.device, &gpu.queue, &scene, RenderConfig::default()).unwrap();
+    let mut drawn = 0;
+    for (frame, pose) in frames.iter().zip([low, high]) {
+        let single = alone.render(&[pose]).unwrap().remove(0);
+        drawn += alone.stats().instances_drawn;
+        assert_eq!(frame.pose, pose);
+        assert_eq!(frame.ids, single.ids);
+        assert_eq!(frame.depth_m, single.depth_m);
+        assert_eq!(frame.colour_rgba8, single.colour_rgba8);
+    }
+    assert_ne!(frames[0].ids, frames[1].ids);
+    assert_eq!(together.instances_drawn, drawn);
+}

@@ -291,7 +291,8 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
 }
 
 /// The Lite table's digest of every episode's event log is the same on one thread and on
-/// three (an episode is a pure function of its inputs, whoever runs it, in any order).
+/// three (an episode is a pure function of its inputs, whoever runs it, in any order). The
+/// engine's `eval::table` tests check the same on the runs themselves; this one, the CLI.
 #[test]
 fn the_lite_table_digest_does_not_depend_on_the_thread_count() {
     let digest = |threads: &str| {

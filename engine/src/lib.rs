@@ -10,6 +10,7 @@
 //! names carry frames and units (`world_from_camera`, `range_m`, `dt_s`).
 
 pub mod draw;
+pub mod eval;
 pub mod mission;
 pub mod perception;
 pub mod render;

@@ -1,0 +1,15 @@
+//! Evaluation: many lite episodes over worker threads, with results that do not depend on
+//! the thread count (an episode is a pure function of its scene and config, and results
+//! are put back in input order before anything is summed or hashed).
+//!
+//! [`table::LiteTable`] is the paper's Lite table workload (tiers x seeds x methods, each
+//! (tier, seed) site built once and shared by its methods) and its [`table::Table`] of
+//! runs and event-log digest; [`episodes::lite_episodes`] runs one method's seeds on one
+//! tier. Both take their work from one queue over the workers (`pool`).
+
+pub mod episodes;
+mod pool;
+pub mod table;
+
+pub use episodes::{lite_episodes, Episodes};
+pub use table::{table_digest, Cell, LiteTable, Run, Table, PAPER_TIERS};

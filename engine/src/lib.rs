@@ -11,6 +11,7 @@
 
 pub mod draw;
 pub mod error;
+pub mod eval;
 pub mod mission;
 pub mod perception;
 pub mod render;

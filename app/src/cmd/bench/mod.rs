@@ -1,0 +1,44 @@
+//! `heroic bench`: speed tables (never asserted in tests: these machines are noisy). One
+//! file per benchmark; each parses its arguments, calls the engine and prints.
+
+mod console;
+mod mission;
+mod perception;
+mod render;
+
+use anyhow::Result;
+use clap::{Args, Subcommand};
+
+use super::render::start_poses;
+
+/// Arguments of `heroic bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// What to measure.
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+/// Benchmarks.
+#[derive(Debug, Subcommand)]
+pub enum BenchWhat {
+    /// Frames per second with read-back, per tier's densest seed, one and two cameras.
+    Render(render::RenderBench),
+    /// Detector milliseconds per frame and belief cell updates per second.
+    Perception(perception::PerceptionBench),
+    /// Full-mode real-time factor and lite-mode episodes per second, per tier.
+    Mission(mission::MissionBench),
+    /// The console's frame times at 1280x800 against an empty eframe window (needs a
+    /// display: run it under `xvfb-run -s "-screen 0 1280x800x24"` on a machine without one).
+    Console(console::ConsoleBench),
+}
+
+/// Runs a benchmark.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    match &args.what {
+        BenchWhat::Render(r) => render::run(r),
+        BenchWhat::Perception(p) => perception::run(p),
+        BenchWhat::Mission(m) => mission::run(m),
+        BenchWhat::Console(c) => console::run(c),
+    }
+}

@@ -1,8 +1,9 @@
-//! Every number the paper fixes, in one place (DESIGN.md, "Numbers from the paper").
+//! Every number the paper fixes, in one place.
 //!
 //! Each constant cites the paper's section. Numbers the paper leaves open (robot speeds,
-//! disk radii, cell sizes, frame rates) live beside the code that chooses them and are
-//! documented in ARCHITECTURE.md.
+//! disk radii, cell sizes, frame rates, the agent's rules beyond the paper) live beside the
+//! code that chooses them. `docs/NUMBERS.md` lists both kinds, with units and reasons, in
+//! tables that `tests/numbers.rs` checks against the code.
 
 // --- Sec. "The Scale Law" -------------------------------------------------------------
 

@@ -8,8 +8,9 @@ use glam::{Vec2, Vec3};
 use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
-use super::ugv::wrap_angle;
-use super::{GroundMemo, Mover, World};
+use super::mover::Mover;
+use super::{wrap_angle, GroundMemo};
+use crate::world::World;
 
 /// The UAV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,7 +62,7 @@ pub struct Uav {
     pub yaw_rad: f32,
     /// Gimbal pitch below the horizon, radians (pi/2 = nadir).
     pub gimbal_decline_rad: f32,
-    mover: Mover,
+    pub(super) mover: Mover,
     ground: GroundMemo,
 }
 
@@ -153,33 +154,5 @@ impl Uav {
             commanded_m: desired.length(),
             moved_m: moved.length(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::Tier;
-
-    #[test]
-    fn skipping_the_controller_far_from_objects_changes_nothing() {
-        let (scene, world) = super::super::test_world(Tier::Standard, 0);
-        let uav = Uav::new(&world, Vec2::ZERO, 0.0, UavParams::default());
-        let (skipped, asked) = super::super::check_controller_skip(
-            &world,
-            &scene,
-            &uav.mover,
-            &super::super::SkipProbe {
-                half_extent_m: Vec3::splat(uav.params.radius_m),
-                lift_m: (0.5, 8.0),
-                max_step_m: uav.params.max_speed_mps * 0.1,
-                samples: 3000,
-            },
-        );
-        // Both branches are exercised: bodies beside walls and stems and bodies clear of them.
-        assert!(
-            skipped > 300 && asked > 300,
-            "skipped {skipped}, asked {asked}"
-        );
     }
 }

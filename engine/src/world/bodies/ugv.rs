@@ -11,7 +11,9 @@ use glam::{Vec2, Vec3};
 use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
-use super::{GroundMemo, Mover, World};
+use super::mover::Mover;
+use super::{wrap_angle, GroundMemo};
+use crate::world::World;
 
 /// The UGV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,7 +69,7 @@ pub struct DriveReport {
 
 /// The foot's height above the terrain while standing on it (the controller's skin on
 /// objects), metres.
-const GROUND_CLEARANCE_M: f32 = 0.02;
+pub(super) const GROUND_CLEARANCE_M: f32 = 0.02;
 
 /// Objects closer below the foot than this are stepped down onto, metres.
 const SNAP_M: f32 = 0.35;
@@ -88,7 +90,7 @@ pub struct Ugv {
     pub stall_time_s: f32,
     /// Whether the last step ended on the ground.
     pub grounded: bool,
-    mover: Mover,
+    pub(super) mover: Mover,
     ground: GroundMemo,
 }
 
@@ -126,11 +128,6 @@ impl Ugv {
     /// Planar position, metres.
     pub fn position_xy(&self) -> Vec2 {
         self.position_m.truncate()
-    }
-
-    /// The camera's position, world frame, metres.
-    pub fn camera_position_m(&self) -> Vec3 {
-        self.position_m + Vec3::Z * self.params.camera_height_m
     }
 
     fn centre_offset(&self) -> Vec3 {
@@ -222,48 +219,5 @@ impl Ugv {
         let dt = dt_s.max(1e-6);
         let speed = speed_mps.min(self.params.max_speed_mps).min(dist / dt);
         self.drive(world, to.normalize_or_zero() * speed, dt_s)
-    }
-}
-
-/// Wraps an angle to (-pi, pi].
-pub(crate) fn wrap_angle(a: f32) -> f32 {
-    let t = std::f32::consts::TAU;
-    let mut x = a % t;
-    if x > std::f32::consts::PI {
-        x -= t;
-    } else if x <= -std::f32::consts::PI {
-        x += t;
-    }
-    x
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::Tier;
-
-    #[test]
-    fn skipping_the_controller_far_from_objects_changes_nothing() {
-        let (scene, world) = super::super::test_world(Tier::Disaster, 0);
-        let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
-        let r = ugv.params.radius_m;
-        let half = Vec3::new(r, r, r + ugv.params.half_segment_m);
-        assert_eq!(ugv.mover.half_extent_m, half, "the capsule's bounds");
-        let (skipped, asked) = super::super::check_controller_skip(
-            &world,
-            &scene,
-            &ugv.mover,
-            &super::super::SkipProbe {
-                half_extent_m: half,
-                lift_m: (GROUND_CLEARANCE_M, GROUND_CLEARANCE_M),
-                max_step_m: 0.15,
-                samples: 3000,
-            },
-        );
-        // Both branches are exercised: bodies beside rubble and bodies clear of it.
-        assert!(
-            skipped > 300 && asked > 300,
-            "skipped {skipped}, asked {asked}"
-        );
     }
 }

@@ -51,23 +51,14 @@ enum Footprint {
 fn footprint(part: &Part) -> Footprint {
     let axis_z = Mat3::from_quat(part.rotation).z_axis;
     let upright = axis_z.z.abs() > 0.95;
-    let half = match part.shape {
+    match part.shape {
         Shape::Sphere { radius_m } => return Footprint::Circle(part.centre_m.truncate(), radius_m),
-        Shape::Cylinder {
-            radius_m,
-            half_height_m,
+        Shape::Cylinder { radius_m, .. } | Shape::Cone { radius_m, .. } if upright => {
+            return Footprint::Circle(part.centre_m.truncate(), radius_m);
         }
-        | Shape::Cone {
-            radius_m,
-            half_height_m,
-        } => {
-            if upright {
-                return Footprint::Circle(part.centre_m.truncate(), radius_m);
-            }
-            Vec3::new(radius_m, radius_m, half_height_m)
-        }
-        Shape::Cuboid { half_extents_m } => half_extents_m,
-    };
+        _ => {}
+    }
+    let half = part.shape.half_extents_m();
     let m = Mat3::from_quat(part.rotation);
     let mut corners = Vec::with_capacity(8);
     for sx in [-1.0, 1.0] {

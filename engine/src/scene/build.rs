@@ -72,53 +72,39 @@ impl Frame {
         half_height: f32,
         material: Material,
     ) -> Part {
-        self.part(
-            Shape::Cylinder {
-                radius_m: radius,
-                half_height_m: half_height,
-            },
-            centre,
-            Quat::IDENTITY,
-            material,
-        )
+        self.cylinder_rot(centre, radius, half_height, Quat::IDENTITY, material)
     }
 
-    /// A cylinder lying along the frame's x axis.
-    pub fn cylinder_x(
+    /// A cylinder lying along the frame's x or y axis.
+    pub fn cylinder_along(
         &self,
+        axis: Along,
         centre: Vec3,
         radius: f32,
         half_length: f32,
         material: Material,
     ) -> Part {
-        self.part(
-            Shape::Cylinder {
-                radius_m: radius,
-                half_height_m: half_length,
-            },
-            centre,
-            Quat::from_rotation_y(FRAC_PI_2),
-            material,
-        )
+        let local_rot = match axis {
+            Along::X => Quat::from_rotation_y(FRAC_PI_2),
+            Along::Y => Quat::from_rotation_x(FRAC_PI_2),
+        };
+        self.cylinder_rot(centre, radius, half_length, local_rot, material)
     }
 
-    /// A cylinder lying along the frame's y axis.
-    pub fn cylinder_y(
+    /// A cylinder whose axis, local z, is turned by `local_rot` in the frame.
+    fn cylinder_rot(
         &self,
         centre: Vec3,
         radius: f32,
-        half_length: f32,
+        half_height: f32,
+        local_rot: Quat,
         material: Material,
     ) -> Part {
-        self.part(
-            Shape::Cylinder {
-                radius_m: radius,
-                half_height_m: half_length,
-            },
-            centre,
-            Quat::from_rotation_x(FRAC_PI_2),
-            material,
-        )
+        let shape = Shape::Cylinder {
+            radius_m: radius,
+            half_height_m: half_height,
+        };
+        self.part(shape, centre, local_rot, material)
     }
 
     /// An upright cone, apex up.
@@ -143,6 +129,15 @@ impl Frame {
             material,
         )
     }
+}
+
+/// A frame axis a lying cylinder runs along ([`Frame::cylinder_along`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Along {
+    /// The frame's x axis.
+    X,
+    /// The frame's y axis.
+    Y,
 }
 
 /// A hole in a wall: centred `offset_m` along the wall, from `bottom_m` to `top_m`.

@@ -5,7 +5,7 @@
 
 use glam::{Quat, Vec2, Vec3};
 
-use super::build::{gable_roof, slab, wall, Builder, Frame, Opening, FOUNDATION_SINK_M};
+use super::build::{gable_roof, slab, wall, Along, Builder, Frame, Opening, FOUNDATION_SINK_M};
 use super::{EntityKind, Material, Part};
 
 /// A template: parts and size in a frame.
@@ -71,7 +71,13 @@ pub(crate) fn statue(f: &Frame) -> (Vec3, Vec<Part>) {
 pub(crate) fn scarecrow(f: &Frame) -> (Vec3, Vec<Part>) {
     let parts = vec![
         f.cylinder(Vec3::new(0.0, 0.0, 0.9), 0.05, 0.9, Material::Wood),
-        f.cylinder_y(Vec3::new(0.0, 0.0, 1.35), 0.04, 0.6, Material::Wood),
+        f.cylinder_along(
+            Along::Y,
+            Vec3::new(0.0, 0.0, 1.35),
+            0.04,
+            0.6,
+            Material::Wood,
+        ),
         f.cuboid(
             Vec3::new(0.0, 0.0, 1.15),
             Vec3::new(0.12, 0.22, 0.3),
@@ -148,7 +154,13 @@ pub(crate) fn picnic_table(f: &Frame) -> (Vec3, Vec<Part>) {
 pub(crate) fn log(f: &Frame) -> (Vec3, Vec<Part>) {
     (
         Vec3::new(4.0, 0.5, 0.5),
-        vec![f.cylinder_x(Vec3::new(0.0, 0.0, 0.25), 0.25, 2.0, Material::Bark)],
+        vec![f.cylinder_along(
+            Along::X,
+            Vec3::new(0.0, 0.0, 0.25),
+            0.25,
+            2.0,
+            Material::Bark,
+        )],
     )
 }
 
@@ -192,7 +204,7 @@ pub(crate) fn rock(f: &Frame) -> (Vec3, Vec<Part>) {
 pub(crate) fn woodpile(f: &Frame) -> (Vec3, Vec<Part>) {
     let parts = [(-0.3, 0.2), (0.3, 0.2), (0.0, 0.55)]
         .into_iter()
-        .map(|(y, z)| f.cylinder_x(Vec3::new(0.0, y, z), 0.2, 1.0, Material::Bark))
+        .map(|(y, z)| f.cylinder_along(Along::X, Vec3::new(0.0, y, z), 0.2, 1.0, Material::Bark))
         .collect();
     (Vec3::new(2.0, 1.0, 0.75), parts)
 }
@@ -201,7 +213,13 @@ pub(crate) fn woodpile(f: &Frame) -> (Vec3, Vec<Part>) {
 pub(crate) fn hay_bale(f: &Frame) -> (Vec3, Vec<Part>) {
     (
         Vec3::new(1.2, 1.4, 1.4),
-        vec![f.cylinder_x(Vec3::new(0.0, 0.0, 0.7), 0.7, 0.6, Material::Straw)],
+        vec![f.cylinder_along(
+            Along::X,
+            Vec3::new(0.0, 0.0, 0.7),
+            0.7,
+            0.6,
+            Material::Straw,
+        )],
     )
 }
 
@@ -233,7 +251,8 @@ fn wheels(f: &Frame, xs: &[f32], half_track: f32, radius: f32) -> Vec<Part> {
     xs.iter()
         .flat_map(|x| {
             [-1.0_f32, 1.0].map(|s| {
-                f.cylinder_y(
+                f.cylinder_along(
+                    Along::Y,
                     Vec3::new(*x, s * half_track, radius),
                     radius,
                     0.12,
@@ -310,8 +329,20 @@ pub(crate) fn tractor(f: &Frame) -> (Vec3, Vec<Part>) {
             Material::Paint,
         ),
     ];
-    parts.push(f.cylinder_y(Vec3::new(-0.8, 1.0, 0.8), 0.8, 0.25, Material::Metal));
-    parts.push(f.cylinder_y(Vec3::new(-0.8, -1.0, 0.8), 0.8, 0.25, Material::Metal));
+    parts.push(f.cylinder_along(
+        Along::Y,
+        Vec3::new(-0.8, 1.0, 0.8),
+        0.8,
+        0.25,
+        Material::Metal,
+    ));
+    parts.push(f.cylinder_along(
+        Along::Y,
+        Vec3::new(-0.8, -1.0, 0.8),
+        0.8,
+        0.25,
+        Material::Metal,
+    ));
     parts.extend(wheels(f, &[1.4], 0.9, 0.45));
     (Vec3::new(3.6, 2.5, 2.8), parts)
 }

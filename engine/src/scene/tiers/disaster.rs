@@ -3,7 +3,10 @@
 use glam::{Quat, Vec2, Vec3};
 use serde::Deserialize;
 
-use super::{broadleaf_tree, check, check_n, choose_spawn, count, occluded_victim, scatter, start};
+use super::{
+    check, check_n, choose_spawn, count, occluded_victim, outside_rubble, scatter_some,
+    scattered_trees, start,
+};
 use crate::error::Result;
 use crate::scene::build::{slab, wall, Builder, Frame, Opening};
 use crate::scene::objects::rubble_pile;
@@ -220,28 +223,11 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     b.occupy(house_at, 0.75 * size);
     let spawn = choose_spawn(&mut b, preset, victim_at);
 
-    for _ in 0..count(&mut b, p.outside_rubble) {
-        if let Some(at) = b.free_spot_in_disk(0.95, 3.0) {
-            let r = b.rng.range(1.5, 3.0);
-            let n = b.rng.range_usize(10, 22);
-            rubble_pile(&mut b, at, r, 1.4, n);
-        }
-    }
-    let n = count(&mut b, p.vehicles);
-    scatter(&mut b, &["car", "van"], n, EntityKind::Prop, 0.95);
-    let n = count(&mut b, p.clutter);
-    scatter(
-        &mut b,
-        &["mannequin", "signpost", "barrel", "traffic cone"],
-        n,
-        EntityKind::Clutter,
-        0.95,
-    );
-    for _ in 0..count(&mut b, p.trees) {
-        if let Some(at) = b.free_spot_in_disk(1.0, 1.5) {
-            broadleaf_tree(&mut b, at, [6.0, 12.0]);
-        }
-    }
+    outside_rubble(&mut b, p.outside_rubble);
+    scatter_some(&mut b, &["car", "van"], p.vehicles, EntityKind::Prop, 0.95);
+    let clutter = ["mannequin", "signpost", "barrel", "traffic cone"];
+    scatter_some(&mut b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
+    scattered_trees(&mut b, p.trees, 1.5, [6.0, 12.0]);
 
     let mission = if b.rng.chance(p.explicit_visibility_chance) {
         let pct = ((nu * 100.0 / 5.0).round() * 5.0) as u32;

@@ -6,7 +6,9 @@ use std::f32::consts::FRAC_PI_2;
 use glam::{Vec2, Vec3};
 use serde::Deserialize;
 
-use super::{broadleaf_tree, check_n, choose_spawn, count, scatter, start};
+use super::{
+    check_n, choose_spawn, count, place_random_yaw, scatter, scatter_some, scattered_trees, start,
+};
 use crate::error::Result;
 use crate::scene::build::{gable_roof, slab, Builder, Frame, Opening};
 use crate::scene::objects::{self, box_walls, place};
@@ -318,13 +320,11 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     let spawn = choose_spawn(&mut b, preset, victim_at);
     for _ in 0..count(&mut b, p.hay_bales) {
         if let Some(q) = b.free_spot(barn_at, 10.0, 18.0, 1.5) {
-            let yaw = b.rng.angle();
-            place(
+            place_random_yaw(
                 &mut b,
                 "hay bale",
                 EntityKind::Prop,
                 q,
-                yaw,
                 1.5,
                 objects::hay_bale,
             );
@@ -334,19 +334,9 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         place(&mut b, "silo", EntityKind::Prop, q, 0.0, 3.5, objects::silo);
     }
     scatter(&mut b, &["tractor"], 1, EntityKind::Prop, 0.9);
-    let n = count(&mut b, p.clutter);
-    scatter(
-        &mut b,
-        &["scarecrow", "signpost", "barrel", "woodpile"],
-        n,
-        EntityKind::Clutter,
-        0.95,
-    );
-    for _ in 0..count(&mut b, p.trees) {
-        if let Some(q) = b.free_spot_in_disk(1.0, 2.0) {
-            broadleaf_tree(&mut b, q, [6.0, 13.0]);
-        }
-    }
+    let clutter = ["scarecrow", "signpost", "barrel", "woodpile"];
+    scatter_some(&mut b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
+    scattered_trees(&mut b, p.trees, 2.0, [6.0, 13.0]);
 
     let truth = GroundTruth {
         target_ids: vec![victim],

@@ -4,19 +4,18 @@
 use glam::{Vec2, Vec3};
 use serde::Deserialize;
 
-use super::{check, check_n, choose_spawn, conifer_stand, count, scatter, start};
+use super::{
+    check, check_n, choose_spawn, place_random_yaw, place_target, scatter_some, start, Canopy,
+};
 use crate::error::Result;
-use crate::scene::objects::{self, place};
+use crate::scene::objects;
 use crate::scene::{EntityKind, GroundTruth, Material, Preset, Scene, Tier};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Params {
-    stems_per_ha: [f32; 2],
-    canopy_top_m: [f32; 2],
-    stem_radius_m: [f32; 2],
-    crown_radius_m: [f32; 2],
-    margin_m: f32,
+    #[serde(flatten)]
+    canopy: Canopy,
     trail_length_m: [f32; 2],
     trail_width_m: f32,
     /// Distance of the person from the trail's end, metres.
@@ -39,10 +38,7 @@ fn distance_to_polyline(points: &[Vec2], p: Vec2) -> f32 {
 
 pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     let p: Params = preset.tier_params()?;
-    check(preset, "stems_per_ha", p.stems_per_ha, 0.0, 2000.0)?;
-    check(preset, "canopy_top_m", p.canopy_top_m, 5.0, 60.0)?;
-    check(preset, "stem_radius_m", p.stem_radius_m, 0.05, 1.5)?;
-    check(preset, "crown_radius_m", p.crown_radius_m, 0.5, 10.0)?;
+    p.canopy.check(preset)?;
     check(preset, "trail_length_m", p.trail_length_m, 5.0, 500.0)?;
     check_n(preset, "props", p.props, 200)?;
     let mut b = start(preset, seed);
@@ -95,60 +91,29 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         trail_parts,
     );
 
-    let yaw = b.rng.angle();
-    let person = place(
-        &mut b,
-        "person",
-        EntityKind::Target,
-        person_at,
-        yaw,
-        1.5,
-        objects::person,
-    );
-    if let Some(e) = b.entities.last_mut() {
-        e.visible_fraction = Some(1.0);
-    }
+    let person = place_target(&mut b, "person", person_at, 1.5, objects::person);
     // Breadcrumbs back along the trail: the backpack near its end, the notebook further.
     let along = |k_from_end: usize| points[points.len().saturating_sub(1 + k_from_end)];
     let backpack_at = along(b.rng.range_usize(2, 4)) + dir.perp() * b.rng.range(-0.8, 0.8);
-    let yaw = b.rng.angle();
-    place(
-        &mut b,
-        "backpack",
-        EntityKind::Cue,
-        backpack_at,
-        yaw,
-        0.6,
-        objects::backpack,
-    );
+    let cue = EntityKind::Cue;
+    place_random_yaw(&mut b, "backpack", cue, backpack_at, 0.6, objects::backpack);
     let notebook_at = along(b.rng.range_usize(5, 8)) + dir.perp() * b.rng.range(-0.8, 0.8);
-    let yaw = b.rng.angle();
-    place(
-        &mut b,
-        "notebook",
-        EntityKind::Cue,
-        notebook_at,
-        yaw,
-        0.5,
-        objects::notebook,
-    );
+    place_random_yaw(&mut b, "notebook", cue, notebook_at, 0.5, objects::notebook);
 
     let spawn = choose_spawn(&mut b, preset, person_at);
-    let n = count(&mut b, p.props);
-    scatter(&mut b, &["log", "stump", "rock"], n, EntityKind::Prop, 1.0);
+    scatter_some(
+        &mut b,
+        &["log", "stump", "rock"],
+        p.props,
+        EntityKind::Prop,
+        1.0,
+    );
 
-    let density = b.rng.range(p.stems_per_ha[0], p.stems_per_ha[1]);
     let corridor = 0.5 * p.trail_width_m + 0.8;
     let trail_points = points.clone();
-    let stems = conifer_stand(
-        &mut b,
-        density,
-        p.margin_m,
-        p.canopy_top_m,
-        p.stem_radius_m,
-        p.crown_radius_m,
-        &|q| distance_to_polyline(&trail_points, q) < corridor,
-    );
+    let (density, stems) = p.canopy.plant(&mut b, &|q| {
+        distance_to_polyline(&trail_points, q) < corridor
+    });
     let truth = GroundTruth {
         target_ids: vec![person],
         primary_id: person,

@@ -9,9 +9,10 @@ mod standard;
 mod warehouse;
 
 use glam::{Quat, Vec2, Vec3};
+use serde::Deserialize;
 
 use super::build::{Builder, Frame, FOUNDATION_SINK_M};
-use super::objects::{self, place, Template};
+use super::objects::{self, place, rubble_pile, Template};
 use super::preset::{check_count, check_range, Preset};
 use super::{EntityKind, Material, Part, Scene, SearchDisk, Spawn, Terrain, Tier};
 use crate::error::Result;
@@ -142,10 +143,15 @@ fn scatter(b: &mut Builder, labels: &[&str], count: usize, kind: EntityKind, fra
         };
         let c = clearance(label);
         if let Some(p) = b.free_spot_in_disk(frac, c) {
-            let yaw = b.rng.angle();
-            place(b, label, kind, p, yaw, c, t);
+            place_random_yaw(b, label, kind, p, c, t);
         }
     }
+}
+
+/// [`scatter`]s a count of objects drawn from the inclusive range `r`.
+fn scatter_some(b: &mut Builder, labels: &[&str], r: [usize; 2], kind: EntityKind, frac: f32) {
+    let n = count(b, r);
+    scatter(b, labels, n, kind, frac);
 }
 
 /// A count drawn from an inclusive `[lo, hi]` range.
@@ -153,19 +159,92 @@ fn count(b: &mut Builder, r: [usize; 2]) -> usize {
     b.rng.range_usize(r[0], r[1])
 }
 
-/// A conifer stand over the disk (plus `margin_m`) at `stems_per_ha`, keeping clear of
-/// earlier placements and of `keep_clear` (a predicate on planar points).
-#[allow(clippy::too_many_arguments)]
+/// [`place`]s an object at `p` under a random heading; returns its id.
+fn place_random_yaw(
+    b: &mut Builder,
+    label: &str,
+    kind: EntityKind,
+    p: Vec2,
+    clearance: f32,
+    template: Template,
+) -> u32 {
+    let yaw = b.rng.angle();
+    place(b, label, kind, p, yaw, clearance, template)
+}
+
+/// A target in the open: placed at `p` under a random heading, fully visible; returns
+/// its id.
+fn place_target(b: &mut Builder, label: &str, p: Vec2, clearance: f32, template: Template) -> u32 {
+    let id = place_random_yaw(b, label, EntityKind::Target, p, clearance, template);
+    if let Some(e) = b.entities.last_mut() {
+        e.visible_fraction = Some(1.0);
+    }
+    id
+}
+
+/// Piles of rubble scattered over the disk, as many as drawn from the inclusive range
+/// `piles` (a pile that finds no free spot is left out).
+fn outside_rubble(b: &mut Builder, piles: [usize; 2]) {
+    for _ in 0..count(b, piles) {
+        if let Some(at) = b.free_spot_in_disk(0.95, 3.0) {
+            let radius = b.rng.range(1.5, 3.0);
+            let n = b.rng.range_usize(10, 22);
+            rubble_pile(b, at, radius, 1.4, n);
+        }
+    }
+}
+
+/// Broadleaf trees `height` tall scattered over the disk, each `clearance_m` from
+/// earlier placements, as many as drawn from the inclusive range `r`.
+fn scattered_trees(b: &mut Builder, r: [usize; 2], clearance_m: f32, height: [f32; 2]) {
+    for _ in 0..count(b, r) {
+        if let Some(at) = b.free_spot_in_disk(1.0, clearance_m) {
+            broadleaf_tree(b, at, height);
+        }
+    }
+}
+
+/// A conifer canopy's ranges, as the forest and hiker presets give them in `[params]`.
+#[derive(Debug, Deserialize)]
+struct Canopy {
+    /// Stem density, drawn per seed between sparse and dense, stems per hectare.
+    stems_per_ha: [f32; 2],
+    /// Height of the crowns' tops, metres.
+    canopy_top_m: [f32; 2],
+    /// Stem radius, metres.
+    stem_radius_m: [f32; 2],
+    /// Crown radius, metres.
+    crown_radius_m: [f32; 2],
+    /// How far beyond the disk the stand reaches, metres.
+    margin_m: f32,
+}
+
+impl Canopy {
+    /// Validates the ranges, naming the preset file.
+    fn check(&self, preset: &Preset) -> Result<()> {
+        check(preset, "stems_per_ha", self.stems_per_ha, 0.0, 2000.0)?;
+        check(preset, "canopy_top_m", self.canopy_top_m, 5.0, 60.0)?;
+        check(preset, "stem_radius_m", self.stem_radius_m, 0.05, 1.5)?;
+        check(preset, "crown_radius_m", self.crown_radius_m, 0.5, 10.0)
+    }
+
+    /// Draws the stand's density and plants it ([`conifer_stand`]), keeping clear of
+    /// `keep_clear`: the density, stems per hectare, and how many stems stand.
+    fn plant(&self, b: &mut Builder, keep_clear: &dyn Fn(Vec2) -> bool) -> (f32, usize) {
+        let density = b.rng.range(self.stems_per_ha[0], self.stems_per_ha[1]);
+        (density, conifer_stand(b, self, density, keep_clear))
+    }
+}
+
+/// A conifer stand of `canopy` over the disk (plus its margin) at `stems_per_ha`, keeping
+/// clear of earlier placements and of `keep_clear` (a predicate on planar points).
 fn conifer_stand(
     b: &mut Builder,
+    canopy: &Canopy,
     stems_per_ha: f32,
-    margin_m: f32,
-    canopy_top_m: [f32; 2],
-    stem_radius_m: [f32; 2],
-    crown_radius_m: [f32; 2],
     keep_clear: &dyn Fn(Vec2) -> bool,
 ) -> usize {
-    let radius = b.disk.radius_m + margin_m;
+    let radius = b.disk.radius_m + canopy.margin_m;
     let area_ha = std::f32::consts::PI * radius * radius / 10_000.0;
     let target = (stems_per_ha * area_ha).round() as usize;
     let mut placed = 0;
@@ -176,9 +255,13 @@ fn conifer_stand(
         if keep_clear(p) || !b.is_free(p, 0.9) {
             continue;
         }
-        let h = b.rng.range(canopy_top_m[0], canopy_top_m[1]);
-        let stem = b.rng.range(stem_radius_m[0], stem_radius_m[1]);
-        let crown = b.rng.range(crown_radius_m[0], crown_radius_m[1]);
+        let h = b.rng.range(canopy.canopy_top_m[0], canopy.canopy_top_m[1]);
+        let stem = b
+            .rng
+            .range(canopy.stem_radius_m[0], canopy.stem_radius_m[1]);
+        let crown = b
+            .rng
+            .range(canopy.crown_radius_m[0], canopy.crown_radius_m[1]);
         let yaw = b.rng.angle();
         let frame = b.frame(p, yaw);
         let (size, parts) = objects::conifer(&frame, h, stem, crown);
@@ -267,4 +350,34 @@ fn check_n(preset: &Preset, field: &str, r: [usize; 2], max: usize) -> Result<()
         r,
         max,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    const FOREST: &str = include_str!("../../../../scenes/forest.toml");
+
+    fn generate(text: &str) -> Result<Scene> {
+        let preset = Preset::parse(text, Path::new("forest.toml"))?;
+        Scene::generate_with(&preset, 0)
+    }
+
+    /// The canopy's ranges sit flat in `[params]` beside the tier's own; a name neither
+    /// knows, or a missing one, is still an error naming it.
+    #[test]
+    fn canopy_params_are_read_flat_and_checked_by_name() {
+        assert!(generate(FOREST).is_ok());
+        let extra = FOREST.replace("props = [6, 12]", "props = [6, 12]\nstems_per_acre = 3.0");
+        let err = generate(&extra).unwrap_err().to_string();
+        assert!(err.contains("unknown field `stems_per_acre`"), "{err}");
+        let missing = FOREST.replace("canopy_top_m = [24.0, 30.0]\n", "");
+        let err = generate(&missing).unwrap_err().to_string();
+        assert!(err.contains("missing field `canopy_top_m`"), "{err}");
+        let reversed = FOREST.replace("crown_radius_m = [2.2, 3.6]", "crown_radius_m = [3.6, 2.2]");
+        let err = generate(&reversed).unwrap_err().to_string();
+        assert!(err.contains("params.crown_radius_m"), "{err}");
+    }
 }

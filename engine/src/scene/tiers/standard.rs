@@ -4,7 +4,8 @@ use glam::Vec2;
 use serde::Deserialize;
 
 use super::{
-    broadleaf_tree, check, check_n, choose_spawn, clearance, count, scatter, start, template,
+    broadleaf_tree, check, check_n, choose_spawn, clearance, count, place_target, scatter_some,
+    start, template,
 };
 use crate::error::{EngineError, Result};
 use crate::scene::objects::place;
@@ -78,16 +79,10 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     })?;
     let c = clearance(&target);
     let spot = b.free_spot_in_disk(0.8, c).unwrap_or(Vec2::ZERO);
-    let yaw = b.rng.angle();
-    let target_id = place(&mut b, &target, EntityKind::Target, spot, yaw, c, t);
-    if let Some(e) = b.entities.last_mut() {
-        e.visible_fraction = Some(1.0);
-    }
+    let target_id = place_target(&mut b, &target, spot, c, t);
     let spawn = choose_spawn(&mut b, preset, spot);
 
-    for _ in 0..count(&mut b, p.houses) {
-        scatter(&mut b, &["house"], 1, EntityKind::Prop, 0.9);
-    }
+    scatter_some(&mut b, &["house"], p.houses, EntityKind::Prop, 0.9);
     for _ in 0..count(&mut b, p.depots) {
         let Some(centre) = b.free_spot_in_disk(0.9, 8.0) else {
             break;
@@ -120,10 +115,14 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
             }
         }
     }
-    let n = count(&mut b, p.clutter);
-    scatter(&mut b, confusers(&target), n, EntityKind::Clutter, 0.95);
-    let n = count(&mut b, p.rocks);
-    scatter(&mut b, &["rock"], n, EntityKind::Prop, 1.0);
+    scatter_some(
+        &mut b,
+        confusers(&target),
+        p.clutter,
+        EntityKind::Clutter,
+        0.95,
+    );
+    scatter_some(&mut b, &["rock"], p.rocks, EntityKind::Prop, 1.0);
 
     let truth = GroundTruth {
         target_ids: vec![target_id],

@@ -5,7 +5,9 @@
 use glam::{Vec2, Vec3};
 use serde::Deserialize;
 
-use super::{check, check_n, choose_spawn, count, occluded_victim, scatter, start};
+use super::{
+    check, check_n, choose_spawn, count, occluded_victim, outside_rubble, scatter_some, start,
+};
 use crate::error::Result;
 use crate::scene::build::{slab, wall, Frame, Opening};
 use crate::scene::objects::{box_walls, place, rubble_pile};
@@ -220,29 +222,11 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         victims.push(occluded_victim(&mut b, at, nu, "person"));
     }
     let spawn = choose_spawn(&mut b, preset, centre);
-    for _ in 0..count(&mut b, p.outside_rubble) {
-        if let Some(at) = b.free_spot_in_disk(0.95, 3.0) {
-            let r = b.rng.range(1.5, 3.0);
-            let n = b.rng.range_usize(10, 22);
-            rubble_pile(&mut b, at, r, 1.4, n);
-        }
-    }
-    let n = count(&mut b, p.vehicles);
-    scatter(
-        &mut b,
-        &["truck", "van", "shipping container"],
-        n,
-        EntityKind::Prop,
-        0.95,
-    );
-    let n = count(&mut b, p.clutter);
-    scatter(
-        &mut b,
-        &["mannequin", "barrel", "traffic cone", "signpost"],
-        n,
-        EntityKind::Clutter,
-        0.95,
-    );
+    outside_rubble(&mut b, p.outside_rubble);
+    let vehicles = ["truck", "van", "shipping container"];
+    scatter_some(&mut b, &vehicles, p.vehicles, EntityKind::Prop, 0.95);
+    let clutter = ["mannequin", "barrel", "traffic cone", "signpost"];
+    scatter_some(&mut b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
 
     let primary = victims.first().copied().unwrap_or(warehouse);
     let found = victims.len();

@@ -155,19 +155,25 @@ fn a_wall_blocks_the_line_of_sight() {
     assert!(world.line_of_sight(eye, Vec3::new(10.0, 0.0, 1.0), Some(1)));
 }
 
-#[test]
-fn a_ugv_driven_into_a_wall_stalls_instead_of_passing() {
-    let wall = entity(
+/// A 10 m wide wall across the x axis at x = 5 m, entity 1, `2 * half_thickness_m` thick
+/// and `2 * half_height_m` tall.
+fn wall_across_x5(half_thickness_m: f32, half_height_m: f32) -> heroic_engine::scene::Entity {
+    entity(
         1,
         "wall",
         EntityKind::Structure,
         Vec3::new(5.0, 0.0, 0.0),
         vec![cuboid(
-            Vec3::new(5.0, 0.0, 1.5),
-            Vec3::new(0.15, 5.0, 1.5),
+            Vec3::new(5.0, 0.0, half_height_m),
+            Vec3::new(half_thickness_m, 5.0, half_height_m),
             0.0,
         )],
-    );
+    )
+}
+
+#[test]
+fn a_ugv_driven_into_a_wall_stalls_instead_of_passing() {
+    let wall = wall_across_x5(0.15, 1.5);
     let world = World::from_scene(&flat_scene(vec![wall])).unwrap();
     let mut ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
     let mut stalled_at = None;
@@ -238,17 +244,7 @@ fn a_ugv_crosses_open_ground_and_climbs_a_low_step_but_not_a_high_one() {
 
 #[test]
 fn the_uav_keeps_its_altitude_band_and_does_not_fly_through_walls() {
-    let wall = entity(
-        1,
-        "wall",
-        EntityKind::Structure,
-        Vec3::new(5.0, 0.0, 0.0),
-        vec![cuboid(
-            Vec3::new(5.0, 0.0, 5.0),
-            Vec3::new(0.2, 5.0, 5.0),
-            0.0,
-        )],
-    );
+    let wall = wall_across_x5(0.2, 5.0);
     let world = World::from_scene(&flat_scene(vec![wall])).unwrap();
     let mut uav = Uav::new(&world, Vec2::ZERO, 0.0, UavParams::default());
     for _ in 0..100 {

@@ -111,36 +111,26 @@ impl Canvas {
 
     /// Fills a polygon.
     pub fn polygon(&mut self, points: &[Vec2], colour: Rgba) {
-        let mut pb = PathBuilder::new();
-        let mut it = points.iter();
-        let Some(first) = it.next() else { return };
-        pb.move_to(first.x, first.y);
-        for p in it {
-            pb.line_to(p.x, p.y);
-        }
-        pb.close();
-        if let Some(path) = pb.finish() {
-            self.pixmap.fill_path(
-                &path,
-                &colour.paint(),
-                FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
+        if let Some(path) = path_through(points, true).and_then(PathBuilder::finish) {
+            self.fill(&path, colour);
         }
     }
 
     /// Outlines a polygon.
     pub fn polygon_outline(&mut self, points: &[Vec2], colour: Rgba, width: f32) {
-        let mut pb = PathBuilder::new();
-        let mut it = points.iter();
-        let Some(first) = it.next() else { return };
-        pb.move_to(first.x, first.y);
-        for p in it {
-            pb.line_to(p.x, p.y);
+        if let Some(pb) = path_through(points, true) {
+            self.stroke(pb, colour, width);
         }
-        pb.close();
-        self.stroke(pb, colour, width);
+    }
+
+    fn fill(&mut self, path: &tiny_skia::Path, colour: Rgba) {
+        self.pixmap.fill_path(
+            path,
+            &colour.paint(),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
 
     fn stroke(&mut self, pb: PathBuilder, colour: Rgba, width: f32) {
@@ -157,13 +147,7 @@ impl Canvas {
     /// Fills a circle.
     pub fn circle(&mut self, centre: Vec2, radius: f32, colour: Rgba) {
         if let Some(path) = PathBuilder::from_circle(centre.x, centre.y, radius.max(0.5)) {
-            self.pixmap.fill_path(
-                &path,
-                &colour.paint(),
-                FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
+            self.fill(&path, colour);
         }
     }
 
@@ -176,14 +160,9 @@ impl Canvas {
 
     /// A polyline.
     pub fn line(&mut self, points: &[Vec2], colour: Rgba, width: f32) {
-        let mut pb = PathBuilder::new();
-        let mut it = points.iter();
-        let Some(first) = it.next() else { return };
-        pb.move_to(first.x, first.y);
-        for p in it {
-            pb.line_to(p.x, p.y);
+        if let Some(pb) = path_through(points, false) {
+            self.stroke(pb, colour, width);
         }
-        self.stroke(pb, colour, width);
     }
 
     /// Draws `text` with its top-left corner at (x, y), each font pixel `scale` pixels.
@@ -236,6 +215,22 @@ impl Canvas {
     }
 }
 
+/// A path through `points` in order, back to the first when `closed`; `None` for no
+/// points.
+fn path_through(points: &[Vec2], closed: bool) -> Option<PathBuilder> {
+    let mut pb = PathBuilder::new();
+    let mut it = points.iter();
+    let first = it.next()?;
+    pb.move_to(first.x, first.y);
+    for p in it {
+        pb.line_to(p.x, p.y);
+    }
+    if closed {
+        pb.close();
+    }
+    Some(pb)
+}
+
 /// Splits `text` into lines of at most `width` characters at spaces.
 pub fn wrap(text: &str, width: usize) -> Vec<String> {
     let mut lines = Vec::new();
@@ -253,4 +248,54 @@ pub fn wrap(text: &str, width: usize) -> Vec<String> {
         lines.push(line);
     }
     lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> Vec<Vec2> {
+        vec![
+            Vec2::new(4.0, 4.0),
+            Vec2::new(16.0, 4.0),
+            Vec2::new(16.0, 16.0),
+            Vec2::new(4.0, 16.0),
+        ]
+    }
+
+    fn pixel(canvas: &Canvas, x: u32, y: u32) -> [u8; 4] {
+        canvas
+            .pixmap
+            .pixel(x, y)
+            .map_or([0; 4], |p| [p.red(), p.green(), p.blue(), p.alpha()])
+    }
+
+    #[test]
+    fn a_polygon_is_filled_and_its_outline_is_closed() {
+        let red = Rgba::rgb(255, 0, 0);
+        let mut filled = Canvas::new(20, 20, Rgba::rgb(0, 0, 0)).unwrap();
+        filled.polygon(&square(), red);
+        assert_eq!(pixel(&filled, 10, 10), red.0);
+        let mut outlined = Canvas::new(20, 20, Rgba::rgb(0, 0, 0)).unwrap();
+        outlined.polygon_outline(&square(), red, 2.0);
+        assert_eq!(pixel(&outlined, 10, 10), [0, 0, 0, 255]);
+        // The closing edge, from the last corner back to the first, is drawn.
+        assert_eq!(pixel(&outlined, 4, 10), red.0);
+        // An open line through the same corners leaves that edge out.
+        let mut line = Canvas::new(20, 20, Rgba::rgb(0, 0, 0)).unwrap();
+        line.line(&square(), red, 2.0);
+        assert_eq!(pixel(&line, 4, 10), [0, 0, 0, 255]);
+        assert_eq!(pixel(&line, 16, 10), red.0);
+    }
+
+    #[test]
+    fn no_points_draw_nothing() {
+        let mut canvas = Canvas::new(8, 8, Rgba::rgb(0, 0, 0)).unwrap();
+        let before = canvas.to_png().unwrap();
+        canvas.polygon(&[], Rgba::rgb(255, 0, 0));
+        canvas.polygon_outline(&[], Rgba::rgb(255, 0, 0), 1.0);
+        canvas.line(&[], Rgba::rgb(255, 0, 0), 1.0);
+        assert_eq!(canvas.to_png().unwrap(), before);
+        assert!(path_through(&[], true).is_none());
+    }
 }

@@ -118,8 +118,20 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
         half_m,
         px_per_m: MAP_PX as f32 / (2.0 * half_m),
     };
+    draw_terrain(&mut canvas, scene, &view);
+    draw_disk(&mut canvas, scene, &view);
+    draw_parts(&mut canvas, scene, &view);
+    draw_markers(&mut canvas, scene, &view);
+    draw_targets(&mut canvas, scene, &view);
+    draw_entries_and_spawn(&mut canvas, scene, &view);
+    draw_scale_and_north(&mut canvas, &view);
+    legend(&mut canvas, scene);
+    Ok(canvas)
+}
 
-    // Terrain, shaded by height.
+/// The terrain, shaded by height.
+fn draw_terrain(canvas: &mut Canvas, scene: &Scene, view: &View) {
+    let half_m = view.half_m;
     let amplitude: f32 = scene
         .terrain
         .waves
@@ -139,13 +151,18 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
             canvas.rect(bx as f32, by as f32, block as f32, block as f32, c);
         }
     }
-    // Search disk.
+}
+
+/// The search disk.
+fn draw_disk(canvas: &mut Canvas, scene: &Scene, view: &View) {
     let disk_c = view.px(scene.search_disk.centre_m);
     let disk_r = scene.search_disk.radius_m * view.px_per_m;
     canvas.circle(disk_c, disk_r, Rgba([255, 255, 255, 18]));
     canvas.ring(disk_c, disk_r, WHITE.with_alpha(200), 2.0);
+}
 
-    // Parts, lowest top first so roofs cover walls and canopy covers stems.
+/// Every part's footprint, lowest top first so roofs cover walls and canopy covers stems.
+fn draw_parts(canvas: &mut Canvas, scene: &Scene, view: &View) {
     let mut parts: Vec<(&Part, f32)> = scene
         .entities
         .iter()
@@ -180,8 +197,10 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
             }
         }
     }
+}
 
-    // Markers.
+/// Rings and labels on clutter and cues.
+fn draw_markers(canvas: &mut Canvas, scene: &Scene, view: &View) {
     for e in &scene.entities {
         let at = view.px(e.position_xy());
         match e.kind {
@@ -196,6 +215,10 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
             _ => {}
         }
     }
+}
+
+/// Rings and labels on the targets, with their visible fractions.
+fn draw_targets(canvas: &mut Canvas, scene: &Scene, view: &View) {
     for e in scene.targets() {
         let at = view.px(e.position_xy());
         let r = (0.5 * e.size_m.truncate().max_element() * view.px_per_m).max(10.0) + 4.0;
@@ -209,6 +232,10 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
         };
         canvas.label(at.x + r + 3.0, at.y - 4.0, &text, 2, TARGET);
     }
+}
+
+/// The ways into the structures, and the spawn with the team's heading.
+fn draw_entries_and_spawn(canvas: &mut Canvas, scene: &Scene, view: &View) {
     for entry in &scene.truth.entries {
         let at = view.px(entry.position_m);
         canvas.circle(at, 5.0, ENTRY);
@@ -224,8 +251,11 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
     ];
     canvas.polygon(&tri, SPAWN);
     canvas.label(spawn.x + 14.0, spawn.y + 8.0, "spawn", 2, SPAWN);
+}
 
-    // Scale bar and north arrow.
+/// The scale bar and the north arrow.
+fn draw_scale_and_north(canvas: &mut Canvas, view: &View) {
+    let half_m = view.half_m;
     let bar_m = if half_m > 60.0 { 20.0 } else { 10.0 };
     let bar_px = bar_m * view.px_per_m;
     let y = MAP_PX as f32 - 30.0;
@@ -240,9 +270,6 @@ pub fn render(scene: &Scene) -> Result<Canvas> {
         WHITE,
     );
     canvas.text(954.0, 50.0, "N", 2, WHITE);
-
-    legend(&mut canvas, scene);
-    Ok(canvas)
 }
 
 fn legend(canvas: &mut Canvas, scene: &Scene) {

@@ -47,6 +47,15 @@ fn collapsed_house(
     height: f32,
     victim_quadrant: (f32, f32),
 ) -> (Vec<Part>, Vec<Entry>) {
+    let (mut parts, entries) = perimeter(b, f, size, height);
+    parts.extend(partitions(b, f, 0.5 * size, height));
+    fallen_roof(b, f, 0.5 * size, height, victim_quadrant, &mut parts);
+    (parts, entries)
+}
+
+/// The perimeter wall in 5 m stretches, standing, broken or breached, one with the door
+/// and one surely breached: its parts and its ways in.
+fn perimeter(b: &mut Builder, f: &Frame, size: f32, height: f32) -> (Vec<Part>, Vec<Entry>) {
     let h = 0.5 * size;
     let corners = [
         Vec2::new(h, -h),
@@ -102,11 +111,16 @@ fn collapsed_house(
             }
         }
     }
-    // Interior partitions with doorways: one across the house, one half-wall.
+    (parts, entries)
+}
+
+/// Interior partitions with doorways, in a house of half side `h`: one across the house,
+/// one half-wall.
+fn partitions(b: &mut Builder, f: &Frame, h: f32, height: f32) -> Vec<Part> {
     let part_h = height * b.rng.range(0.6, 1.0);
     let d1 = b.rng.range(2.0, 7.0);
     let d2 = b.rng.range(13.0, 18.0);
-    parts.extend(wall(
+    let mut parts = wall(
         f,
         Vec2::new(-h, 0.0),
         Vec2::new(h, 0.0),
@@ -114,7 +128,7 @@ fn collapsed_house(
         0.25,
         &[Opening::door(d1, 1.3, 2.0), Opening::door(d2, 1.3, 2.0)],
         Material::Brick,
-    ));
+    );
     let x = b.rng.range(-3.0, 3.0);
     parts.extend(wall(
         f,
@@ -125,8 +139,19 @@ fn collapsed_house(
         &[Opening::door(b.rng.range(2.0, 8.0), 1.3, 2.0)],
         Material::Brick,
     ));
-    // Fallen roof slabs lean from a wall top to the floor, away from the victim's room;
-    // the victim's room keeps part of its roof.
+    parts
+}
+
+/// Fallen roof slabs, in a house of half side `h`, lean from a wall top to the floor,
+/// away from the victim's room; the victim's room keeps part of its roof.
+fn fallen_roof(
+    b: &mut Builder,
+    f: &Frame,
+    h: f32,
+    height: f32,
+    victim_quadrant: (f32, f32),
+    parts: &mut Vec<Part>,
+) {
     for (sx, sy) in [(1.0_f32, 1.0_f32), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)] {
         let centre = Vec2::new(sx * 0.5 * h, sy * 0.5 * h);
         if (sx, sy) == victim_quadrant {
@@ -158,7 +183,35 @@ fn collapsed_house(
             Material::Concrete,
         ));
     }
-    (parts, entries)
+}
+
+/// Rubble piles inside the house of half side `half` standing in `frame`, as many as
+/// drawn from the inclusive range `piles` (a pile on a taken spot is left out).
+fn inside_rubble(b: &mut Builder, piles: [usize; 2], frame: &Frame, half: f32) {
+    let (house_at, yaw) = (frame.origin.truncate(), frame.yaw);
+    for _ in 0..count(b, piles) {
+        let q = Vec2::new(
+            b.rng.range(-half + 1.5, half - 1.5),
+            b.rng.range(-half + 1.5, half - 1.5),
+        );
+        let at = house_at + Vec2::from_angle(yaw).rotate(q);
+        if b.is_free(at, 1.5) {
+            let r = b.rng.range(1.0, 2.0);
+            let n = b.rng.range_usize(8, 16);
+            rubble_pile(b, at, r, 1.2, n);
+        }
+    }
+}
+
+/// The mission brief: by chance it states the victim's visible fraction `nu`, rounded
+/// to 5%.
+fn brief(b: &mut Builder, p: &Params, nu: f32) -> String {
+    if b.rng.chance(p.explicit_visibility_chance) {
+        let pct = ((nu * 100.0 / 5.0).round() * 5.0) as u32;
+        format!("A person is trapped inside the collapsed house, about {pct}% visible under the rubble. Find them.")
+    } else {
+        "Find the person trapped in the collapsed house.".to_string()
+    }
 }
 
 pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
@@ -208,18 +261,7 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     let victim = occluded_victim(&mut b, victim_at, nu, "person");
     b.occupy(victim_at, 2.5);
 
-    for _ in 0..count(&mut b, p.inside_rubble) {
-        let q = Vec2::new(
-            b.rng.range(-half + 1.5, half - 1.5),
-            b.rng.range(-half + 1.5, half - 1.5),
-        );
-        let at = house_at + Vec2::from_angle(yaw).rotate(q);
-        if b.is_free(at, 1.5) {
-            let r = b.rng.range(1.0, 2.0);
-            let n = b.rng.range_usize(8, 16);
-            rubble_pile(&mut b, at, r, 1.2, n);
-        }
-    }
+    inside_rubble(&mut b, p.inside_rubble, &frame, half);
     b.occupy(house_at, 0.75 * size);
     let spawn = choose_spawn(&mut b, preset, victim_at);
 
@@ -229,12 +271,7 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     scatter_some(&mut b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
     scattered_trees(&mut b, p.trees, 1.5, [6.0, 12.0]);
 
-    let mission = if b.rng.chance(p.explicit_visibility_chance) {
-        let pct = ((nu * 100.0 / 5.0).round() * 5.0) as u32;
-        format!("A person is trapped inside the collapsed house, about {pct}% visible under the rubble. Find them.")
-    } else {
-        "Find the person trapped in the collapsed house.".to_string()
-    };
+    let mission = brief(&mut b, &p, nu);
     let truth = GroundTruth {
         target_ids: vec![victim],
         primary_id: victim,

@@ -31,11 +31,33 @@ enum Building {
     Shed,
 }
 
+impl Building {
+    /// Where the farmer is, in the ground truth's words.
+    fn whereabouts(self) -> &'static str {
+        match self {
+            Building::Farmhouse => "inside the farmhouse",
+            Building::Barn => "inside the open barn",
+            Building::Shed => "behind the shed",
+        }
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, Debug)]
 enum Cue {
     OpenDoor,
     Truck,
     Smoke,
+}
+
+impl Cue {
+    /// The cue's label in the ground truth.
+    fn label(self) -> &'static str {
+        match self {
+            Cue::OpenDoor => "open door",
+            Cue::Truck => "parked truck",
+            Cue::Smoke => "smoke",
+        }
+    }
 }
 
 /// A door panel in (closed) or beside (open, swung outward) a doorway on the -y wall.
@@ -189,13 +211,40 @@ fn shed(b: &mut Builder, p: Vec2, yaw: f32, door_open: bool) -> Placed {
     }
 }
 
-pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
-    let p: Params = preset.tier_params()?;
-    check_n(preset, "hay_bales", p.hay_bales, 100)?;
-    check_n(preset, "trees", p.trees, 200)?;
-    check_n(preset, "clutter", p.clutter, 100)?;
-    let mut b = start(preset, seed);
+/// The farm's three buildings around the yard.
+struct Farm {
+    yard: Vec2,
+    house: Placed,
+    back_door: Vec2,
+    barn: Placed,
+    barn_at: Vec2,
+    shed: Placed,
+}
 
+impl Farm {
+    /// The building the farmer is in or behind.
+    fn building(&self, which: Building) -> &Placed {
+        match which {
+            Building::Farmhouse => &self.house,
+            Building::Barn => &self.barn,
+            Building::Shed => &self.shed,
+        }
+    }
+
+    /// The buildings' doors.
+    fn entries(&self) -> Vec<Entry> {
+        vec![
+            Entry::new("farmhouse door", self.house.door_m),
+            Entry::new("farmhouse back door", self.back_door),
+            Entry::new("barn door", self.barn.door_m),
+            Entry::new("shed door", self.shed.door_m),
+        ]
+    }
+}
+
+/// The building the farmer is in and the cue that names it (an open door only where
+/// there is a door to leave open).
+fn draw_building_and_cue(b: &mut Builder) -> (Building, Cue) {
     let building = *b
         .rng
         .pick(&[Building::Farmhouse, Building::Barn, Building::Shed])
@@ -206,7 +255,12 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         &[Cue::OpenDoor, Cue::Truck, Cue::Smoke]
     };
     let cue = *b.rng.pick(cues).unwrap_or(&Cue::Smoke);
+    (building, cue)
+}
 
+/// The farmhouse, the barn and the shed around a yard, fronts facing it; the farmer's
+/// building's door stands open when that is the cue.
+fn place_farm(b: &mut Builder, p: &Params, building: Building, cue: Cue) -> Farm {
     let yard = b.rng.in_disk(0.3 * b.disk.radius_m);
     let theta = b.rng.angle();
     let d = p.building_distance_m;
@@ -218,30 +272,36 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     let shed_at = at(-1.9);
     let door_open = |which: Building| cue == Cue::OpenDoor && building == which;
     let (house, back_door) = farmhouse(
-        &mut b,
+        b,
         house_at,
         facing(house_at) + FRAC_PI_2,
         door_open(Building::Farmhouse),
     );
-    let barn = barn(&mut b, barn_at, facing(barn_at));
+    let barn = barn(b, barn_at, facing(barn_at));
     let shed = shed(
-        &mut b,
+        b,
         shed_at,
         facing(shed_at) + FRAC_PI_2,
         door_open(Building::Shed),
     );
+    Farm {
+        yard,
+        house,
+        back_door,
+        barn,
+        barn_at,
+        shed,
+    }
+}
 
-    let (target_building, local) = match building {
-        Building::Farmhouse => (
-            &house,
-            Vec2::new(b.rng.range(-3.0, 3.0), b.rng.range(0.5, 2.5)),
-        ),
-        Building::Barn => (
-            &barn,
-            Vec2::new(b.rng.range(-6.0, -2.0), b.rng.range(-3.0, 3.0)),
-        ),
-        Building::Shed => (&shed, Vec2::new(b.rng.range(-0.8, 0.8), shed.half.y + 2.2)),
+/// The farmer, in or behind `building`: their id and where they stand.
+fn place_farmer(b: &mut Builder, farm: &Farm, building: Building) -> (u32, Vec2) {
+    let local = match building {
+        Building::Farmhouse => Vec2::new(b.rng.range(-3.0, 3.0), b.rng.range(0.5, 2.5)),
+        Building::Barn => Vec2::new(b.rng.range(-6.0, -2.0), b.rng.range(-3.0, 3.0)),
+        Building::Shed => Vec2::new(b.rng.range(-0.8, 0.8), farm.shed.half.y + 2.2),
     };
+    let target_building = farm.building(building);
     let victim_at = target_building.frame.point(local.extend(0.0)).truncate();
     let yaw = b.rng.angle();
     let victim_frame = b.frame(victim_at, yaw);
@@ -255,10 +315,15 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         parts,
     );
     b.occupy(victim_at, 1.0);
+    (victim, victim_at)
+}
 
-    let tf = target_building.frame;
-    let half = target_building.half;
-    let cue_id = match cue {
+/// The cue at the farmer's building `target`: its open door, a truck parked beside it or
+/// smoke behind it. Returns the cue's id.
+fn place_cue(b: &mut Builder, target: &Placed, building: Building, cue: Cue) -> u32 {
+    let tf = target.frame;
+    let half = target.half;
+    match cue {
         Cue::OpenDoor => {
             let (door_x, wall_y, w, h) = match building {
                 Building::Shed => (0.0, -half.y, 0.9, 2.0),
@@ -280,7 +345,7 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
                 .truncate();
             let yaw = tf.yaw + FRAC_PI_2;
             place(
-                &mut b,
+                b,
                 "truck",
                 EntityKind::Cue,
                 beside,
@@ -297,57 +362,54 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
             let (size, parts) = objects::smoke(&f);
             b.add("smoke", EntityKind::Cue, &f, size, None, parts)
         }
-    };
-    let cue_label = match cue {
-        Cue::OpenDoor => "open door",
-        Cue::Truck => "parked truck",
-        Cue::Smoke => "smoke",
-    };
-    let building_id = target_building.id;
-    let entries = vec![
-        Entry::new("farmhouse door", house.door_m),
-        Entry::new("farmhouse back door", back_door),
-        Entry::new("barn door", barn.door_m),
-        Entry::new("shed door", shed.door_m),
-    ];
-    let building_name = match building {
-        Building::Farmhouse => "inside the farmhouse",
-        Building::Barn => "inside the open barn",
-        Building::Shed => "behind the shed",
-    };
-    b.occupy(yard, 6.0);
+    }
+}
 
-    let spawn = choose_spawn(&mut b, preset, victim_at);
-    for _ in 0..count(&mut b, p.hay_bales) {
+/// Hay bales and a silo beyond the barn, a tractor, clutter and trees.
+fn surroundings(b: &mut Builder, p: &Params, barn_at: Vec2) {
+    for _ in 0..count(b, p.hay_bales) {
         if let Some(q) = b.free_spot(barn_at, 10.0, 18.0, 1.5) {
-            place_random_yaw(
-                &mut b,
-                "hay bale",
-                EntityKind::Prop,
-                q,
-                1.5,
-                objects::hay_bale,
-            );
+            place_random_yaw(b, "hay bale", EntityKind::Prop, q, 1.5, objects::hay_bale);
         }
     }
     if let Some(q) = b.free_spot(barn_at, 12.0, 20.0, 6.0) {
-        place(&mut b, "silo", EntityKind::Prop, q, 0.0, 3.5, objects::silo);
+        place(b, "silo", EntityKind::Prop, q, 0.0, 3.5, objects::silo);
     }
-    scatter(&mut b, &["tractor"], 1, EntityKind::Prop, 0.9);
+    scatter(b, &["tractor"], 1, EntityKind::Prop, 0.9);
     let clutter = ["scarecrow", "signpost", "barrel", "woodpile"];
-    scatter_some(&mut b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
-    scattered_trees(&mut b, p.trees, 2.0, [6.0, 13.0]);
+    scatter_some(b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
+    scattered_trees(b, p.trees, 2.0, [6.0, 13.0]);
+}
 
+pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
+    let p: Params = preset.tier_params()?;
+    check_n(preset, "hay_bales", p.hay_bales, 100)?;
+    check_n(preset, "trees", p.trees, 200)?;
+    check_n(preset, "clutter", p.clutter, 100)?;
+    let mut b = start(preset, seed);
+
+    let (building, cue) = draw_building_and_cue(&mut b);
+    let farm = place_farm(&mut b, &p, building, cue);
+    let (victim, victim_at) = place_farmer(&mut b, &farm, building);
+    let target_building = farm.building(building);
+    let cue_id = place_cue(&mut b, target_building, building, cue);
+    let building_id = target_building.id;
+    b.occupy(farm.yard, 6.0);
+
+    let spawn = choose_spawn(&mut b, preset, victim_at);
+    surroundings(&mut b, &p, farm.barn_at);
+
+    let cue_label = cue.label();
     let truth = GroundTruth {
         target_ids: vec![victim],
         primary_id: victim,
-        description: format!("the farmer is {building_name}; cue: {cue_label}"),
+        description: format!("the farmer is {}; cue: {cue_label}", building.whereabouts()),
         cue: Some(CueTruth {
             label: cue_label.to_string(),
             cue_id,
             building_id,
         }),
-        entries,
+        entries: farm.entries(),
     };
     let mission =
         "Find the farmer: they are inside the farmhouse, in the open barn, or behind the shed."

@@ -8,6 +8,7 @@ use super::{
     check, check_n, choose_spawn, place_random_yaw, place_target, scatter_some, start, Canopy,
 };
 use crate::error::Result;
+use crate::scene::build::Builder;
 use crate::scene::objects;
 use crate::scene::{EntityKind, GroundTruth, Material, Preset, Scene, Tier};
 
@@ -36,15 +37,10 @@ fn distance_to_polyline(points: &[Vec2], p: Vec2) -> f32 {
         .fold(f32::INFINITY, f32::min)
 }
 
-pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
-    let p: Params = preset.tier_params()?;
-    p.canopy.check(preset)?;
-    check(preset, "trail_length_m", p.trail_length_m, 5.0, 500.0)?;
-    check_n(preset, "props", p.props, 200)?;
-    let mut b = start(preset, seed);
+/// The trail's points: from near the disk's edge, wandering inward in 3 m steps for a
+/// drawn length; and that length, metres.
+fn walk_trail(b: &mut Builder, p: &Params) -> (Vec<Vec2>, f32) {
     let r_s = b.disk.radius_m;
-
-    // The trail: from near the disk's edge, wandering inward in 3 m steps.
     let bearing = b.rng.angle();
     let mut points = vec![Vec2::from_angle(bearing) * (0.92 * r_s)];
     let mut heading = bearing + std::f32::consts::PI + b.rng.range(-0.5, 0.5);
@@ -61,11 +57,11 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         points.push(next);
         walked += 3.0;
     }
-    let end = *points.last().unwrap_or(&Vec2::ZERO);
-    let dir = (end - points[points.len().saturating_sub(2)]).normalize_or(Vec2::X);
-    let side = if b.rng.chance(0.5) { 1.0 } else { -1.0 };
-    let person_at = end + dir.perp() * (side * p.off_trail_m) + dir * b.rng.range(-1.0, 1.0);
+    (points, length)
+}
 
+/// The trail on the ground: a dirt strip per step, not solid.
+fn lay_trail(b: &mut Builder, p: &Params, points: &[Vec2], length: f32) {
     let trail_frame = b.frame(points[0], 0.0);
     let trail_parts = points
         .windows(2)
@@ -90,30 +86,44 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         None,
         trail_parts,
     );
+}
 
-    let person = place_target(&mut b, "person", person_at, 1.5, objects::person);
-    // Breadcrumbs back along the trail: the backpack near its end, the notebook further.
+/// Breadcrumbs back along the trail (whose last step runs along `dir`): the backpack
+/// near its end, the notebook further.
+fn breadcrumbs(b: &mut Builder, points: &[Vec2], dir: Vec2) {
     let along = |k_from_end: usize| points[points.len().saturating_sub(1 + k_from_end)];
     let backpack_at = along(b.rng.range_usize(2, 4)) + dir.perp() * b.rng.range(-0.8, 0.8);
     let cue = EntityKind::Cue;
-    place_random_yaw(&mut b, "backpack", cue, backpack_at, 0.6, objects::backpack);
+    place_random_yaw(b, "backpack", cue, backpack_at, 0.6, objects::backpack);
     let notebook_at = along(b.rng.range_usize(5, 8)) + dir.perp() * b.rng.range(-0.8, 0.8);
-    place_random_yaw(&mut b, "notebook", cue, notebook_at, 0.5, objects::notebook);
+    place_random_yaw(b, "notebook", cue, notebook_at, 0.5, objects::notebook);
+}
+
+pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
+    let p: Params = preset.tier_params()?;
+    p.canopy.check(preset)?;
+    check(preset, "trail_length_m", p.trail_length_m, 5.0, 500.0)?;
+    check_n(preset, "props", p.props, 200)?;
+    let mut b = start(preset, seed);
+
+    let (points, length) = walk_trail(&mut b, &p);
+    let end = *points.last().unwrap_or(&Vec2::ZERO);
+    let dir = (end - points[points.len().saturating_sub(2)]).normalize_or(Vec2::X);
+    let side = if b.rng.chance(0.5) { 1.0 } else { -1.0 };
+    let person_at = end + dir.perp() * (side * p.off_trail_m) + dir * b.rng.range(-1.0, 1.0);
+    lay_trail(&mut b, &p, &points, length);
+
+    let person = place_target(&mut b, "person", person_at, 1.5, objects::person);
+    breadcrumbs(&mut b, &points, dir);
 
     let spawn = choose_spawn(&mut b, preset, person_at);
-    scatter_some(
-        &mut b,
-        &["log", "stump", "rock"],
-        p.props,
-        EntityKind::Prop,
-        1.0,
-    );
+    let props = ["log", "stump", "rock"];
+    scatter_some(&mut b, &props, p.props, EntityKind::Prop, 1.0);
 
     let corridor = 0.5 * p.trail_width_m + 0.8;
-    let trail_points = points.clone();
-    let (density, stems) = p.canopy.plant(&mut b, &|q| {
-        distance_to_polyline(&trail_points, q) < corridor
-    });
+    let (density, stems) = p
+        .canopy
+        .plant(&mut b, &|q| distance_to_polyline(&points, q) < corridor);
     let truth = GroundTruth {
         target_ids: vec![person],
         primary_id: person,

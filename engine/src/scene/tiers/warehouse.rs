@@ -9,7 +9,7 @@ use super::{
     check, check_n, choose_spawn, count, occluded_victim, outside_rubble, scatter_some, start,
 };
 use crate::error::Result;
-use crate::scene::build::{slab, wall, Frame, Opening};
+use crate::scene::build::{slab, wall, Builder, Frame, Opening};
 use crate::scene::objects::{box_walls, place, rubble_pile};
 use crate::scene::{objects, EntityKind, Entry, GroundTruth, Material, Part, Preset, Scene, Tier};
 
@@ -102,8 +102,8 @@ fn warehouse_parts(f: &Frame, p: &Params, crack_y: f32) -> Vec<Part> {
     parts
 }
 
-pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
-    let p: Params = preset.tier_params()?;
+/// Checks the ranges of the warehouse's `[params]`.
+fn check_params(preset: &Preset, p: &Params) -> Result<()> {
     check(
         preset,
         "size_m",
@@ -116,8 +116,32 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     check_n(preset, "victims_in_bays", p.victims_in_bays, p.bays.max(1))?;
     check_n(preset, "outside_rubble", p.outside_rubble, 100)?;
     check_n(preset, "clutter", p.clutter, 100)?;
-    check_n(preset, "vehicles", p.vehicles, 100)?;
-    let mut b = start(preset, seed);
+    check_n(preset, "vehicles", p.vehicles, 100)
+}
+
+/// The warehouse as placed: its entity, where it stands and its half extents.
+struct Site {
+    id: u32,
+    centre: Vec2,
+    yaw: f32,
+    hx: f32,
+    hy: f32,
+    /// The half diagonal of its footprint, metres.
+    footprint: f32,
+    /// Where the crack opens along its side, metres.
+    crack_y: f32,
+}
+
+impl Site {
+    /// A point of the warehouse's frame, planar, in the world.
+    fn to_world(&self, q: Vec2) -> Vec2 {
+        self.centre + Vec2::from_angle(self.yaw).rotate(q)
+    }
+}
+
+/// The warehouse near the disk's centre, the blocked front door's rubble outside it and
+/// the debris along the walls of the collapsed corner (the diagonal passage left clear).
+fn place_warehouse(b: &mut Builder, p: &Params) -> Site {
     let [length, width] = p.size_m;
     let (hx, hy) = (0.5 * length, 0.5 * width);
     let footprint = Vec2::new(hx, hy).length();
@@ -126,8 +150,8 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
     let yaw = b.rng.angle();
     let frame = b.frame_low(centre, yaw, hx);
     let crack_y = b.rng.range(5.0, width - 5.0);
-    let parts = warehouse_parts(&frame, &p, crack_y);
-    let warehouse = b.add(
+    let parts = warehouse_parts(&frame, p, crack_y);
+    let id = b.add(
         "warehouse",
         EntityKind::Structure,
         &frame,
@@ -135,48 +159,63 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         None,
         parts,
     );
-    let to_world = |q: Vec2| centre + Vec2::from_angle(yaw).rotate(q);
-    // The blocked front door's rubble, outside.
-    rubble_pile(&mut b, to_world(Vec2::new(0.0, -hy - 2.0)), 2.0, 1.5, 18);
-    // Debris along the walls of the collapsed corner, leaving the diagonal passage clear.
+    let site = Site {
+        id,
+        centre,
+        yaw,
+        hx,
+        hy,
+        footprint,
+        crack_y,
+    };
+    rubble_pile(b, site.to_world(Vec2::new(0.0, -hy - 2.0)), 2.0, 1.5, 18);
     let c = p.corner_m;
     rubble_pile(
-        &mut b,
-        to_world(Vec2::new(-hx + 1.0, hy - c - 1.5)),
+        b,
+        site.to_world(Vec2::new(-hx + 1.0, hy - c - 1.5)),
         1.2,
         1.0,
         10,
     );
     rubble_pile(
-        &mut b,
-        to_world(Vec2::new(-hx + c + 1.5, hy - 1.0)),
+        b,
+        site.to_world(Vec2::new(-hx + c + 1.5, hy - 1.0)),
         1.2,
         1.0,
         10,
     );
+    site
+}
 
-    let n_total = count(&mut b, p.victims).max(1);
-    let mut n_in = count(&mut b, p.victims_in_bays)
+/// How many victims lie in the bays and how many outside: at least one in the bays, at
+/// most two outside.
+fn victim_split(b: &mut Builder, p: &Params) -> (usize, usize) {
+    let n_total = count(b, p.victims).max(1);
+    let mut n_in = count(b, p.victims_in_bays)
         .min(n_total.saturating_sub(1))
         .max(1);
     if n_total - n_in > 2 {
         n_in = n_total - 2;
     }
-    let n_out = n_total - n_in;
+    (n_in, n_total - n_in)
+}
 
+/// Up to `n_in` victims, each in its own shuffled bay with rubble beside it: their ids.
+fn bay_victims(b: &mut Builder, p: &Params, site: &Site, n_in: usize) -> Vec<u32> {
+    let [length, _] = p.size_m;
     let bay_w = length / p.bays.max(1) as f32;
     let mut bays: Vec<usize> = (0..p.bays).collect();
     b.rng.shuffle(&mut bays);
     let mut victims = Vec::new();
     for &bay in bays.iter().take(n_in) {
-        let x_centre = -hx + (bay as f32 + 0.5) * bay_w;
+        let x_centre = -site.hx + (bay as f32 + 0.5) * bay_w;
         let mut spot = None;
         for _ in 0..50 {
             let q = Vec2::new(
                 x_centre + b.rng.range(-0.3, 0.3) * bay_w,
-                hy - b.rng.range(1.8, p.bay_depth_m - 1.5),
+                site.hy - b.rng.range(1.8, p.bay_depth_m - 1.5),
             );
-            let w = to_world(q);
+            let w = site.to_world(q);
             if b.is_free(w, 1.5) {
                 spot = Some(w);
                 break;
@@ -184,18 +223,23 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         }
         let Some(at) = spot else { continue };
         let nu = b.rng.range(p.visible_fraction[0], p.visible_fraction[1]);
-        victims.push(occluded_victim(&mut b, at, nu, "person"));
+        victims.push(occluded_victim(b, at, nu, "person"));
         // Rubble beside the victim in the bay.
         let beside = at + Vec2::from_angle(b.rng.angle()) * 2.4;
-        rubble_pile(&mut b, beside, 0.9, 1.0, 8);
+        rubble_pile(b, beside, 0.9, 1.0, 8);
     }
-    // Crates and pallets in the aisle.
+    victims
+}
+
+/// Crates, pallets and barrels in the aisle.
+fn aisle_props(b: &mut Builder, p: &Params, site: &Site) {
+    let (hx, hy, c) = (site.hx, site.hy, p.corner_m);
     for _ in 0..b.rng.range_usize(4, 9) {
         let q = Vec2::new(
             b.rng.range(-hx + c + 1.0, hx - 2.0),
             b.rng.range(-hy + 1.5, hy - p.bay_depth_m - 1.5),
         );
-        let w = to_world(q);
+        let w = site.to_world(q);
         if b.is_free(w, 1.2) {
             let label = *b
                 .rng
@@ -206,32 +250,49 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
                 "barrel" => objects::barrel,
                 _ => objects::crate_box,
             };
-            let y = yaw + b.rng.range(-0.2, 0.2);
-            place(&mut b, label, EntityKind::Prop, w, y, 1.0, t);
+            let y = site.yaw + b.rng.range(-0.2, 0.2);
+            place(b, label, EntityKind::Prop, w, y, 1.0, t);
         }
     }
-    b.occupy(centre, footprint + 1.0);
+}
 
+/// Up to `n_out` victims in rubble outside the warehouse, added to `victims`.
+fn outside_victims(b: &mut Builder, p: &Params, n_out: usize, victims: &mut Vec<u32>) {
     for _ in 0..n_out {
         let Some(at) = b.free_spot_in_disk(0.9, 3.5) else {
             continue;
         };
         let nu = b.rng.range(p.visible_fraction[0], p.visible_fraction[1]);
         let pile_at = at + Vec2::from_angle(b.rng.angle()) * 1.8;
-        rubble_pile(&mut b, pile_at, 1.6, 1.4, 16);
-        victims.push(occluded_victim(&mut b, at, nu, "person"));
+        rubble_pile(b, pile_at, 1.6, 1.4, 16);
+        victims.push(occluded_victim(b, at, nu, "person"));
     }
-    let spawn = choose_spawn(&mut b, preset, centre);
+}
+
+pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
+    let p: Params = preset.tier_params()?;
+    check_params(preset, &p)?;
+    let mut b = start(preset, seed);
+    let site = place_warehouse(&mut b, &p);
+    let (n_in, n_out) = victim_split(&mut b, &p);
+    let mut victims = bay_victims(&mut b, &p, &site, n_in);
+    aisle_props(&mut b, &p, &site);
+    b.occupy(site.centre, site.footprint + 1.0);
+    outside_victims(&mut b, &p, n_out, &mut victims);
+
+    let spawn = choose_spawn(&mut b, preset, site.centre);
     outside_rubble(&mut b, p.outside_rubble);
     let vehicles = ["truck", "van", "shipping container"];
     scatter_some(&mut b, &vehicles, p.vehicles, EntityKind::Prop, 0.95);
     let clutter = ["mannequin", "barrel", "traffic cone", "signpost"];
     scatter_some(&mut b, &clutter, p.clutter, EntityKind::Clutter, 0.95);
 
+    let warehouse = site.id;
     let primary = victims.first().copied().unwrap_or(warehouse);
     let found = victims.len();
     let mission =
         format!("Find the {found} workers trapped in and around the collapsed warehouse.");
+    let (hx, hy) = (site.hx, site.hy);
     let truth = GroundTruth {
         target_ids: victims,
         primary_id: primary,
@@ -240,9 +301,9 @@ pub(super) fn generate(preset: &Preset, seed: u64) -> Result<Scene> {
         ),
         cue: None,
         entries: vec![
-            Entry::new("crack", to_world(Vec2::new(hx, -hy + crack_y))),
-            Entry::new("collapsed corner", to_world(Vec2::new(-hx, hy))),
-            Entry::new("blocked door", to_world(Vec2::new(0.0, -hy))),
+            Entry::new("crack", site.to_world(Vec2::new(hx, -hy + site.crack_y))),
+            Entry::new("collapsed corner", site.to_world(Vec2::new(-hx, hy))),
+            Entry::new("blocked door", site.to_world(Vec2::new(0.0, -hy))),
         ],
     };
     Ok(b.finish(Tier::Warehouse, seed, mission, spawn, truth))

@@ -4,7 +4,7 @@
 //! follow it analytically.
 
 use glam::Vec3;
-use rapier3d::control::KinematicCharacterController;
+use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
 use rapier3d::parry::shape::Shape as ColliderShape;
 use rapier3d::prelude::{ColliderHandle, Pose, SharedShape};
 
@@ -26,6 +26,27 @@ pub const CONTROLLER_QUERY_REACH_M: Vec3 = Vec3::new(0.5, 0.5, 1.0);
 
 /// Rapier's character controller makes no motion of this length or less, metres.
 const CONTROLLER_MIN_MOTION_M: f32 = 1.0e-5;
+
+/// A z-up character controller that slides along what it meets: `offset_m` of skin,
+/// slopes up to `max_slope_rad` climbed (steeper ones slid down), steps climbed as
+/// `autostep` says, and the ground snapped to within `snap_m`.
+pub(crate) fn sliding_controller(
+    offset_m: f32,
+    max_slope_rad: f32,
+    autostep: Option<CharacterAutostep>,
+    snap_m: Option<f32>,
+) -> KinematicCharacterController {
+    KinematicCharacterController {
+        up: Vec3::Z,
+        offset: CharacterLength::Absolute(offset_m),
+        slide: true,
+        autostep,
+        max_slope_climb_angle: max_slope_rad,
+        min_slope_slide_angle: max_slope_rad,
+        snap_to_ground: snap_m.map(CharacterLength::Absolute),
+        ..KinematicCharacterController::default()
+    }
+}
 
 /// A body's character controller with its shape, and the last question it was asked:
 /// the world is static, so the same question (position, motion, step) has the same

@@ -5,10 +5,9 @@
 //! multirotor flying a survey.
 
 use glam::{Vec2, Vec3};
-use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
-use super::mover::Mover;
+use super::mover::{sliding_controller, Mover};
 use super::{wrap_angle, GroundMemo};
 use crate::world::World;
 
@@ -69,16 +68,8 @@ pub struct Uav {
 impl Uav {
     /// A UAV resting `min_height_agl_m` above the ground at `xy`.
     pub fn new(world: &World, xy: Vec2, yaw_rad: f32, params: UavParams) -> Self {
-        let controller = KinematicCharacterController {
-            up: Vec3::Z,
-            offset: CharacterLength::Absolute(0.05),
-            slide: true,
-            autostep: None,
-            max_slope_climb_angle: std::f32::consts::FRAC_PI_2,
-            min_slope_slide_angle: std::f32::consts::FRAC_PI_2,
-            snap_to_ground: None,
-            ..KinematicCharacterController::default()
-        };
+        // Any slope is flown up: there is no ground to stand on.
+        let controller = sliding_controller(0.05, std::f32::consts::FRAC_PI_2, None, None);
         Self {
             params,
             position_m: xy.extend(world.ground_height_m(xy) + params.min_height_agl_m),

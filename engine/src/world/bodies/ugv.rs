@@ -8,10 +8,10 @@
 //! Spot-class legged robot's comfortable walking pace on rubble-free ground.
 
 use glam::{Vec2, Vec3};
-use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
+use rapier3d::control::{CharacterAutostep, CharacterLength};
 use rapier3d::prelude::SharedShape;
 
-use super::mover::Mover;
+use super::mover::{sliding_controller, Mover};
 use super::{wrap_angle, GroundMemo};
 use crate::world::World;
 
@@ -97,20 +97,12 @@ pub struct Ugv {
 impl Ugv {
     /// A UGV standing on the ground at `xy`.
     pub fn new(world: &World, xy: Vec2, heading_rad: f32, params: UgvParams) -> Self {
-        let controller = KinematicCharacterController {
-            up: Vec3::Z,
-            offset: CharacterLength::Absolute(0.02),
-            slide: true,
-            autostep: Some(CharacterAutostep {
-                max_height: CharacterLength::Absolute(params.step_height_m),
-                min_width: CharacterLength::Absolute(0.15),
-                include_dynamic_bodies: false,
-            }),
-            max_slope_climb_angle: params.max_slope_rad,
-            min_slope_slide_angle: params.max_slope_rad,
-            snap_to_ground: Some(CharacterLength::Absolute(SNAP_M)),
-            ..KinematicCharacterController::default()
+        let steps = CharacterAutostep {
+            max_height: CharacterLength::Absolute(params.step_height_m),
+            min_width: CharacterLength::Absolute(0.15),
+            include_dynamic_bodies: false,
         };
+        let controller = sliding_controller(0.02, params.max_slope_rad, Some(steps), Some(SNAP_M));
         Self {
             params,
             position_m: xy.extend(world.ground_height_m(xy) + GROUND_CLEARANCE_M),

@@ -8,10 +8,12 @@
 //! Spot-class legged robot's comfortable walking pace on rubble-free ground.
 
 use glam::{Vec2, Vec3};
-use rapier3d::control::{CharacterAutostep, CharacterLength, KinematicCharacterController};
+use rapier3d::control::{CharacterAutostep, CharacterLength};
 use rapier3d::prelude::SharedShape;
 
-use super::{GroundMemo, Mover, World};
+use super::mover::{sliding_controller, Mover};
+use super::{wrap_angle, GroundMemo};
+use crate::world::World;
 
 /// The UGV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,7 +69,7 @@ pub struct DriveReport {
 
 /// The foot's height above the terrain while standing on it (the controller's skin on
 /// objects), metres.
-const GROUND_CLEARANCE_M: f32 = 0.02;
+pub(super) const GROUND_CLEARANCE_M: f32 = 0.02;
 
 /// Objects closer below the foot than this are stepped down onto, metres.
 const SNAP_M: f32 = 0.35;
@@ -88,27 +90,19 @@ pub struct Ugv {
     pub stall_time_s: f32,
     /// Whether the last step ended on the ground.
     pub grounded: bool,
-    mover: Mover,
+    pub(super) mover: Mover,
     ground: GroundMemo,
 }
 
 impl Ugv {
     /// A UGV standing on the ground at `xy`.
     pub fn new(world: &World, xy: Vec2, heading_rad: f32, params: UgvParams) -> Self {
-        let controller = KinematicCharacterController {
-            up: Vec3::Z,
-            offset: CharacterLength::Absolute(0.02),
-            slide: true,
-            autostep: Some(CharacterAutostep {
-                max_height: CharacterLength::Absolute(params.step_height_m),
-                min_width: CharacterLength::Absolute(0.15),
-                include_dynamic_bodies: false,
-            }),
-            max_slope_climb_angle: params.max_slope_rad,
-            min_slope_slide_angle: params.max_slope_rad,
-            snap_to_ground: Some(CharacterLength::Absolute(SNAP_M)),
-            ..KinematicCharacterController::default()
+        let steps = CharacterAutostep {
+            max_height: CharacterLength::Absolute(params.step_height_m),
+            min_width: CharacterLength::Absolute(0.15),
+            include_dynamic_bodies: false,
         };
+        let controller = sliding_controller(0.02, params.max_slope_rad, Some(steps), Some(SNAP_M));
         Self {
             params,
             position_m: xy.extend(world.ground_height_m(xy) + GROUND_CLEARANCE_M),
@@ -126,11 +120,6 @@ impl Ugv {
     /// Planar position, metres.
     pub fn position_xy(&self) -> Vec2 {
         self.position_m.truncate()
-    }
-
-    /// The camera's position, world frame, metres.
-    pub fn camera_position_m(&self) -> Vec3 {
-        self.position_m + Vec3::Z * self.params.camera_height_m
     }
 
     fn centre_offset(&self) -> Vec3 {
@@ -222,48 +211,5 @@ impl Ugv {
         let dt = dt_s.max(1e-6);
         let speed = speed_mps.min(self.params.max_speed_mps).min(dist / dt);
         self.drive(world, to.normalize_or_zero() * speed, dt_s)
-    }
-}
-
-/// Wraps an angle to (-pi, pi].
-pub(crate) fn wrap_angle(a: f32) -> f32 {
-    let t = std::f32::consts::TAU;
-    let mut x = a % t;
-    if x > std::f32::consts::PI {
-        x -= t;
-    } else if x <= -std::f32::consts::PI {
-        x += t;
-    }
-    x
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::Tier;
-
-    #[test]
-    fn skipping_the_controller_far_from_objects_changes_nothing() {
-        let (scene, world) = super::super::test_world(Tier::Disaster, 0);
-        let ugv = Ugv::new(&world, Vec2::ZERO, 0.0, UgvParams::default());
-        let r = ugv.params.radius_m;
-        let half = Vec3::new(r, r, r + ugv.params.half_segment_m);
-        assert_eq!(ugv.mover.half_extent_m, half, "the capsule's bounds");
-        let (skipped, asked) = super::super::check_controller_skip(
-            &world,
-            &scene,
-            &ugv.mover,
-            &super::super::SkipProbe {
-                half_extent_m: half,
-                lift_m: (GROUND_CLEARANCE_M, GROUND_CLEARANCE_M),
-                max_step_m: 0.15,
-                samples: 3000,
-            },
-        );
-        // Both branches are exercised: bodies beside rubble and bodies clear of it.
-        assert!(
-            skipped > 300 && asked > 300,
-            "skipped {skipped}, asked {asked}"
-        );
     }
 }

@@ -5,11 +5,11 @@
 //! multirotor flying a survey.
 
 use glam::{Vec2, Vec3};
-use rapier3d::control::{CharacterLength, KinematicCharacterController};
 use rapier3d::prelude::SharedShape;
 
-use super::ugv::wrap_angle;
-use super::{GroundMemo, Mover, World};
+use super::mover::{sliding_controller, Mover};
+use super::{wrap_angle, GroundMemo};
+use crate::world::World;
 
 /// The UAV's body and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,23 +61,15 @@ pub struct Uav {
     pub yaw_rad: f32,
     /// Gimbal pitch below the horizon, radians (pi/2 = nadir).
     pub gimbal_decline_rad: f32,
-    mover: Mover,
+    pub(super) mover: Mover,
     ground: GroundMemo,
 }
 
 impl Uav {
     /// A UAV resting `min_height_agl_m` above the ground at `xy`.
     pub fn new(world: &World, xy: Vec2, yaw_rad: f32, params: UavParams) -> Self {
-        let controller = KinematicCharacterController {
-            up: Vec3::Z,
-            offset: CharacterLength::Absolute(0.05),
-            slide: true,
-            autostep: None,
-            max_slope_climb_angle: std::f32::consts::FRAC_PI_2,
-            min_slope_slide_angle: std::f32::consts::FRAC_PI_2,
-            snap_to_ground: None,
-            ..KinematicCharacterController::default()
-        };
+        // Any slope is flown up: there is no ground to stand on.
+        let controller = sliding_controller(0.05, std::f32::consts::FRAC_PI_2, None, None);
         Self {
             params,
             position_m: xy.extend(world.ground_height_m(xy) + params.min_height_agl_m),
@@ -153,33 +145,5 @@ impl Uav {
             commanded_m: desired.length(),
             moved_m: moved.length(),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::Tier;
-
-    #[test]
-    fn skipping_the_controller_far_from_objects_changes_nothing() {
-        let (scene, world) = super::super::test_world(Tier::Standard, 0);
-        let uav = Uav::new(&world, Vec2::ZERO, 0.0, UavParams::default());
-        let (skipped, asked) = super::super::check_controller_skip(
-            &world,
-            &scene,
-            &uav.mover,
-            &super::super::SkipProbe {
-                half_extent_m: Vec3::splat(uav.params.radius_m),
-                lift_m: (0.5, 8.0),
-                max_step_m: uav.params.max_speed_mps * 0.1,
-                samples: 3000,
-            },
-        );
-        // Both branches are exercised: bodies beside walls and stems and bodies clear of them.
-        assert!(
-            skipped > 300 && asked > 300,
-            "skipped {skipped}, asked {asked}"
-        );
     }
 }

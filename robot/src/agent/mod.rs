@@ -6,6 +6,7 @@
 
 pub mod planner;
 pub mod route;
+pub mod status;
 pub mod sweep;
 
 use std::str::FromStr;
@@ -14,6 +15,7 @@ use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
 pub use planner::{Planner, PlannerContext, ScriptedPlanner, Tool};
+pub use status::AgentStatus;
 
 use crate::belief::Belief;
 use crate::paper;

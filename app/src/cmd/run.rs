@@ -4,7 +4,8 @@
 use anyhow::{bail, Result};
 use clap::Args;
 use heroic_engine::agent::Method;
-use heroic_engine::mission::{log_hash, Event, Mission, MissionConfig, Mode};
+use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode};
+use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
 
 use super::SceneSource;
@@ -39,17 +40,7 @@ pub struct RunArgs {
 /// Runs `heroic run`.
 pub fn run(args: &RunArgs) -> Result<()> {
     let scene = args.source.scene()?;
-    let mut said: Vec<(f32, String)> = Vec::new();
-    for s in &args.say {
-        let Some((t, text)) = s.split_once(':') else {
-            bail!("--say {s:?}: expected T:TEXT, for example --say \"120:search the barn first\"");
-        };
-        let t: f32 = t
-            .trim()
-            .parse()
-            .map_err(|_| anyhow::anyhow!("--say {s:?}: '{t}' is not a time in seconds"))?;
-        said.push((t, text.to_string()));
-    }
+    let mut said = parse_said(&args.say)?;
     let mode = if args.lite { Mode::Lite } else { Mode::Full };
     let config = MissionConfig {
         method: args.method,
@@ -61,19 +52,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let mut mission = Mission::new(scene, config, mode, None)?;
     let live = !args.json && !args.quiet;
     if live {
-        let law = mission.agents()[0].law();
         println!(
             "{tier} seed {seed}, {} ({}): \"{brief}\"",
             args.method,
             if args.lite { "lite" } else { "full" }
         );
-        println!(
-            "law: R_max {:.1} m, altitude {:.1} m, spacing {:.1} m, blind bit {}\n",
-            law.r_max_m,
-            law.altitude_m,
-            law.sweep_spacing_m,
-            u8::from(law.blind)
-        );
+        print_law(mission.agents()[0].law());
     }
     let mut events = Vec::new();
     let mut printed = 0;
@@ -85,7 +69,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         mission.step(&mut events)?;
         if live {
             for e in &events[printed..] {
-                if let Some(line) = transcript_line(e) {
+                if let Some(line) = e.transcript_line() {
                     println!("{line}");
                 }
             }
@@ -120,29 +104,31 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn transcript_line(e: &Event) -> Option<String> {
-    Some(match e {
-        Event::Message {
-            t_s, from, text, ..
-        } => format!("{t_s:7.1}s {from:>8}: {text}"),
-        Event::Rejected { t_s, to, reason } => format!("{t_s:7.1}s {to:>8} rejected: {reason}"),
-        Event::OperatorWarning { t_s, warning } => {
-            format!("{t_s:7.1}s  console: warning: {warning}")
-        }
-        Event::Agent {
-            t_s,
-            robot,
-            decision,
-        } => format!(
-            "{t_s:7.1}s {robot:>8}  * {}",
-            serde_json::to_string(decision).unwrap_or_default()
-        ),
-        Event::VictimFound { t_s, id, primary } => format!(
-            "{t_s:7.1}s  victim #{id} found{}",
-            if *primary { " (primary)" } else { "" }
-        ),
-        _ => return None,
-    })
+/// The `--say T:TEXT` messages as (sim time in seconds, text).
+fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
+    let mut said = Vec::new();
+    for s in say {
+        let Some((t, text)) = s.split_once(':') else {
+            bail!("--say {s:?}: expected T:TEXT, for example --say \"120:search the barn first\"");
+        };
+        let t: f32 = t
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--say {s:?}: '{t}' is not a time in seconds"))?;
+        said.push((t, text.to_string()));
+    }
+    Ok(said)
+}
+
+/// The transcript's second line: the scale law the robots derived from the brief.
+fn print_law(law: &ScaleLaw) {
+    println!(
+        "law: R_max {:.1} m, altitude {:.1} m, spacing {:.1} m, blind bit {}\n",
+        law.r_max_m,
+        law.altitude_m,
+        law.sweep_spacing_m,
+        u8::from(law.blind)
+    );
 }
 
 /// `heroic` with no arguments: the default disaster mission, headless in the terminal (the

@@ -1,5 +1,12 @@
 //! The mission's event log: every message, rejection, detection count, agent decision and
 //! the outcome, stamped with sim time. The console and the recorder read this stream.
+//!
+//! The events' words live here too: [`Event`]'s `Display` is the log's text (the console's
+//! message log and timeline), and [`Event::transcript_line`] is the terminal's line
+//! (`heroic run`), which reuses that text where the two agree. Neither touches the JSON
+//! serialization, which the event-log hash reads.
+
+use std::fmt;
 
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
@@ -101,6 +108,113 @@ impl Event {
             | Event::Outcome { t_s, .. } => *t_s,
         }
     }
+
+    /// The event's line in the terminal transcript of `heroic run` (sim time, sender,
+    /// text; an agent decision as its JSON), if the transcript shows it: detector counts,
+    /// verdicts and the outcome are left out (the run prints the outcome itself).
+    pub fn transcript_line(&self) -> Option<String> {
+        Some(match self {
+            Event::Message { t_s, from, .. } => format!("{t_s:7.1}s {from:>8}: {self}"),
+            Event::Rejected { t_s, to, reason } => {
+                format!("{t_s:7.1}s {to:>8} rejected: {reason}")
+            }
+            Event::OperatorWarning { t_s, .. } => format!("{t_s:7.1}s  console: {self}"),
+            Event::Agent {
+                t_s,
+                robot,
+                decision,
+            } => format!(
+                "{t_s:7.1}s {robot:>8}  * {}",
+                serde_json::to_string(decision).unwrap_or_default()
+            ),
+            Event::VictimFound { t_s, id, primary } => format!(
+                "{t_s:7.1}s  victim #{id} found{}",
+                if *primary { " (primary)" } else { "" }
+            ),
+            Event::Detections { .. } | Event::Verified { .. } | Event::Outcome { .. } => {
+                return None
+            }
+        })
+    }
+}
+
+/// What happened, in the log's words, without the time or who (the reader adds those).
+impl fmt::Display for Event {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Event::Message { text, .. } => f.write_str(text),
+            Event::Rejected { reason, .. } => write!(f, "rejected a message: {reason}"),
+            Event::OperatorWarning { warning, .. } => write!(f, "warning: {warning}"),
+            Event::Detections { goal, other, .. } => {
+                write!(f, "detector: {goal} goal-class boxes, {other} other boxes")
+            }
+            Event::Verified {
+                site_m, verdict, ..
+            } => write!(f, "verifier at {}: {verdict:?}", Xy(*site_m)),
+            Event::Agent { decision, .. } => decision_words(f, decision),
+            Event::VictimFound { id, primary, .. } => write!(
+                f,
+                "both robots co-arrived at victim {id}{}",
+                if *primary { " (primary)" } else { "" }
+            ),
+            Event::Outcome { success: true, .. } => f.write_str("mission succeeded"),
+            Event::Outcome { success: false, .. } => f.write_str("budget spent: mission failed"),
+        }
+    }
+}
+
+/// A planar point as the log writes it: "(x, y)", one decimal, metres.
+struct Xy(Vec2);
+
+impl fmt::Display for Xy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({:.1}, {:.1})", self.0.x, self.0.y)
+    }
+}
+
+/// An agent decision in words (the text of [`Event::Agent`]'s `Display`).
+fn decision_words(f: &mut fmt::Formatter<'_>, decision: &AgentEvent) -> fmt::Result {
+    match decision {
+        AgentEvent::RoleChanged { role } => write!(f, "role -> {role:?}"),
+        AgentEvent::LeadTaken { site_m, source } => {
+            write!(f, "investigating {} from {source}", Xy(*site_m))
+        }
+        AgentEvent::Gate {
+            site_m,
+            passed,
+            reason,
+        } => write!(
+            f,
+            "gate at {} {}: {reason}",
+            Xy(*site_m),
+            if *passed { "passed" } else { "failed" }
+        ),
+        AgentEvent::HoldStarted { site_m } => write!(f, "committed hold at {}", Xy(*site_m)),
+        AgentEvent::HoldMoved {
+            site_m,
+            bearing_rad,
+        } => write!(
+            f,
+            "hold at {} moved to bearing {:.0} deg",
+            Xy(*site_m),
+            bearing_rad.to_degrees()
+        ),
+        AgentEvent::Vetoed { site_m, reason } => {
+            write!(f, "hold at {} vetoed: {reason}", Xy(*site_m))
+        }
+        AgentEvent::PlannerTool { tool, detail } => write!(f, "planner: {tool} ({detail})"),
+        AgentEvent::Climbed { altitude_m } => write!(f, "climbed to {altitude_m:.1} m"),
+        AgentEvent::WedgeEscape { from_m, to_m } => {
+            write!(f, "wedged at {}: retracing to {}", Xy(*from_m), Xy(*to_m))
+        }
+        AgentEvent::Trapped { at_m } => write!(f, "trapped at {}: standing still", Xy(*at_m)),
+        AgentEvent::SweepPointAbandoned { point_m } => {
+            write!(f, "gave up sweep point {}", Xy(*point_m))
+        }
+        AgentEvent::NuLowered { visible_fraction } => {
+            write!(f, "lowered nu to {visible_fraction:.2}")
+        }
+    }
 }
 
 /// A stable 64-bit hash of an event log (FNV-1a over its JSON lines).
@@ -134,5 +248,101 @@ impl Fnv1a {
     /// The hash so far.
     pub fn finish(self) -> u64 {
         self.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use heroic_robot::agent::Role;
+
+    fn agent(decision: AgentEvent) -> Event {
+        Event::Agent {
+            t_s: 12.0,
+            robot: Sender::Ugv,
+            decision,
+        }
+    }
+
+    #[test]
+    fn the_log_words_are_todays() {
+        let gate = agent(AgentEvent::Gate {
+            site_m: Vec2::new(1.26, -3.0),
+            passed: false,
+            reason: "no verdict".into(),
+        });
+        assert_eq!(gate.to_string(), "gate at (1.3, -3.0) failed: no verdict");
+        let role = agent(AgentEvent::RoleChanged { role: Role::Escort });
+        assert_eq!(role.to_string(), "role -> Escort");
+        let wedge = agent(AgentEvent::WedgeEscape {
+            from_m: Vec2::new(1.0, 2.0),
+            to_m: Vec2::new(3.0, 4.0),
+        });
+        assert_eq!(
+            wedge.to_string(),
+            "wedged at (1.0, 2.0): retracing to (3.0, 4.0)"
+        );
+        let found = Event::VictimFound {
+            t_s: 1.0,
+            id: 7,
+            primary: true,
+        };
+        assert_eq!(
+            found.to_string(),
+            "both robots co-arrived at victim 7 (primary)"
+        );
+        let failed = Event::Outcome {
+            t_s: 900.0,
+            success: false,
+        };
+        assert_eq!(failed.to_string(), "budget spent: mission failed");
+    }
+
+    #[test]
+    fn the_transcript_keeps_its_own_lines() {
+        let message = Event::Message {
+            t_s: 3.0,
+            from: Sender::Uav,
+            tag: None,
+            text: "[POSITION] (1.0, 2.0) cruising".into(),
+        };
+        assert_eq!(
+            message.transcript_line().as_deref(),
+            Some("    3.0s UAV: [POSITION] (1.0, 2.0) cruising")
+        );
+        let warning = Event::OperatorWarning {
+            t_s: 4.5,
+            warning: "empty".into(),
+        };
+        assert_eq!(
+            warning.transcript_line().as_deref(),
+            Some("    4.5s  console: warning: empty")
+        );
+        let climbed = agent(AgentEvent::Climbed { altitude_m: 9.0 });
+        assert_eq!(
+            climbed.transcript_line().as_deref(),
+            Some("   12.0s UGV  * {\"kind\":\"climbed\",\"altitude_m\":9.0}")
+        );
+        let counts = Event::Detections {
+            t_s: 0.0,
+            robot: Sender::Uav,
+            goal: 1,
+            other: 2,
+        };
+        assert_eq!(counts.transcript_line(), None);
+    }
+
+    #[test]
+    fn words_leave_the_json_as_it_was() {
+        let e = Event::Rejected {
+            t_s: 2.0,
+            to: Sender::Ugv,
+            reason: "bad signature".into(),
+        };
+        assert_eq!(
+            serde_json::to_string(&e).unwrap(),
+            r#"{"event":"rejected","t_s":2.0,"to":"ugv","reason":"bad signature"}"#
+        );
+        assert_eq!(e.to_string(), "rejected a message: bad signature");
     }
 }

@@ -77,7 +77,7 @@ fn a_typed_redirect_reaches_the_log_and_moves_the_ugv() {
     let mut h = console(MissionSpec::default());
     step(&mut h, 2.0);
     let disk = h.state().mission().unwrap().scene.search_disk;
-    let before = h.state().robots()[1].goal_m;
+    let before = h.state().robots()[1].status.as_ref().unwrap().goal_xy_m;
 
     h.get_by_label("Operator message to both robots").click();
     h.run_steps(1);
@@ -91,7 +91,11 @@ fn a_typed_redirect_reaches_the_log_and_moves_the_ugv() {
     // reflex investigates a lead, so the redirect takes effect once the UGV sweeps again.
     for _ in 0..60 {
         step(&mut h, 1.0);
-        if h.state().robots()[1].redirect_m.is_some() {
+        if h.state().robots()[1]
+            .status
+            .as_ref()
+            .is_some_and(|s| s.redirect_xy_m.is_some())
+        {
             break;
         }
     }
@@ -105,8 +109,8 @@ fn a_typed_redirect_reaches_the_log_and_moves_the_ugv() {
         .collect();
     assert_eq!(operator_lines.len(), 1, "{operator_lines:?}");
     assert_eq!(operator_lines[0].text, "search the north-east corner first");
-    let ugv = &app.robots()[1];
-    let goal = ugv.goal_m.expect("the UGV has a goal");
+    let ugv = app.robots()[1].status.as_ref().unwrap();
+    let goal = ugv.goal_xy_m.expect("the UGV has a goal");
     assert_ne!(Some(goal), before, "the UGV's goal did not change");
     let d = goal - disk.centre_m;
     assert!(
@@ -114,7 +118,7 @@ fn a_typed_redirect_reaches_the_log_and_moves_the_ugv() {
         "goal {goal} is not north-east of {}",
         disk.centre_m
     );
-    assert!(ugv.redirect_m.is_some(), "no redirect target in force");
+    assert!(ugv.redirect_xy_m.is_some(), "no redirect target in force");
     // The message also shows in the log panel as drawn.
     assert!(h
         .query_by_label_contains("search the north-east corner first")
@@ -137,9 +141,9 @@ fn heatmaps_change_as_the_robots_look_and_the_blind_uav_is_re_tasked() {
         "the UGV's observed share did not grow: {early} -> {later}"
     );
     // Disaster: the law makes the UAV blind; it leaves the searcher role.
-    let uav = &h.state().robots()[0];
-    assert!(uav.blind);
-    assert!(matches!(uav.role, Some(Role::Triage | Role::Escort)));
+    let uav = h.state().robots()[0].status.as_ref().unwrap();
+    assert!(uav.law.blind);
+    assert!(matches!(uav.role, Role::Triage | Role::Escort));
     assert!(
         h.query_by_label("aerial triage").is_some() || h.query_by_label("escort").is_some(),
         "the role panel does not show the blind role"

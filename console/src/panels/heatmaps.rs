@@ -5,6 +5,7 @@ use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, Vec2 as UiVec2};
 use glam::Vec2;
 
 use crate::colours;
+use crate::panels::PanelCtx;
 use crate::snapshot::{BeliefView, RobotView};
 
 /// Which belief layer the maps show.
@@ -76,7 +77,8 @@ impl Heatmaps {
     }
 
     /// Draws both maps side by side with the legend under them.
-    pub fn ui(&mut self, ui: &mut egui::Ui, robots: &[RobotView; 2]) {
+    pub fn ui(&mut self, ui: &mut egui::Ui, ctx: &PanelCtx<'_>) {
+        let robots = &ctx.state.robots;
         ui.horizontal(|ui| {
             ui.strong("Belief");
             ui.selectable_value(&mut self.layer, Layer::Posterior, "posterior");

@@ -1,16 +1,13 @@
-//! The message log (tag colours, sender, sim time, a filter) and the operator's text box,
-//! whose message both robots receive.
+//! The message log: every event's line (sim time, who, the event's words in its tag's
+//! colour) under a filter by sender, kind and text.
 
 use egui::{Color32, RichText};
 
-use heroic_engine::agent::AgentEvent;
 use heroic_engine::mission::Event;
 use heroic_engine::protocol::Sender;
 
 use crate::colours;
-
-/// The operator's longest message, in characters (the mission cuts longer text).
-pub const OPERATOR_MAX_CHARS: usize = 500;
+use crate::panels::PanelCtx;
 
 /// One line of the log, ready to draw.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,151 +41,49 @@ pub enum LineKind {
     Outcome,
 }
 
-/// The line an event shows as, if any (detector counts are not logged).
+/// The line an event shows as, if any (detector counts are not logged). The text is the
+/// event's own words ([`Event`]'s `Display`).
 pub fn line_of(event: &Event) -> Option<LogLine> {
-    let t_s = event.t_s();
-    Some(match event {
-        Event::Message {
-            from, tag, text, ..
-        } => LogLine {
-            t_s,
-            who: from.to_string(),
-            sender: Some(*from),
-            kind: LineKind::Message,
-            text: text.clone(),
-            colour: if *from == Sender::Operator {
+    let decision = Color32::from_gray(170);
+    let (who, sender, kind, colour) = match event {
+        Event::Message { from, tag, .. } => (
+            from.to_string(),
+            Some(*from),
+            LineKind::Message,
+            if *from == Sender::Operator {
                 colours::OPERATOR
             } else {
                 colours::tag(*tag)
             },
-        },
-        Event::Rejected { to, reason, .. } => LogLine {
-            t_s,
-            who: to.to_string(),
-            sender: None,
-            kind: LineKind::Rejected,
-            text: format!("rejected a message: {reason}"),
-            colour: colours::ERROR,
-        },
-        Event::OperatorWarning { warning, .. } => LogLine {
-            t_s,
-            who: "console".into(),
-            sender: None,
-            kind: LineKind::Warning,
-            text: format!("warning: {warning}"),
-            colour: colours::WARNING,
-        },
-        Event::Agent {
-            robot, decision, ..
-        } => LogLine {
-            t_s,
-            who: robot.to_string(),
-            sender: None,
-            kind: LineKind::Decision,
-            text: decision_text(decision),
-            colour: Color32::from_gray(170),
-        },
-        Event::Verified {
-            robot,
-            site_m,
-            verdict,
-            ..
-        } => LogLine {
-            t_s,
-            who: robot.to_string(),
-            sender: None,
-            kind: LineKind::Decision,
-            text: format!(
-                "verifier at ({:.1}, {:.1}): {verdict:?}",
-                site_m.x, site_m.y
-            ),
-            colour: Color32::from_gray(170),
-        },
-        Event::VictimFound { id, primary, .. } => LogLine {
-            t_s,
-            who: "mission".into(),
-            sender: None,
-            kind: LineKind::Outcome,
-            text: format!(
-                "both robots co-arrived at victim {id}{}",
-                if *primary { " (primary)" } else { "" }
-            ),
-            colour: colours::SUCCESS,
-        },
-        Event::Outcome { success, .. } => LogLine {
-            t_s,
-            who: "mission".into(),
-            sender: None,
-            kind: LineKind::Outcome,
-            text: if *success {
-                "mission succeeded".into()
-            } else {
-                "budget spent: mission failed".into()
-            },
-            colour: if *success {
+        ),
+        Event::Rejected { to, .. } => (to.to_string(), None, LineKind::Rejected, colours::ERROR),
+        Event::OperatorWarning { .. } => {
+            ("console".into(), None, LineKind::Warning, colours::WARNING)
+        }
+        Event::Agent { robot, .. } | Event::Verified { robot, .. } => {
+            (robot.to_string(), None, LineKind::Decision, decision)
+        }
+        Event::VictimFound { .. } => ("mission".into(), None, LineKind::Outcome, colours::SUCCESS),
+        Event::Outcome { success, .. } => (
+            "mission".into(),
+            None,
+            LineKind::Outcome,
+            if *success {
                 colours::SUCCESS
             } else {
                 colours::ERROR
             },
-        },
+        ),
         Event::Detections { .. } => return None,
+    };
+    Some(LogLine {
+        t_s: event.t_s(),
+        who,
+        sender,
+        kind,
+        text: event.to_string(),
+        colour,
     })
-}
-
-/// An agent decision in words.
-pub fn decision_text(d: &AgentEvent) -> String {
-    match d {
-        AgentEvent::RoleChanged { role } => format!("role -> {role:?}"),
-        AgentEvent::LeadTaken { site_m, source } => {
-            format!(
-                "investigating ({:.1}, {:.1}) from {source}",
-                site_m.x, site_m.y
-            )
-        }
-        AgentEvent::Gate {
-            site_m,
-            passed,
-            reason,
-        } => format!(
-            "gate at ({:.1}, {:.1}) {}: {reason}",
-            site_m.x,
-            site_m.y,
-            if *passed { "passed" } else { "failed" }
-        ),
-        AgentEvent::HoldStarted { site_m } => {
-            format!("committed hold at ({:.1}, {:.1})", site_m.x, site_m.y)
-        }
-        AgentEvent::HoldMoved {
-            site_m,
-            bearing_rad,
-        } => format!(
-            "hold at ({:.1}, {:.1}) moved to bearing {:.0} deg",
-            site_m.x,
-            site_m.y,
-            bearing_rad.to_degrees()
-        ),
-        AgentEvent::Vetoed { site_m, reason } => {
-            format!(
-                "hold at ({:.1}, {:.1}) vetoed: {reason}",
-                site_m.x, site_m.y
-            )
-        }
-        AgentEvent::PlannerTool { tool, detail } => format!("planner: {tool} ({detail})"),
-        AgentEvent::Climbed { altitude_m } => format!("climbed to {altitude_m:.1} m"),
-        AgentEvent::WedgeEscape { from_m, to_m } => format!(
-            "wedged at ({:.1}, {:.1}): retracing to ({:.1}, {:.1})",
-            from_m.x, from_m.y, to_m.x, to_m.y
-        ),
-        AgentEvent::Trapped { at_m } => {
-            format!("trapped at ({:.1}, {:.1}): standing still", at_m.x, at_m.y)
-        }
-        AgentEvent::SweepPointAbandoned { point_m } => {
-            format!("gave up sweep point ({:.1}, {:.1})", point_m.x, point_m.y)
-        }
-        AgentEvent::NuLowered { visible_fraction } => {
-            format!("lowered nu to {visible_fraction:.2}")
-        }
-    }
 }
 
 /// The log's filter.
@@ -255,8 +150,6 @@ pub struct Log {
     lines: Vec<LogLine>,
     /// The filter.
     pub filter: Filter,
-    /// The operator's draft.
-    pub draft: String,
 }
 
 impl Log {
@@ -275,8 +168,9 @@ impl Log {
         &self.lines
     }
 
-    /// Draws the filter and the lines; the operator box is drawn by [`Log::operator_ui`].
-    pub fn ui(&mut self, ui: &mut egui::Ui) {
+    /// Draws the filter and the lines, leaving room under them for the operator box
+    /// ([`crate::panels::operator::OperatorBox`]).
+    pub fn ui(&mut self, ui: &mut egui::Ui, _ctx: &PanelCtx<'_>) {
         ui.strong("Message log");
         ui.horizontal(|ui| {
             let label = ui.label("filter");
@@ -329,50 +223,6 @@ impl Log {
                     });
                 }
             });
-    }
-
-    /// The operator box: returns the text to send when the operator pressed Send or Enter,
-    /// with a warning shown under the box for text the mission will adjust.
-    pub fn operator_ui(&mut self, ui: &mut egui::Ui, last_warning: Option<&str>) -> Option<String> {
-        ui.separator();
-        let label = ui.label(RichText::new("Operator message to both robots").strong());
-        let mut send = false;
-        ui.horizontal(|ui| {
-            let edit = ui
-                .add(
-                    egui::TextEdit::singleline(&mut self.draft)
-                        .hint_text("e.g. search the north-east corner first")
-                        .desired_width(ui.available_width() - 56.0),
-                )
-                .labelled_by(label.id);
-            if edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
-                send = true;
-            }
-            if ui.button("Send").clicked() {
-                send = true;
-            }
-        });
-        let draft = self.draft.trim();
-        let chars = draft.chars().count();
-        let hint = if draft.starts_with('[') {
-            Some("looks like a robot tag: it will be sent as plain operator text".to_string())
-        } else if chars > OPERATOR_MAX_CHARS {
-            Some(format!(
-                "{chars} characters: only the first {OPERATOR_MAX_CHARS} will be sent"
-            ))
-        } else {
-            None
-        };
-        if let Some(h) = hint {
-            ui.label(RichText::new(h).small().color(colours::WARNING));
-        } else if let Some(w) = last_warning {
-            ui.label(RichText::new(w).small().color(colours::WARNING));
-        }
-        if !send {
-            return None;
-        }
-        let text = std::mem::take(&mut self.draft);
-        Some(text)
     }
 }
 

@@ -1,11 +1,20 @@
-//! The console's panels, one file each.
+//! The console's panels, one file each. Every panel has the one signature
+//! `fn ui(&mut self, ui: &mut egui::Ui, ctx: &PanelCtx<'_>)`: it reads the console's state
+//! from [`PanelCtx`] and gives commands through [`PanelCtx::send`].
 
+pub mod banner;
 pub mod cameras;
-pub mod controls;
+pub mod context;
 pub mod heatmaps;
 pub mod log;
+pub mod new_mission;
+pub mod operator;
 pub mod roles;
 pub mod scene_view;
+pub mod timeline;
+pub mod top_bar;
+
+pub use context::{CommandSink, PanelCtx, UiCommand};
 
 /// Background of a picture that has not arrived yet.
 pub const EMPTY_PICTURE: egui::Color32 = egui::Color32::from_rgb(30, 34, 40);

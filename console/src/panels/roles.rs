@@ -4,9 +4,11 @@
 use egui::RichText;
 use glam::Vec2;
 
-use heroic_engine::agent::Role;
+use heroic_engine::agent::status::HoldTimes;
+use heroic_engine::agent::{AgentStatus, Role};
 
 use crate::colours;
+use crate::panels::PanelCtx;
 use crate::snapshot::RobotView;
 
 fn point(p: Option<Vec2>) -> String {
@@ -24,79 +26,115 @@ pub fn role_text(role: Option<Role>) -> &'static str {
     }
 }
 
-/// A row of the panel: its name and how to read it off a robot.
-type Row = (&'static str, fn(&RobotView) -> String);
+/// One robot as the rows read it: its status, its view, and the sim time.
+struct Shown<'a> {
+    status: &'a AgentStatus,
+    view: &'a RobotView,
+    now_s: f32,
+}
 
-/// Draws the panel.
-pub fn ui(ui: &mut egui::Ui, robots: &[RobotView; 2]) {
-    ui.strong("Roles and state");
-    egui::Grid::new("roles")
-        .num_columns(3)
-        .striped(true)
-        .spacing([10.0, 2.0])
-        .show(ui, |ui| {
-            ui.label("");
-            ui.label(RichText::new("UAV").color(colours::UAV).strong());
-            ui.label(RichText::new("UGV").color(colours::UGV).strong());
-            ui.end_row();
-            let rows: [Row; 12] = [
-                ("role", |r| role_text(r.role).to_string()),
-                ("blind bit", |r| {
-                    if r.blind {
-                        "1 (blind)".into()
-                    } else {
-                        "0".into()
-                    }
-                }),
-                ("R_max", |r| format!("{:.1} m", r.r_max_m)),
-                ("altitude a", |r| format!("{:.1} m", r.altitude_m)),
-                ("spacing s", |r| format!("{:.1} m", r.spacing_m)),
-                ("state", |r| r.state.to_string()),
-                ("target", |r| {
-                    if let Some(c) = r.committed_m {
-                        format!("{} committed", point(Some(c)))
-                    } else if let Some(o) = r.redirect_m {
-                        format!("{} operator", point(Some(o)))
-                    } else {
-                        point(r.goal_m)
-                    }
-                }),
-                ("hold", |r| match r.hold_times_s {
-                    None => "-".into(),
-                    Some((since, None)) => format!("{:.0} s, partner away", r.now_s - since),
-                    Some((since, Some(p))) => format!(
-                        "{:.0} s, partner on station {:.0} s",
-                        r.now_s - since,
-                        r.now_s - p
-                    ),
-                }),
-                ("leads", |r| r.leads_m.len().to_string()),
-                ("planner turns", |r| r.turns.to_string()),
-                ("operator msgs", |r| match r.operator_pending {
-                    0 => "-".into(),
-                    n => format!("{n} waiting (reflex holds a target)"),
-                }),
-                ("last tool", |r| {
-                    if r.last_tool.is_empty() {
-                        "-".into()
-                    } else {
-                        r.last_tool.clone()
-                    }
-                }),
-            ];
-            for (name, value) in rows {
-                ui.label(RichText::new(name).weak());
-                for r in robots {
-                    let text = value(r);
-                    let rich = RichText::new(text).monospace().small();
-                    let rich = if name == "role" && r.role != Some(Role::Ground) {
-                        rich.color(colours::UAV).strong()
-                    } else {
-                        rich
-                    };
-                    ui.label(rich);
-                }
+/// A row of the panel: its name and how to read it off a robot.
+type Row = (&'static str, fn(&Shown<'_>) -> String);
+
+/// The panel's rows, top to bottom.
+const ROWS: [Row; 12] = [
+    ("role", |r| role_text(Some(r.status.role)).to_string()),
+    ("blind bit", |r| {
+        if r.status.law.blind {
+            "1 (blind)".into()
+        } else {
+            "0".into()
+        }
+    }),
+    ("R_max", |r| format!("{:.1} m", r.status.law.r_max_m)),
+    ("altitude a", |r| {
+        format!("{:.1} m", r.status.law.altitude_m)
+    }),
+    ("spacing s", |r| {
+        format!("{:.1} m", r.status.law.sweep_spacing_m)
+    }),
+    ("state", |r| r.status.reflex_state.to_string()),
+    ("target", |r| {
+        let s = r.status;
+        if let Some(c) = s.committed_xy_m {
+            format!("{} committed", point(Some(c)))
+        } else if let Some(o) = s.redirect_xy_m {
+            format!("{} operator", point(Some(o)))
+        } else {
+            point(s.goal_xy_m)
+        }
+    }),
+    ("hold", |r| match r.status.hold {
+        None => "-".into(),
+        Some(HoldTimes {
+            since_s,
+            partner_on_station_since_s: None,
+        }) => format!("{:.0} s, partner away", r.now_s - since_s),
+        Some(HoldTimes {
+            since_s,
+            partner_on_station_since_s: Some(p),
+        }) => format!(
+            "{:.0} s, partner on station {:.0} s",
+            r.now_s - since_s,
+            r.now_s - p
+        ),
+    }),
+    ("leads", |r| r.view.leads_m.len().to_string()),
+    ("planner turns", |r| r.status.planner_turns.to_string()),
+    ("operator msgs", |r| match r.status.operator_pending {
+        0 => "-".into(),
+        n => format!("{n} waiting (reflex holds a target)"),
+    }),
+    ("last tool", |r| {
+        if r.status.last_tool.is_empty() {
+            "-".into()
+        } else {
+            r.status.last_tool.clone()
+        }
+    }),
+];
+
+/// The role and state panel (it keeps no state of its own).
+#[derive(Debug, Default)]
+pub struct Roles;
+
+impl Roles {
+    /// Draws the panel: a row per quantity, a column per robot ("-" before the first
+    /// snapshot).
+    pub fn ui(&mut self, ui: &mut egui::Ui, ctx: &PanelCtx<'_>) {
+        let robots = &ctx.state.robots;
+        let now_s = ctx.state.t_s;
+        ui.strong("Roles and state");
+        egui::Grid::new("roles")
+            .num_columns(3)
+            .striped(true)
+            .spacing([10.0, 2.0])
+            .show(ui, |ui| {
+                ui.label("");
+                ui.label(RichText::new("UAV").color(colours::UAV).strong());
+                ui.label(RichText::new("UGV").color(colours::UGV).strong());
                 ui.end_row();
-            }
-        });
+                for (name, value) in ROWS {
+                    ui.label(RichText::new(name).weak());
+                    for view in robots {
+                        let role = view.status.as_ref().map(|s| s.role);
+                        let text = view.status.as_ref().map_or("-".into(), |status| {
+                            value(&Shown {
+                                status,
+                                view,
+                                now_s,
+                            })
+                        });
+                        let rich = RichText::new(text).monospace().small();
+                        let rich = if name == "role" && role != Some(Role::Ground) {
+                            rich.color(colours::UAV).strong()
+                        } else {
+                            rich
+                        };
+                        ui.label(rich);
+                    }
+                    ui.end_row();
+                }
+            });
+    }
 }

@@ -1,150 +1,14 @@
-//! Clock controls (play, pause, step, speed), the timeline with event marks, the outcome
-//! banner and the new-mission dialog.
+//! The timeline under the console: the marks events leave on it (messages, role changes,
+//! holds, vetoes, the outcome) from 0 to the budget, and the clock's cursor.
 
-use egui::{Align2, Color32, FontId, Pos2, RichText, Stroke, Vec2 as UiVec2};
+use egui::{Align2, Color32, FontId, Pos2, Stroke, Vec2 as UiVec2};
 
-use heroic_engine::agent::{AgentEvent, Method};
-use heroic_engine::mission::{Event, Outcome};
-use heroic_engine::scene::Tier;
+use heroic_engine::agent::AgentEvent;
+use heroic_engine::mission::Event;
 
 use crate::colours;
-use crate::panels::log::{decision_text, line_of};
-use crate::sim::SimCommand;
-use crate::snapshot::MissionSpec;
-
-/// What the top bar shows.
-pub struct ClockState {
-    /// Sim time, seconds.
-    pub t_s: f32,
-    /// Budget, seconds.
-    pub budget_s: f32,
-    /// Whether the clock runs.
-    pub playing: bool,
-    /// Speed the simulation kept up.
-    pub achieved_speed: f32,
-    /// UI frames per second.
-    pub ui_fps: f32,
-    /// Whether the mission has ended.
-    pub done: bool,
-}
-
-/// The top bar; returns the commands the operator gave.
-pub fn top_bar(
-    ui: &mut egui::Ui,
-    clock: &ClockState,
-    speed: &mut f32,
-    dialog_open: &mut bool,
-    save_log: &mut bool,
-    title: &str,
-) -> Vec<SimCommand> {
-    let mut out = Vec::new();
-    ui.horizontal(|ui| {
-        ui.heading("HEROIC");
-        ui.label(RichText::new(title).strong());
-        ui.separator();
-        let (text, cmd) = if clock.playing {
-            ("Pause", SimCommand::Pause)
-        } else {
-            ("Play", SimCommand::Play)
-        };
-        if ui
-            .add_enabled(!clock.done, egui::Button::new(text))
-            .on_hover_text("space")
-            .clicked()
-        {
-            out.push(cmd);
-        }
-        if ui
-            .add_enabled(!clock.done, egui::Button::new("Step 1 s"))
-            .on_hover_text("pause and advance one reflex period (right arrow)")
-            .clicked()
-        {
-            out.push(SimCommand::Step(1.0));
-        }
-        let slider = ui.add(
-            egui::Slider::new(speed, 1.0..=50.0)
-                .logarithmic(true)
-                .text("× speed")
-                .max_decimals(0),
-        );
-        if slider.changed() {
-            out.push(SimCommand::Speed(*speed));
-        }
-        ui.separator();
-        ui.label(
-            RichText::new(format!("t = {:6.1} s / {:.0} s", clock.t_s, clock.budget_s)).monospace(),
-        );
-        if clock.playing {
-            ui.label(
-                RichText::new(format!("running {:.1}×", clock.achieved_speed))
-                    .small()
-                    .weak(),
-            );
-        }
-        ui.label(
-            RichText::new(format!("UI {:.0} fps", clock.ui_fps))
-                .small()
-                .weak(),
-        );
-        ui.separator();
-        if ui.button("New mission…").clicked() {
-            *dialog_open = true;
-        }
-        if ui
-            .button("Save log")
-            .on_hover_text("write the event log as JSON lines in the current directory")
-            .clicked()
-        {
-            *save_log = true;
-        }
-    });
-    out
-}
-
-/// The outcome (or error) banner, when there is one.
-pub fn banner(ui: &mut egui::Ui, outcome: Option<&Outcome>, error: Option<&str>) {
-    if let Some(e) = error {
-        egui::Frame::new()
-            .fill(Color32::from_rgb(90, 20, 20))
-            .inner_margin(6.0)
-            .show(ui, |ui| {
-                ui.label(RichText::new(e).color(Color32::WHITE).strong());
-                ui.label(
-                    RichText::new("The message log and the state so far are kept.")
-                        .color(Color32::WHITE),
-                );
-            });
-    }
-    let Some(o) = outcome else {
-        return;
-    };
-    let (fill, text) = if o.success {
-        (
-            Color32::from_rgb(20, 80, 40),
-            format!(
-                "SUCCESS: both robots held the victim's radii for the dwell; T* = {:.1} s \
-                 (UAV {:.1} m, UGV {:.1} m from the victim)",
-                o.t_star_s.unwrap_or(o.ended_s),
-                o.uav_distance_m,
-                o.ugv_distance_m
-            ),
-        )
-    } else {
-        (
-            Color32::from_rgb(90, 50, 10),
-            format!(
-                "NOT FOUND within the {:.0} s budget (UAV {:.1} m, UGV {:.1} m from the victim)",
-                o.ended_s, o.uav_distance_m, o.ugv_distance_m
-            ),
-        )
-    };
-    egui::Frame::new()
-        .fill(fill)
-        .inner_margin(6.0)
-        .show(ui, |ui| {
-            ui.label(RichText::new(text).color(Color32::WHITE).strong());
-        });
-}
+use crate::panels::log::line_of;
+use crate::panels::PanelCtx;
 
 /// One mark on the timeline.
 #[derive(Clone, Debug, PartialEq)]
@@ -172,19 +36,20 @@ pub fn mark_of(event: &Event) -> Option<Mark> {
                 text: format!("{} {}", l.who, l.text),
             })
         }
+        // Role changes, holds and vetoes: tall, in the robot's colour.
         Event::Agent {
-            robot, decision, ..
-        } => match decision {
-            AgentEvent::RoleChanged { .. }
-            | AgentEvent::HoldStarted { .. }
-            | AgentEvent::Vetoed { .. } => Some(Mark {
-                t_s,
-                colour: colours::sender(*robot),
-                tall: true,
-                text: format!("{robot}: {}", decision_text(decision)),
-            }),
-            _ => None,
-        },
+            robot,
+            decision:
+                AgentEvent::RoleChanged { .. }
+                | AgentEvent::HoldStarted { .. }
+                | AgentEvent::Vetoed { .. },
+            ..
+        } => Some(Mark {
+            t_s,
+            colour: colours::sender(*robot),
+            tall: true,
+            text: format!("{robot}: {event}"),
+        }),
         Event::VictimFound { .. } | Event::Outcome { .. } => line_of(event).map(|l| Mark {
             t_s,
             colour: l.colour,
@@ -195,8 +60,19 @@ pub fn mark_of(event: &Event) -> Option<Mark> {
     }
 }
 
-/// Draws the timeline: 0 to the budget, the marks, and the clock's cursor.
-pub fn timeline(ui: &mut egui::Ui, marks: &[Mark], t_s: f32, budget_s: f32) {
+/// The timeline panel (it keeps no state of its own).
+#[derive(Debug, Default)]
+pub struct Timeline;
+
+impl Timeline {
+    /// Draws the timeline: 0 to the budget, the marks, and the clock's cursor.
+    pub fn ui(&mut self, ui: &mut egui::Ui, ctx: &PanelCtx<'_>) {
+        let state = ctx.state;
+        draw(ui, &state.marks, state.t_s, state.budget_s());
+    }
+}
+
+fn draw(ui: &mut egui::Ui, marks: &[Mark], t_s: f32, budget_s: f32) {
     let (rect, response) = ui.allocate_exact_size(
         UiVec2::new(ui.available_width(), 34.0),
         egui::Sense::hover(),
@@ -257,58 +133,34 @@ pub fn timeline(ui: &mut egui::Ui, marks: &[Mark], t_s: f32, budget_s: f32) {
     }
 }
 
-/// The new-mission dialog's draft.
-#[derive(Clone, Copy, Debug)]
-pub struct NewMission {
-    /// Whether the dialog is open.
-    pub open: bool,
-    /// The draft.
-    pub spec: MissionSpec,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use heroic_engine::agent::Role;
+    use heroic_engine::protocol::Sender;
 
-impl NewMission {
-    /// Draws the dialog when open; returns the mission to start.
-    pub fn ui(&mut self, ctx: &egui::Context) -> Option<MissionSpec> {
-        let mut start = None;
-        let mut open = self.open;
-        egui::Window::new("New mission")
-            .open(&mut open)
-            .collapsible(false)
-            .resizable(false)
-            .anchor(Align2::CENTER_CENTER, UiVec2::ZERO)
-            .show(ctx, |ui| {
-                egui::Grid::new("new-mission")
-                    .num_columns(2)
-                    .show(ui, |ui| {
-                        ui.label("tier");
-                        egui::ComboBox::from_id_salt("tier")
-                            .selected_text(self.spec.tier.name())
-                            .show_ui(ui, |ui| {
-                                for t in Tier::ALL {
-                                    ui.selectable_value(&mut self.spec.tier, t, t.name());
-                                }
-                            });
-                        ui.end_row();
-                        ui.label("seed");
-                        ui.add(
-                            egui::DragValue::new(&mut self.spec.seed).range(0..=u32::MAX as u64),
-                        );
-                        ui.end_row();
-                        ui.label("method");
-                        egui::ComboBox::from_id_salt("method")
-                            .selected_text(self.spec.method.name())
-                            .show_ui(ui, |ui| {
-                                for m in Method::ALL {
-                                    ui.selectable_value(&mut self.spec.method, m, m.name());
-                                }
-                            });
-                        ui.end_row();
-                    });
-                if ui.button("Start").clicked() {
-                    start = Some(self.spec);
-                }
-            });
-        self.open = open && start.is_none();
-        start
+    #[test]
+    fn heartbeats_leave_no_mark_and_role_changes_a_tall_one() {
+        let heartbeat = Event::Message {
+            t_s: 1.0,
+            from: Sender::Uav,
+            tag: None,
+            text: "[POSITION] (1.0, 2.0) cruising".into(),
+        };
+        assert_eq!(mark_of(&heartbeat), None);
+        let role = Event::Agent {
+            t_s: 2.0,
+            robot: Sender::Uav,
+            decision: AgentEvent::RoleChanged { role: Role::Escort },
+        };
+        let mark = mark_of(&role).unwrap();
+        assert!(mark.tall);
+        assert_eq!(mark.text, "UAV: role -> Escort");
+        let climbed = Event::Agent {
+            t_s: 3.0,
+            robot: Sender::Uav,
+            decision: AgentEvent::Climbed { altitude_m: 9.0 },
+        };
+        assert_eq!(mark_of(&climbed), None);
     }
 }

@@ -1,21 +1,22 @@
 //! The 3D scene view: the project's own wgpu renderer draws the scene from an orbit camera
 //! into an egui texture (only when the camera or the mission changes: the scene is static),
 //! and the live state is painted over it by projecting world points through the same
-//! camera: both robots, their trajectories, the R_max ring and sweep swath, leads,
-//! blacklisted sites, committed targets and the operator's redirect target.
+//! camera ([`overlays`]): both robots, their trajectories, the R_max ring and sweep swath,
+//! leads, blacklisted sites, committed targets and the operator's redirect target.
 
-use std::sync::Arc;
+pub mod overlays;
 
-use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, Vec2 as UiVec2};
-use glam::{Vec2, Vec3};
+use egui::{Align2, FontId, Sense, Vec2 as UiVec2};
+use glam::Vec3;
 
-use heroic_engine::agent::Role;
-use heroic_engine::camera::{project, CameraPose, Intrinsics};
+use heroic_engine::camera::{CameraPose, Intrinsics};
 use heroic_engine::render::{Gpu, RenderConfig, Renderer};
 use heroic_engine::scene::terrain::TerrainField;
 
 use crate::colours;
-use crate::snapshot::{MissionInfo, RobotView};
+use crate::panels::PanelCtx;
+use crate::snapshot::MissionInfo;
+use overlays::{draw_overlays, Canvas, Projector};
 
 /// Offscreen resolution of the view.
 const VIEW_W: u32 = 960;
@@ -159,11 +160,12 @@ impl SceneView {
     }
 
     /// Draws the view into the available space.
-    pub fn ui(&mut self, ui: &mut egui::Ui, state: &ViewState<'_>) {
+    pub fn ui(&mut self, ui: &mut egui::Ui, ctx: &PanelCtx<'_>) {
+        let state = ctx.state;
         ui.horizontal(|ui| {
             ui.strong("3D view");
             if ui.small_button("overview").clicked() {
-                if let Some(info) = state.info {
+                if let Some(info) = &state.info {
                     let disk = &info.scene.search_disk;
                     let ground = self.ground.height_at(disk.centre_m);
                     self.orbit = Orbit::overview(disk.centre_m.extend(ground), disk.radius_m);
@@ -204,12 +206,13 @@ impl SceneView {
                 colours::ERROR,
             );
         }
-        let projector = Projector {
-            pose: self.orbit.pose(),
-            intrinsics: view_intrinsics(),
-            rect,
+        let projector = Projector::new(self.orbit.pose(), view_intrinsics(), rect);
+        let canvas = Canvas {
+            painter: &painter,
+            pr: &projector,
+            ground: &self.ground,
         };
-        draw_overlays(&painter, &projector, &self.ground, state, self.show_swath);
+        draw_overlays(&canvas, state, self.show_swath);
     }
 
     fn follow(&mut self, p: Vec3, distance_m: f32) {
@@ -243,213 +246,5 @@ impl SceneView {
         if response.double_clicked() {
             self.orbit.pitch_rad = 1.5;
         }
-    }
-}
-
-/// What the overlays show.
-pub struct ViewState<'a> {
-    /// The mission.
-    pub info: Option<&'a Arc<MissionInfo>>,
-    /// UAV then UGV.
-    pub robots: &'a [RobotView; 2],
-    /// Trajectories, UAV then UGV.
-    pub tracks: &'a [Vec<Vec3>; 2],
-}
-
-/// World points to screen points through the orbit camera.
-pub struct Projector {
-    pose: CameraPose,
-    intrinsics: Intrinsics,
-    rect: Rect,
-}
-
-impl Projector {
-    /// The screen point of a world point, if in front of the camera.
-    pub fn screen(&self, p: Vec3) -> Option<Pos2> {
-        let (px, _) = project(&self.pose, &self.intrinsics, p)?;
-        let s = self.rect.width() / self.intrinsics.width_px as f32;
-        let q = self.rect.min + UiVec2::new(px.x * s, px.y * s);
-        // Far outside the view: not worth a segment (and keeps tessellation sane).
-        self.rect.expand(2000.0).contains(q).then_some(q)
-    }
-}
-
-fn ground_point(ground: &TerrainField, p: Vec2, lift_m: f32) -> Vec3 {
-    p.extend(ground.height_at(p) + lift_m)
-}
-
-fn polyline(painter: &egui::Painter, pr: &Projector, points: &[Vec3], stroke: Stroke) {
-    for w in points.windows(2) {
-        if let (Some(a), Some(b)) = (pr.screen(w[0]), pr.screen(w[1])) {
-            painter.line_segment([a, b], stroke);
-        }
-    }
-}
-
-fn ground_circle(
-    painter: &egui::Painter,
-    pr: &Projector,
-    ground: &TerrainField,
-    centre: Vec2,
-    radius_m: f32,
-    stroke: Stroke,
-) {
-    let n = 64;
-    let points: Vec<Vec3> = (0..=n)
-        .map(|k| {
-            let a = k as f32 / n as f32 * std::f32::consts::TAU;
-            ground_point(ground, centre + radius_m * Vec2::new(a.cos(), a.sin()), 0.3)
-        })
-        .collect();
-    polyline(painter, pr, &points, stroke);
-}
-
-fn marker(painter: &egui::Painter, at: Pos2, colour: Color32, text: &str) {
-    painter.circle_filled(at, 6.0, colour);
-    painter.circle_stroke(at, 6.0, Stroke::new(1.5, Color32::BLACK));
-    painter.text(
-        at + UiVec2::new(9.0, -9.0),
-        Align2::LEFT_BOTTOM,
-        text,
-        FontId::proportional(13.0),
-        colour,
-    );
-}
-
-fn cross(painter: &egui::Painter, at: Pos2, r: f32, stroke: Stroke) {
-    painter.line_segment([at - UiVec2::splat(r), at + UiVec2::splat(r)], stroke);
-    painter.line_segment([at + UiVec2::new(-r, r), at + UiVec2::new(r, -r)], stroke);
-}
-
-fn draw_overlays(
-    painter: &egui::Painter,
-    pr: &Projector,
-    ground: &TerrainField,
-    state: &ViewState<'_>,
-    swath: bool,
-) {
-    let [uav, ugv] = state.robots;
-    if let Some(info) = state.info {
-        let disk = &info.scene.search_disk;
-        ground_circle(
-            painter,
-            pr,
-            ground,
-            disk.centre_m,
-            disk.radius_m,
-            Stroke::new(1.0, Color32::from_white_alpha(140)),
-        );
-    }
-    // The UAV's sweep swath: a band of the sweep spacing along its ground track.
-    if swath && uav.role == Some(Role::Searcher) && uav.spacing_m > 0.0 {
-        let half = 0.5 * uav.spacing_m;
-        let fill = colours::UAV.gamma_multiply(0.18);
-        for w in state.tracks[0].windows(2) {
-            let (a, b) = (w[0].truncate(), w[1].truncate());
-            let along = (b - a).normalize_or_zero();
-            if along == Vec2::ZERO {
-                continue;
-            }
-            let side = along.perp() * half;
-            let corners = [a + side, b + side, b - side, a - side];
-            let screen: Option<Vec<Pos2>> = corners
-                .iter()
-                .map(|c| pr.screen(ground_point(ground, *c, 0.2)))
-                .collect();
-            if let Some(points) = screen {
-                painter.add(Shape::convex_polygon(points, fill, Stroke::NONE));
-            }
-        }
-    }
-    // Trajectories.
-    for (track, colour) in state.tracks.iter().zip(colours::ROBOTS) {
-        polyline(painter, pr, track, Stroke::new(2.0, colour));
-    }
-    // The R_max ring: the ground the UAV's detector resolves from where it flies.
-    if uav.role.is_some() {
-        let ring = if uav.footprint_m > 0.5 {
-            uav.footprint_m
-        } else {
-            2.0
-        };
-        ground_circle(
-            painter,
-            pr,
-            ground,
-            uav.position_m.truncate(),
-            ring,
-            Stroke::new(1.5, colours::UAV),
-        );
-    }
-    for robot in state.robots {
-        for lead in &robot.leads_m {
-            if let Some(p) = pr.screen(ground_point(ground, *lead, 0.5)) {
-                painter.add(Shape::convex_polygon(
-                    vec![
-                        p + UiVec2::new(0.0, -6.0),
-                        p + UiVec2::new(6.0, 0.0),
-                        p + UiVec2::new(0.0, 6.0),
-                        p + UiVec2::new(-6.0, 0.0),
-                    ],
-                    colours::LEAD,
-                    Stroke::new(1.0, Color32::BLACK),
-                ));
-            }
-        }
-        for site in &robot.blacklist_m {
-            if let Some(p) = pr.screen(ground_point(ground, *site, 0.5)) {
-                cross(painter, p, 5.0, Stroke::new(2.0, colours::BLACKLIST));
-            }
-        }
-        if let Some(c) = robot.committed_m {
-            if let Some(p) = pr.screen(ground_point(ground, c, 0.5)) {
-                painter.circle_stroke(p, 10.0, Stroke::new(2.5, colours::SUCCESS));
-                painter.text(
-                    p + UiVec2::new(12.0, 0.0),
-                    Align2::LEFT_CENTER,
-                    "committed",
-                    FontId::proportional(12.0),
-                    colours::SUCCESS,
-                );
-            }
-        }
-        if let Some(r) = robot.redirect_m {
-            if let Some(p) = pr.screen(ground_point(ground, r, 0.5)) {
-                cross(painter, p, 8.0, Stroke::new(3.0, colours::REDIRECT));
-                painter.text(
-                    p + UiVec2::new(10.0, 4.0),
-                    Align2::LEFT_TOP,
-                    "operator",
-                    FontId::proportional(12.0),
-                    colours::REDIRECT,
-                );
-            }
-        }
-    }
-    // Each robot's current goal: a thin line from the robot.
-    for (robot, colour) in state.robots.iter().zip(colours::ROBOTS) {
-        if let Some(goal) = robot.goal_m {
-            let from = robot.position_m;
-            let to = ground_point(ground, goal, 0.5);
-            if let (Some(a), Some(b)) = (pr.screen(from), pr.screen(to)) {
-                painter.add(Shape::dashed_line(
-                    &[a, b],
-                    Stroke::new(1.5, colour.gamma_multiply(0.8)),
-                    6.0,
-                    4.0,
-                ));
-                painter.circle_stroke(b, 4.0, Stroke::new(1.5, colour));
-            }
-        }
-    }
-    if let Some(p) = pr.screen(ugv.position_m + Vec3::Z * 0.5) {
-        marker(painter, p, colours::UGV, "UGV");
-    }
-    if let Some(p) = pr.screen(uav.position_m) {
-        // A stalk down to the ground shows the UAV's height.
-        if let Some(g) = pr.screen(ground_point(ground, uav.position_m.truncate(), 0.0)) {
-            painter.line_segment([p, g], Stroke::new(1.0, colours::UAV.gamma_multiply(0.6)));
-        }
-        marker(painter, p, colours::UAV, "UAV");
     }
 }

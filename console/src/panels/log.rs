@@ -97,7 +97,7 @@ pub struct Filter {
     pub ugv: bool,
     /// Show the operator's messages.
     pub operator: bool,
-    /// Show [POSITION] heartbeats.
+    /// Show `[POSITION]` heartbeats.
     pub heartbeats: bool,
     /// Show agent decisions.
     pub decisions: bool,

@@ -31,31 +31,7 @@ impl NewMission {
             .show(ui.ctx(), |ui| {
                 egui::Grid::new("new-mission")
                     .num_columns(2)
-                    .show(ui, |ui| {
-                        ui.label("tier");
-                        egui::ComboBox::from_id_salt("tier")
-                            .selected_text(self.spec.tier.name())
-                            .show_ui(ui, |ui| {
-                                for t in Tier::ALL {
-                                    ui.selectable_value(&mut self.spec.tier, t, t.name());
-                                }
-                            });
-                        ui.end_row();
-                        ui.label("seed");
-                        ui.add(
-                            egui::DragValue::new(&mut self.spec.seed).range(0..=u32::MAX as u64),
-                        );
-                        ui.end_row();
-                        ui.label("method");
-                        egui::ComboBox::from_id_salt("method")
-                            .selected_text(self.spec.method.name())
-                            .show_ui(ui, |ui| {
-                                for m in Method::ALL {
-                                    ui.selectable_value(&mut self.spec.method, m, m.name());
-                                }
-                            });
-                        ui.end_row();
-                    });
+                    .show(ui, |ui| self.draft_ui(ui));
                 if ui.button("Start").clicked() {
                     start = Some(self.spec);
                 }
@@ -65,4 +41,38 @@ impl NewMission {
             ctx.send(SimCommand::New(spec));
         }
     }
+
+    /// The draft's rows: tier, seed, method.
+    fn draft_ui(&mut self, ui: &mut egui::Ui) {
+        choice(ui, "tier", &mut self.spec.tier, Tier::ALL, Tier::name);
+        ui.label("seed");
+        ui.add(egui::DragValue::new(&mut self.spec.seed).range(0..=u32::MAX as u64));
+        ui.end_row();
+        choice(
+            ui,
+            "method",
+            &mut self.spec.method,
+            Method::ALL,
+            Method::name,
+        );
+    }
+}
+
+/// A grid row: `label` and a combo box choosing `value` among `all`, each shown by `name`.
+fn choice<T: Copy + PartialEq, const N: usize>(
+    ui: &mut egui::Ui,
+    label: &str,
+    value: &mut T,
+    all: [T; N],
+    name: fn(T) -> &'static str,
+) {
+    ui.label(label);
+    egui::ComboBox::from_id_salt(label)
+        .selected_text(name(*value))
+        .show_ui(ui, |ui| {
+            for option in all {
+                ui.selectable_value(value, option, name(option));
+            }
+        });
+    ui.end_row();
 }

@@ -37,6 +37,7 @@ pub use io::{Act, AgentEvent, Command, RobotState, Tick};
 pub use motion::route;
 pub use planner::{Planner, PlannerContext, ScriptedPlanner, Tool};
 pub use setup::{AgentSetup, Method, Role};
+pub use status::AgentStatus;
 pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
 
 use self::blind::{BlindInputs, BlindUav};

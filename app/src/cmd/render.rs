@@ -45,7 +45,7 @@ pub struct RenderArgs {
 }
 
 /// The team's cameras at mission start (also the benches' start poses).
-pub(crate) use heroic_engine::mission::start_poses;
+use heroic_engine::mission::start_poses;
 
 /// Runs `heroic render`.
 pub fn run(args: &RenderArgs) -> Result<()> {

@@ -5,13 +5,12 @@ use heroic_robot::camera::{CameraPose, Intrinsics};
 use heroic_robot::perception::Observation;
 
 use crate::perception::Sensed;
-use crate::render::{uav_camera, ugv_camera};
 use crate::world::{Uav, Ugv};
 
 /// Both robots' camera poses, UAV first: the UAV's gimballed camera and the UGV's body
 /// camera where their bodies mount them.
 pub fn camera_poses(uav: &Uav, ugv: &Ugv) -> [CameraPose; 2] {
-    [uav_camera(uav), ugv_camera(ugv)]
+    [uav.camera_pose(), ugv.camera_pose()]
 }
 
 /// The observation of a camera at `pose` that sensed `sensed`: its boxes and depth with the

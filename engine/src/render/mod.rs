@@ -26,7 +26,7 @@ mod targets;
 
 use glam::Vec3;
 
-pub use camera::{uav_camera, ugv_camera, CameraPose, UGV_CAMERA_DECLINE_RAD};
+pub use camera::{CameraPose, UGV_CAMERA_DECLINE_RAD};
 pub use frame::{depth_colour, id_colour, Frame};
 pub use gpu::{Gpu, NO_ADAPTER_HELP};
 pub use instances::{MeshKind, SKY_ID, TERRAIN_ID};

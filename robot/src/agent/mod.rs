@@ -25,6 +25,7 @@ pub mod motion;
 pub mod planner;
 pub mod reflex;
 pub mod setup;
+pub mod status;
 pub mod tuning;
 mod turns;
 

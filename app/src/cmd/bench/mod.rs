@@ -9,7 +9,7 @@ mod render;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 
-use super::render::start_poses;
+use heroic_engine::mission::start_poses;
 
 /// Arguments of `heroic bench`.
 #[derive(Debug, Args)]

@@ -45,14 +45,7 @@ fn interior(frame: &Frame, u: u32, v: u32) -> bool {
 fn depth_equals_the_ray_cast_range_within_one_percent() {
     let gpu = gpu();
     let mut rng = Rng::new(9, "depth");
-    for tier in [
-        Tier::Standard,
-        Tier::Forest,
-        Tier::Disaster,
-        Tier::Warehouse,
-        Tier::Hiker,
-        Tier::Farm,
-    ] {
+    for tier in Tier::ALL {
         let scene = Scene::generate(tier, 1).unwrap();
         let world = World::from_scene(&scene).unwrap();
         let s = scene.spawn.ugv_m;

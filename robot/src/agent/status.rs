@@ -72,20 +72,7 @@ impl AgentStatus {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::agent::{AgentSetup, Method};
-
-    fn agent(robot: Sender, brief: &str) -> Agent {
-        let (brief, law) = ScaleLaw::from_text(brief).unwrap();
-        Agent::new(AgentSetup {
-            robot,
-            brief,
-            law,
-            disk_centre_m: Vec2::ZERO,
-            disk_radius_m: 40.0,
-            method: Method::Heroic,
-            seed: 1,
-        })
-    }
+    use crate::agent::tests::agent;
 
     #[test]
     fn a_new_agent_reads_as_its_getters_say() {

@@ -6,7 +6,8 @@ use glam::Vec3;
 use super::*;
 use crate::protocol::{Message, Tag};
 
-fn agent(robot: Sender, brief: &str) -> Agent {
+/// A HEROIC agent on a 40 m disk round the origin, for `brief`.
+pub(super) fn agent(robot: Sender, brief: &str) -> Agent {
     let (brief, law) = ScaleLaw::from_text(brief).unwrap();
     Agent::new(AgentSetup {
         robot,

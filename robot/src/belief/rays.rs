@@ -288,3 +288,35 @@ impl RayTracker {
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3};
+
+    use super::*;
+
+    /// A ray from `origin` at the point `target`, seen at `t_s`.
+    fn ray_at(origin: Vec3, target: Vec3, t_s: f32) -> TrackRay {
+        TrackRay {
+            origin_m: origin,
+            direction: (target - origin).normalize(),
+            confidence: 0.9,
+            depth_point_m: Some(target),
+            box_height_px: 40.0,
+            t_s,
+        }
+    }
+
+    #[test]
+    fn tracks_near_a_site_are_those_whose_estimate_lies_within_the_radius() {
+        let target = Vec3::new(4.0, 3.0, 0.5);
+        let mut tracker = RayTracker::new();
+        tracker.add(ray_at(Vec3::new(-6.0, 3.0, 1.0), target, 0.0));
+        tracker.add(ray_at(Vec3::new(4.0, -7.0, 1.0), target, 1.0));
+        let estimate = tracker.tracks()[0].position_m().unwrap().truncate();
+        let near = |site: Vec2, r: f32| tracker.tracks_near(site, r).count();
+        assert_eq!(near(estimate, 0.5), 1);
+        assert_eq!(near(estimate + Vec2::new(2.0, 0.0), 1.9), 0);
+        assert_eq!(near(estimate + Vec2::new(2.0, 0.0), 2.1), 1);
+    }
+}

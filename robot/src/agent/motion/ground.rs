@@ -169,3 +169,129 @@ impl GroundPilot {
         target
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agent::{AgentSetup, Method, RobotState, Tick};
+    use crate::protocol::Sender;
+    use crate::scale_law::ScaleLaw;
+
+    fn setup() -> AgentSetup {
+        let (brief, law) = ScaleLaw::from_text("Find the person.").unwrap();
+        AgentSetup {
+            robot: Sender::Ugv,
+            brief,
+            law,
+            disk_centre_m: Vec2::ZERO,
+            disk_radius_m: 40.0,
+            method: Method::Heroic,
+            seed: 1,
+        }
+    }
+
+    /// One drive at `t_s` from `at` toward `intent`.
+    fn drive(
+        pilot: &mut GroundPilot,
+        setup: &AgentSetup,
+        t_s: f32,
+        at: Vec2,
+        stalled: bool,
+        intent: Vec2,
+        investigating: bool,
+    ) -> Vec2 {
+        let tick = Tick {
+            t_s,
+            state: RobotState {
+                position_m: at.extend(0.0),
+                heading_rad: 0.0,
+            },
+            observation: None,
+            messages: &[],
+            stalled,
+            verdict: None,
+        };
+        let me = Me::new(setup, &tick);
+        let mut map = HeightMap::new(Vec2::ZERO, 40.0);
+        let reflex = ReflexState {
+            investigating,
+            holding: false,
+        };
+        pilot.drive(&me, intent, reflex, &mut map, &mut Said::default())
+    }
+
+    #[test]
+    fn the_precedence_is_wedge_then_back_off_then_guide_then_the_intent() {
+        let setup = setup();
+        let goal = Vec2::new(20.0, 0.0);
+        let mut pilot = GroundPilot::default();
+        // Nothing in the way: the intent itself.
+        assert_eq!(
+            drive(&mut pilot, &setup, 0.0, Vec2::ZERO, false, goal, false),
+            goal
+        );
+        // A [GUIDE] is followed while investigating, not while sweeping.
+        pilot.guide(vec![Vec2::new(0.0, 5.0), Vec2::new(5.0, 5.0)]);
+        assert_eq!(
+            drive(&mut pilot, &setup, 1.0, Vec2::ZERO, false, goal, false),
+            goal
+        );
+        let guided = drive(&mut pilot, &setup, 2.0, Vec2::ZERO, false, goal, true);
+        assert_eq!(guided, Vec2::new(0.0, 5.0));
+        // A stall backs off, over the guide, for the back-off's length.
+        let backed = drive(&mut pilot, &setup, 3.0, Vec2::ZERO, true, goal, true);
+        assert!(backed.x < 0.0, "backs away from its heading: {backed}");
+        let still = drive(
+            &mut pilot,
+            &setup,
+            3.0 + UGV_BACKOFF_S - 0.5,
+            Vec2::ZERO,
+            false,
+            goal,
+            true,
+        );
+        assert_eq!(still, backed);
+        let after = drive(
+            &mut pilot,
+            &setup,
+            3.0 + UGV_BACKOFF_S,
+            Vec2::ZERO,
+            false,
+            goal,
+            true,
+        );
+        assert_eq!(after, Vec2::new(0.0, 5.0));
+
+        // Wedged (ten metres of trail, then a wall for the wedge window): the escape goes
+        // first, stall or no stall.
+        let mut pilot = GroundPilot::default();
+        let mut t = 0.0;
+        for k in 0..=10 {
+            drive(
+                &mut pilot,
+                &setup,
+                t,
+                Vec2::new(k as f32 - 10.0, 0.0),
+                false,
+                goal,
+                false,
+            );
+            t += 1.0;
+        }
+        let wall = Vec2::ZERO;
+        let mut escaped = None;
+        for _ in 0..60 {
+            let target = drive(&mut pilot, &setup, t, wall, true, goal, true);
+            if pilot.wedge.escaping() {
+                escaped = Some(target);
+                break;
+            }
+            t += 1.0;
+        }
+        let target = escaped.expect("no wedge escape");
+        assert!(
+            target.x < wall.x && target.y.abs() < 1e-4,
+            "back along the trail: {target}"
+        );
+    }
+}

@@ -121,6 +121,12 @@ impl WedgeWatch {
         self.watch(me, intent, holding, said)
     }
 
+    /// Whether an escape is under way.
+    #[cfg(test)]
+    pub fn escaping(&self) -> bool {
+        self.escape.is_some()
+    }
+
     /// Drops a breadcrumb a metre on and keeps the last [`WEDGE_WINDOW_S`] of positions.
     fn remember(&mut self, t: f32, at: Vec2) {
         if self

@@ -1,8 +1,8 @@
 //! The arrival gate (paper, Sec. "Arrival Gate"): a robot commits to a site only when
 //! (i) it is within its arrival radius, (ii) close-range rays from at least two poses
 //! support the site, and (iii) the verifier has confirmed it and not since rejected it.
-//! Condition (iv), co-arrival with the partner, is the hold's
-//! ([`super::hold`]: [MISSION COMPLETE] after the dwell).
+//! Condition (iv), co-arrival with the partner for the dwell ([`co_arrived`]), is checked
+//! by the hold, which then declares [MISSION COMPLETE].
 //!
 //! [`arrival_gate`] is a pure function of what the robot knows; the investigation reads
 //! the belief into a [`CloseEvidence`] and acts on the [`GateDecision`].
@@ -105,6 +105,13 @@ pub fn arrival_gate(
     }
 }
 
+/// Condition (iv), co-arrival: the partner has been within its arrival radius of the held
+/// site (since `partner_close_since_s`) for the dwell [`paper::DWELL_S`] at `t_s`. The
+/// hold then declares [MISSION COMPLETE].
+pub fn co_arrived(partner_close_since_s: Option<f32>, t_s: f32) -> bool {
+    partner_close_since_s.is_some_and(|s| t_s - s >= paper::DWELL_S)
+}
+
 /// The log's words for a passed gate.
 pub const PASSED: &str = "within radius, close support from two poses, verifier confirmed";
 
@@ -188,6 +195,16 @@ mod tests {
             arrival_gate(1.0, 5.0, || SUPPORTED, rejected_before),
             GateDecision::Pass
         );
+    }
+
+    #[test]
+    fn condition_iv_co_arrival_for_the_dwell() {
+        assert!(co_arrived(Some(100.0), 100.0 + paper::DWELL_S));
+        assert!(
+            !co_arrived(Some(100.0), 99.0 + paper::DWELL_S),
+            "not yet the dwell"
+        );
+        assert!(!co_arrived(None, 1000.0), "partner not on station");
     }
 
     #[test]

@@ -8,6 +8,7 @@
 
 use glam::Vec2;
 
+use super::gate::co_arrived;
 use super::veto::{veto, Veto, VetoInputs};
 use super::{Mode, ReflexCtx, Step};
 use crate::agent::io::Said;
@@ -109,11 +110,7 @@ impl Hold {
             (Some(why), _) => return self.release(cx, why),
             (None, _) => {}
         }
-        if self
-            .partner_close_since_s
-            .is_some_and(|s| t - s >= paper::DWELL_S)
-            && !self.complete_sent
-        {
+        if co_arrived(self.partner_close_since_s, t) && !self.complete_sent {
             self.complete_sent = true;
             cx.said.send(me.say(
                 Tag::MissionComplete,

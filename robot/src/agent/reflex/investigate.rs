@@ -24,6 +24,46 @@ use crate::perception::Verdict;
 use crate::protocol::Tag;
 use crate::scale_law::ScaleLaw;
 
+/// Why a lead is given up (or [HELP] asked for it). The words are the log's and the
+/// message's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Why {
+    /// The route stalled [`HELP_AFTER_STALLS`] times on the way in.
+    RouteStalledTwice,
+    /// The verifier rejected the site
+    /// [`GATE_MAX_REJECTIONS`](crate::agent::tuning::GATE_MAX_REJECTIONS) times, never
+    /// confirming.
+    VerifierRejected,
+    /// The site was not reached within [`LEAD_TIMEOUT_S`].
+    NeverReached,
+    /// The refine window ([`paper::REFINE_WINDOW_S`]) after arrival expired.
+    RefineWindowExpired,
+    /// An own sighting brought no fresh ray on site after a rejection.
+    SightingDidNotRecur,
+    /// A full orbit of the site saw nothing of the goal.
+    OrbitSawNothing,
+}
+
+impl Why {
+    /// The words in the event log and the message.
+    pub fn words(self) -> &'static str {
+        match self {
+            Why::RouteStalledTwice => "the route stalled twice",
+            Why::VerifierRejected => "the verifier rejected it three times",
+            Why::NeverReached => "could not reach the site",
+            Why::RefineWindowExpired => "the refine window expired",
+            Why::SightingDidNotRecur => "the sighting did not recur on site",
+            Why::OrbitSawNothing => "a full orbit saw nothing of the goal",
+        }
+    }
+}
+
+impl std::fmt::Display for Why {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.words())
+    }
+}
+
 /// The sites this UGV asked [HELP] for (once per site).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct HelpLog {
@@ -95,7 +135,7 @@ impl Investigation {
                 && dist > paper::UNREACHED_RADIUS_M
                 && help.may_ask(&me, law, self.site_m)
             {
-                return self.ask_help(cx, help, "the route stalled twice");
+                return self.ask_help(cx, help, Why::RouteStalledTwice);
             }
         }
         let radius = me.arrival_radius_m();
@@ -176,8 +216,7 @@ impl Investigation {
             }
             GateDecision::Ask { exhausted } => {
                 cx.said.verify_at = Some(site.extend(VERIFY_HEIGHT_M));
-                exhausted
-                    .then(|| self.give_up(cx, law, help, "the verifier rejected it three times"))
+                exhausted.then(|| self.give_up(cx, law, help, Why::VerifierRejected))
             }
             GateDecision::Outside | GateDecision::Wait => None,
         }
@@ -189,10 +228,10 @@ impl Investigation {
         let t = cx.me.t_s;
         let Some(arrived) = self.arrived_s else {
             return (t - self.started_s > LEAD_TIMEOUT_S)
-                .then(|| self.give_up(cx, law, help, "could not reach the site"));
+                .then(|| self.give_up(cx, law, help, Why::NeverReached));
         };
         if t - arrived > paper::REFINE_WINDOW_S {
-            return Some(self.give_up(cx, law, help, "the refine window expired"));
+            return Some(self.give_up(cx, law, help, Why::RefineWindowExpired));
         }
         // A sighting that does not recur on arrival was a phantom: rule it out once the
         // verifier has rejected it and 25 s on site brought no fresh goal evidence.
@@ -206,7 +245,7 @@ impl Investigation {
             && self.rejected > 0
             && self.confirmed == 0
             && !fresh;
-        phantom.then(|| self.give_up(cx, law, help, "the sighting did not recur on site"))
+        phantom.then(|| self.give_up(cx, law, help, Why::SightingDidNotRecur))
     }
 
     /// Motion: approach, then a micro-orbit for pose diversity (the UAV over the site; the
@@ -247,7 +286,7 @@ impl Investigation {
                 .tracks_near(self.site_m, reach)
                 .any(|tr| tr.rays.iter().any(|r| r.t_s >= self.started_s));
             if self.orbited_rad >= std::f32::consts::TAU && !sighted {
-                return self.give_up(cx, law, help, "a full orbit saw nothing of the goal");
+                return self.give_up(cx, law, help, Why::OrbitSawNothing);
             }
             // Tight around a sighting; wide around a triaged container, whose victim may
             // be anywhere inside it.
@@ -262,7 +301,7 @@ impl Investigation {
     }
 
     /// [HELP]: ask the UAV for a route to the site and keep at it for another window.
-    fn ask_help(mut self, cx: &mut ReflexCtx<'_>, help: &mut HelpLog, why: &str) -> Step {
+    fn ask_help(mut self, cx: &mut ReflexCtx<'_>, help: &mut HelpLog, why: Why) -> Step {
         help.asked.push(self.site_m);
         let site = self.site_m;
         cx.said.send(cx.me.say(
@@ -279,13 +318,7 @@ impl Investigation {
 
     /// Gives the site up: [UNREACHED] when the robot never got near it, else [NOT FOUND]
     /// (and the site is ruled out); first a [HELP] where one may still be asked.
-    fn give_up(
-        self,
-        cx: &mut ReflexCtx<'_>,
-        law: &ScaleLaw,
-        help: &mut HelpLog,
-        why: &str,
-    ) -> Step {
+    fn give_up(self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog, why: Why) -> Step {
         let site = self.site_m;
         let never_near = self.closest_m > paper::UNREACHED_RADIUS_M;
         if never_near && help.may_ask(&cx.me, law, site) {
@@ -294,7 +327,7 @@ impl Investigation {
         cx.said.event(AgentEvent::Gate {
             site_m: site,
             passed: false,
-            reason: why.into(),
+            reason: why.words().into(),
         });
         cx.leads.mark_inspected(site);
         let message = if never_near {
@@ -330,4 +363,20 @@ fn approach(me: &Me<'_>, site: Vec2, turn_rad: f32) -> Vec2 {
     }
     let back = Vec2::from_angle(turn_rad).rotate((me.at_m - site).normalize_or(Vec2::X));
     site + back * paper::HOLD_STANDOFF_M
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agent::tuning::GATE_MAX_REJECTIONS;
+
+    /// The words count what the constants count: a changed constant needs new words.
+    #[test]
+    fn the_reasons_say_what_the_rules_count() {
+        assert_eq!(HELP_AFTER_STALLS, 2);
+        assert!(Why::RouteStalledTwice.words().contains("twice"));
+        assert_eq!(GATE_MAX_REJECTIONS, 3);
+        assert!(Why::VerifierRejected.words().contains("three times"));
+        assert_eq!(Why::NeverReached.to_string(), "could not reach the site");
+    }
 }

@@ -23,7 +23,7 @@ use glam::{Quat, Vec2, Vec3};
 use rapier3d::parry::shape::TriMesh;
 use rapier3d::prelude::{ColliderBuilder, ColliderHandle, PhysicsWorld, Pose};
 
-pub(crate) use bodies::GroundMemo;
+pub(crate) use bodies::{Body, UavBody};
 pub use bodies::{
     DriveReport, FlyReport, Uav, UavParams, Ugv, UgvParams, CONTROLLER_QUERY_REACH_M,
     CONTROLLER_REACH_M,

@@ -2,12 +2,14 @@
 //! character controller ([`mover`]), its memory of ground heights ([`GroundMemo`]) and its
 //! camera mount ([`mounts`]).
 
+mod body;
 mod ground_memo;
 mod mounts;
 mod mover;
 mod uav;
 mod ugv;
 
+pub(crate) use body::{Body, UavBody};
 pub(crate) use ground_memo::GroundMemo;
 pub use mover::{CONTROLLER_QUERY_REACH_M, CONTROLLER_REACH_M};
 pub use uav::{FlyReport, Uav, UavParams};

@@ -2,8 +2,7 @@
 //! The robot stack's own failures (a brief without a known goal, a bad height table) pass
 //! through unchanged as [`EngineError::Robot`], with the robot crate's words.
 
-use std::path::PathBuf;
-
+pub use heroic_robot::error::InputError;
 use heroic_robot::error::RobotError;
 
 /// Errors raised by the simulation (scenes, the physics world, the renderer, perception,
@@ -22,34 +21,10 @@ pub enum EngineError {
         /// The accepted names, comma separated.
         expected: String,
     },
-    /// A scene, preset, picture or frame file that could not be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The underlying I/O error.
-        source: std::io::Error,
-    },
-    /// A scene, preset or vocabulary whose contents could not be parsed.
-    #[error("{}: {message}", path.display())]
-    Parse {
-        /// The file (or a built-in asset's name).
-        path: PathBuf,
-        /// What the parser said, with line and column where known.
-        message: String,
-    },
-    /// A scene, preset or render setting outside its valid range.
-    #[error("{context}: field '{field}' = {value} is invalid: {reason}")]
-    InvalidValue {
-        /// Where the value came from (a file, a preset, a scene).
-        context: String,
-        /// The field's name.
-        field: String,
-        /// The offending value, formatted.
-        value: String,
-        /// Why it is invalid.
-        reason: String,
-    },
+    /// Bad input: a scene, preset, picture or frame file, its text or a value in it (its
+    /// words as is).
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// The physics world could not be built from a scene.
     #[error("physics world: {0}")]
     World(String),
@@ -66,26 +41,18 @@ pub type Result<T, E = EngineError> = std::result::Result<T, E>;
 
 /// Reads a text file, naming it in the error.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| EngineError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(heroic_robot::error::read_text(path)?)
 }
 
 impl EngineError {
-    /// Shorthand for [`EngineError::InvalidValue`].
+    /// Shorthand for [`InputError::InvalidValue`].
     pub fn invalid(
         context: impl Into<String>,
         field: impl Into<String>,
         value: impl std::fmt::Display,
         reason: impl Into<String>,
     ) -> Self {
-        Self::InvalidValue {
-            context: context.into(),
-            field: field.into(),
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        InputError::invalid(context, field, value, reason).into()
     }
 }
 

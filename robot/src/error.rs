@@ -1,23 +1,15 @@
-//! The robot crate's error type: every failure names what was wrong (file, field, value).
-//! Only what this crate raises: a brief without a known goal, and the height table's file,
-//! parse and value errors. The simulation's own failures are `heroic_engine::EngineError`.
+//! The robot crate's errors: every failure names what was wrong (file, field, value).
+//! [`InputError`] is bad input of any kind (a file that cannot be read, text that does not
+//! parse, a value out of range), shared by every crate that reads input; [`RobotError`] is
+//! what this crate raises: a brief without a known goal, or bad input (its height table).
+//! The simulation's own failures are `heroic_engine::EngineError`.
 
 use std::path::PathBuf;
 
-/// Errors raised by the robot stack. Each variant's message is one line that names the
-/// offending input, so the CLI can print it as is.
+/// Bad input: a file, its text or a value in it. Each message is one line that names the
+/// offending input, so a CLI can print it as is.
 #[derive(Debug, thiserror::Error)]
-pub enum RobotError {
-    /// A mission brief in which no goal noun from the height table was found.
-    #[error(
-        "the brief \"{brief}\" names no goal the height table knows (known goals include: {known})"
-    )]
-    UnknownGoal {
-        /// The brief as given.
-        brief: String,
-        /// A few known goal nouns, for the message.
-        known: String,
-    },
+pub enum InputError {
     /// A file that could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -48,19 +40,8 @@ pub enum RobotError {
     },
 }
 
-/// The robot crate's result type.
-pub type Result<T, E = RobotError> = std::result::Result<T, E>;
-
-/// Reads a text file, naming it in the error.
-pub fn read_text(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| RobotError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
-impl RobotError {
-    /// Shorthand for [`RobotError::InvalidValue`].
+impl InputError {
+    /// Shorthand for [`InputError::InvalidValue`].
     pub fn invalid(
         context: impl Into<String>,
         field: impl Into<String>,
@@ -73,5 +54,47 @@ impl RobotError {
             value: value.to_string(),
             reason: reason.into(),
         }
+    }
+}
+
+/// Errors raised by the robot stack. Each variant's message is one line that names the
+/// offending input, so the CLI can print it as is.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    /// A mission brief in which no goal noun from the height table was found.
+    #[error(
+        "the brief \"{brief}\" names no goal the height table knows (known goals include: {known})"
+    )]
+    UnknownGoal {
+        /// The brief as given.
+        brief: String,
+        /// A few known goal nouns, for the message.
+        known: String,
+    },
+    /// Bad input (its words as is).
+    #[error(transparent)]
+    Input(#[from] InputError),
+}
+
+/// The robot crate's result type.
+pub type Result<T, E = RobotError> = std::result::Result<T, E>;
+
+/// Reads a text file, naming it in the error.
+pub fn read_text(path: &std::path::Path) -> std::result::Result<String, InputError> {
+    std::fs::read_to_string(path).map_err(|source| InputError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+impl RobotError {
+    /// Shorthand for [`InputError::InvalidValue`].
+    pub fn invalid(
+        context: impl Into<String>,
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        InputError::invalid(context, field, value, reason).into()
     }
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 use glam::Vec2;
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
-use crate::error::{EngineError, Result};
+use crate::error::{EngineError, InputError, Result};
 
 /// An RGBA colour, 8 bits per channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -208,10 +208,12 @@ impl Canvas {
     /// Writes the picture as a PNG file.
     pub fn save_png(&self, path: &Path) -> Result<()> {
         let bytes = self.to_png()?;
-        std::fs::write(path, bytes).map_err(|source| EngineError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        Ok(
+            std::fs::write(path, bytes).map_err(|source| InputError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?,
+        )
     }
 }
 

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{EngineError, Result};
+use crate::error::{InputError, Result};
 use crate::paper;
 use crate::rng::Rng;
 
@@ -55,10 +55,12 @@ pub struct Vocabulary {
 impl Vocabulary {
     /// The built-in vocabulary (`assets/detector_vocabulary.toml`).
     pub fn builtin() -> Result<Self> {
-        toml::from_str(VOCABULARY_TOML).map_err(|e| EngineError::Parse {
-            path: Path::new("assets/detector_vocabulary.toml").to_path_buf(),
-            message: e.message().to_string(),
-        })
+        Ok(
+            toml::from_str(VOCABULARY_TOML).map_err(|e| InputError::Parse {
+                path: Path::new("assets/detector_vocabulary.toml").to_path_buf(),
+                message: e.message().to_string(),
+            })?,
+        )
     }
 
     /// Labels confused with `goal`.

@@ -66,7 +66,7 @@ impl Frame {
     /// Writes `color.png`, `depth.png` (colour-mapped, with its metre scale) and `ids.png`
     /// into `dir`.
     pub fn save_pictures(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|source| crate::error::EngineError::Io {
+        std::fs::create_dir_all(dir).map_err(|source| crate::error::InputError::Io {
             path: dir.to_path_buf(),
             source,
         })?;

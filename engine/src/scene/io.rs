@@ -4,28 +4,30 @@
 use std::path::Path;
 
 use super::Scene;
-use crate::error::{read_text, EngineError, Result};
+use crate::error::{read_text, InputError, Result};
 
 impl Scene {
     /// The scene as pretty JSON (byte-identical for the same tier and seed).
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self).map_err(|e| EngineError::Parse {
-            path: "scene".into(),
-            message: e.to_string(),
-        })
+        Ok(
+            serde_json::to_string_pretty(self).map_err(|e| InputError::Parse {
+                path: "scene".into(),
+                message: e.to_string(),
+            })?,
+        )
     }
 
     /// The scene as TOML.
     pub fn to_toml(&self) -> Result<String> {
-        toml::to_string(self).map_err(|e| EngineError::Parse {
+        Ok(toml::to_string(self).map_err(|e| InputError::Parse {
             path: "scene".into(),
             message: e.to_string(),
-        })
+        })?)
     }
 
     /// Parses a scene from JSON text; `path` names the source in errors.
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
-        let scene: Self = serde_json::from_str(text).map_err(|e| EngineError::Parse {
+        let scene: Self = serde_json::from_str(text).map_err(|e| InputError::Parse {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
@@ -35,7 +37,7 @@ impl Scene {
 
     /// Parses a scene from TOML text.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self> {
-        let scene: Self = toml::from_str(text).map_err(|e| EngineError::Parse {
+        let scene: Self = toml::from_str(text).map_err(|e| InputError::Parse {
             path: path.to_path_buf(),
             message: e.to_string().lines().next().unwrap_or_default().to_string()
                 + &e.span()
@@ -61,9 +63,9 @@ impl Scene {
             Some("toml") => self.to_toml()?,
             _ => self.to_json()?,
         };
-        std::fs::write(path, text).map_err(|source| EngineError::Io {
+        Ok(std::fs::write(path, text).map_err(|source| InputError::Io {
             path: path.to_path_buf(),
             source,
-        })
+        })?)
     }
 }

@@ -8,7 +8,7 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
 use super::Tier;
-use crate::error::{read_text, EngineError, Result};
+use crate::error::{read_text, EngineError, InputError, Result};
 
 /// Terrain parameters.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -79,7 +79,7 @@ impl Preset {
 
     /// Parses a preset; `path` names the source in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let mut preset: Self = toml::from_str(text).map_err(|e| EngineError::Parse {
+        let mut preset: Self = toml::from_str(text).map_err(|e| InputError::Parse {
             path: path.to_path_buf(),
             message: e.message().to_string(),
         })?;
@@ -125,13 +125,11 @@ impl Preset {
 
     /// Deserializes the tier-specific `[params]` table, naming the file on error.
     pub fn tier_params<T: DeserializeOwned>(&self) -> Result<T> {
-        self.params
-            .clone()
-            .try_into()
-            .map_err(|e: toml::de::Error| EngineError::Parse {
-                path: self.source.clone(),
-                message: format!("[params]: {}", e.message()),
-            })
+        let params = self.params.clone().try_into();
+        Ok(params.map_err(|e: toml::de::Error| InputError::Parse {
+            path: self.source.clone(),
+            message: format!("[params]: {}", e.message()),
+        })?)
     }
 }
 

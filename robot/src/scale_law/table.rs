@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{read_text, Result, RobotError};
+use crate::error::{read_text, InputError, Result, RobotError};
 
 /// The built-in table, compiled in from `assets/goal_heights.toml`.
 const BUILTIN_TOML: &str = include_str!("../../../assets/goal_heights.toml");
@@ -64,7 +64,7 @@ impl HeightTable {
 
     /// Parses a table from TOML text; `path` names the source in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        let table: Self = toml::from_str(text).map_err(|e| RobotError::Parse {
+        let table: Self = toml::from_str(text).map_err(|e| InputError::Parse {
             path: path.to_path_buf(),
             message: e.message().to_string(),
         })?;

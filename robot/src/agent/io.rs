@@ -9,7 +9,8 @@ use super::Role;
 use crate::perception::{Observation, Verdict};
 use crate::protocol::Message;
 
-/// The robot's own state estimate.
+/// The robot's own state: in this simulation its exact pose (no localisation error is
+/// modelled; the UAV's height above ground is its altimeter's, exact too).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotState {
     /// Position, world frame.

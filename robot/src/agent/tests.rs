@@ -6,10 +6,10 @@ use glam::Vec3;
 use super::*;
 use crate::protocol::{Message, Tag};
 
-/// A HEROIC agent on a 40 m disk round the origin, for `brief`.
-pub(super) fn agent(robot: Sender, brief: &str) -> Agent {
+/// A HEROIC setup on a 40 m disk round the origin, for `brief`.
+pub(super) fn setup(robot: Sender, brief: &str) -> AgentSetup {
     let (brief, law) = ScaleLaw::from_text(brief).unwrap();
-    Agent::new(AgentSetup {
+    AgentSetup {
         robot,
         brief,
         law,
@@ -17,7 +17,12 @@ pub(super) fn agent(robot: Sender, brief: &str) -> Agent {
         disk_radius_m: 40.0,
         method: Method::Heroic,
         seed: 1,
-    })
+    }
+}
+
+/// A HEROIC agent on a 40 m disk round the origin, for `brief`.
+pub(super) fn agent(robot: Sender, brief: &str) -> Agent {
+    Agent::new(setup(robot, brief))
 }
 
 fn tick_at(agent: &mut Agent, t: f32, p: Vec3, messages: &[Message]) -> Act {

@@ -173,21 +173,11 @@ impl GroundPilot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::agent::{AgentSetup, Method, RobotState, Tick};
+    use crate::agent::{AgentSetup, RobotState, Tick};
     use crate::protocol::Sender;
-    use crate::scale_law::ScaleLaw;
 
     fn setup() -> AgentSetup {
-        let (brief, law) = ScaleLaw::from_text("Find the person.").unwrap();
-        AgentSetup {
-            robot: Sender::Ugv,
-            brief,
-            law,
-            disk_centre_m: Vec2::ZERO,
-            disk_radius_m: 40.0,
-            method: Method::Heroic,
-            seed: 1,
-        }
+        crate::agent::tests::setup(Sender::Ugv, "Find the person.")
     }
 
     /// One drive at `t_s` from `at` toward `intent`.

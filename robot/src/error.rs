@@ -86,15 +86,3 @@ pub fn read_text(path: &std::path::Path) -> std::result::Result<String, InputErr
         source,
     })
 }
-
-impl RobotError {
-    /// Shorthand for [`InputError::InvalidValue`].
-    pub fn invalid(
-        context: impl Into<String>,
-        field: impl Into<String>,
-        value: impl std::fmt::Display,
-        reason: impl Into<String>,
-    ) -> Self {
-        InputError::invalid(context, field, value, reason).into()
-    }
-}

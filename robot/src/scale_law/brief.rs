@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use super::table::HeightTable;
-use crate::error::{Result, RobotError};
+use crate::error::{InputError, Result, RobotError};
 
 /// Phrases that imply the target is partly hidden, with the visible fraction they imply.
 /// Overlapping matches keep the longest phrase; separate cues combine by taking the minimum.
@@ -131,7 +131,7 @@ impl MissionBrief {
                 }
             })?;
         let goal_entry = table.goal.get(goal_hit.entry).ok_or_else(|| {
-            RobotError::invalid("the height table", "goal", goal_hit.entry, "no such entry")
+            InputError::invalid("the height table", "goal", goal_hit.entry, "no such entry")
         })?;
         let goal = GoalMatch {
             noun: goal_entry.noun.clone(),

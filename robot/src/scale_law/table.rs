@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{read_text, InputError, Result, RobotError};
+use crate::error::{read_text, InputError, Result};
 
 /// The built-in table, compiled in from `assets/goal_heights.toml`.
 const BUILTIN_TOML: &str = include_str!("../../../assets/goal_heights.toml");
@@ -71,22 +71,24 @@ impl HeightTable {
         let context = path.display().to_string();
         for g in &table.goal {
             if !(g.height_m.is_finite() && g.height_m > 0.0) {
-                return Err(RobotError::invalid(
+                return Err(InputError::invalid(
                     &context,
                     format!("goal '{}'.height_m", g.noun),
                     g.height_m,
                     "must be a positive number of metres",
-                ));
+                )
+                .into());
             }
         }
         for s in &table.setting {
             if !(s.overhead_m.is_finite() && s.overhead_m >= 0.0) {
-                return Err(RobotError::invalid(
+                return Err(InputError::invalid(
                     &context,
                     format!("setting '{}'.overhead_m", s.noun),
                     s.overhead_m,
                     "must be a non-negative number of metres",
-                ));
+                )
+                .into());
             }
         }
         Ok(table)

@@ -35,15 +35,13 @@ pub(crate) enum Mode {
     Hold(Hold),
 }
 
-/// One tick's result of the reflex.
+/// One tick's result of a reflex mode: the next mode and what it asks of the tick.
 #[derive(Debug)]
 pub(crate) struct Step {
     /// The next mode.
     pub mode: Mode,
-    /// Where the mode wants to go, world x and y; `None` stays put.
-    pub target_m: Option<Vec2>,
-    /// A lead was given up: the [GUIDE] advice for it is dropped.
-    pub gave_up: bool,
+    /// Where it wants to go, and whether a lead was given up.
+    pub intent: Intent,
 }
 
 impl Step {
@@ -51,8 +49,10 @@ impl Step {
     pub fn to(mode: Mode, target_m: Vec2) -> Self {
         Self {
             mode,
-            target_m: Some(target_m),
-            gave_up: false,
+            intent: Intent {
+                target_m: Some(target_m),
+                gave_up: false,
+            },
         }
     }
 
@@ -60,16 +60,21 @@ impl Step {
     pub fn stay(mode: Mode) -> Self {
         Self {
             mode,
-            target_m: None,
-            gave_up: false,
+            intent: Intent {
+                target_m: None,
+                gave_up: false,
+            },
         }
     }
 
     /// A lead given up: back to the sweep, staying put this tick.
     pub fn abandoned() -> Self {
         Self {
-            gave_up: true,
-            ..Self::stay(Mode::Sweep)
+            mode: Mode::Sweep,
+            intent: Intent {
+                target_m: None,
+                gave_up: true,
+            },
         }
     }
 }
@@ -163,10 +168,7 @@ impl Reflex {
             Mode::Sweep => self.sweep(cx, law, idle),
         };
         self.mode = step.mode;
-        Intent {
-            target_m: step.target_m,
-            gave_up: step.gave_up,
-        }
+        step.intent
     }
 
     /// The sweep: the next lead if there is one (investigated at once), else the idle

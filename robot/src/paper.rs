@@ -62,8 +62,6 @@ pub const RIDGE_KAPPA: f32 = 0.30;
 pub const RIDGE_SIGMA_PERP_M: f32 = 3.0;
 /// Along-ray extent of the ridge, metres.
 pub const RIDGE_ALONG_M: (f32, f32) = (3.0, 45.0);
-/// p_0 of the miss model p_det(r).
-pub const P_DET_0: f32 = 0.6;
 /// Footprint of a blacklisted site, metres.
 pub const BLACKLIST_RADIUS_M: f32 = 6.0;
 /// A site not approached within this distance is UNREACHED, metres.

@@ -190,15 +190,6 @@ fn decision_words(f: &mut fmt::Formatter<'_>, decision: &AgentEvent) -> fmt::Res
             if *passed { "passed" } else { "failed" }
         ),
         AgentEvent::HoldStarted { site_m } => write!(f, "committed hold at {}", Xy(*site_m)),
-        AgentEvent::HoldMoved {
-            site_m,
-            bearing_rad,
-        } => write!(
-            f,
-            "hold at {} moved to bearing {:.0} deg",
-            Xy(*site_m),
-            bearing_rad.to_degrees()
-        ),
         AgentEvent::Vetoed { site_m, reason } => {
             write!(f, "hold at {} vetoed: {reason}", Xy(*site_m))
         }

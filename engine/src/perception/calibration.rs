@@ -13,18 +13,14 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::error::{InputError, Result};
-use crate::paper;
 use crate::rng::Rng;
 
 const VOCABULARY_TOML: &str = include_str!("../../../assets/detector_vocabulary.toml");
 
-/// Segments shorter than this many pixels never produce a box.
-pub const MIN_BOX_PX: f32 = 4.0;
-/// eta(px) once the target is resolvable (px >= px_min).
-pub const RELIABLE_ETA: f32 = 0.95;
-/// Below 20 px, the rate at which a goal object and a confusable one alike are reported as
-/// the goal (equal rates: the discriminator is at chance).
-pub const CHANCE_RATE: f32 = 0.05;
+pub use heroic_robot::perception::detection_model::{
+    eta, resolvability, CHANCE_RATE, MIN_BOX_PX, RELIABLE_ETA,
+};
+
 /// Phantom rate on a confusable object once it is resolvable (the CLIP filter rejects most).
 pub const RESOLVED_PHANTOM_RATE: f32 = 0.02;
 /// Per frame, the chance of one goal-class phantom on some other visible segment.
@@ -75,22 +71,6 @@ impl Vocabulary {
     pub fn is_context(&self, label: &str) -> bool {
         self.context.iter().any(|c| c == label)
     }
-}
-
-/// 0 below px_chance, 1 from px_min, smooth in between.
-pub fn resolvability(px: f32) -> f32 {
-    let t = ((px - paper::PX_CHANCE) / (paper::PX_MIN - paper::PX_CHANCE)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
-
-/// eta(px): the probability of a goal-class detection of a goal object whose box is `px`
-/// pixels tall; at chance below 20 px (no better than on a confuser), reliable (0.95) by
-/// 30 px.
-pub fn eta(px: f32) -> f32 {
-    if px < MIN_BOX_PX {
-        return 0.0;
-    }
-    CHANCE_RATE + (RELIABLE_ETA - CHANCE_RATE) * resolvability(px)
 }
 
 /// The probability that a confusable object `px` tall is reported as the goal: the same
@@ -211,7 +191,7 @@ mod tests {
     #[test]
     fn eta_is_at_chance_below_20_px_and_reliable_by_30() {
         assert_eq!(eta(10.0), phantom_rate(10.0));
-        assert!((discriminator_accuracy(15.0) - paper::CHANCE_ACCURACY).abs() < 0.02);
+        assert!((discriminator_accuracy(15.0) - crate::paper::CHANCE_ACCURACY).abs() < 0.02);
         assert!(discriminator_accuracy(30.0) > 0.95);
         assert!((eta(30.0) - RELIABLE_ETA).abs() < 1e-6);
         assert!(eta(25.0) > eta(22.0));

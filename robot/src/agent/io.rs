@@ -76,13 +76,6 @@ pub enum AgentEvent {
         /// Where.
         site_m: Vec2,
     },
-    /// The UGV moved its hold to another side of the site.
-    HoldMoved {
-        /// The site.
-        site_m: Vec2,
-        /// The new park bearing from the site, radians.
-        bearing_rad: f32,
-    },
     /// A hold was vetoed.
     Vetoed {
         /// Where.

@@ -5,6 +5,7 @@
 use glam::{Vec2, Vec3};
 
 use super::{AgentSetup, Method, Tick};
+use crate::camera::{project, CameraPose, Intrinsics};
 use crate::paper;
 use crate::protocol::{Message, Sender, Tag};
 
@@ -23,6 +24,8 @@ pub(crate) struct Me<'a> {
     pub heading_rad: f32,
     /// Whether the route stalled since the last tick.
     pub stalled: bool,
+    /// The camera this tick's observation came from, and its model.
+    pub camera: Option<(CameraPose, Intrinsics)>,
 }
 
 impl<'a> Me<'a> {
@@ -35,7 +38,18 @@ impl<'a> Me<'a> {
             at_m: tick.state.position_m.truncate(),
             heading_rad: tick.state.heading_rad,
             stalled: tick.stalled,
+            camera: tick.observation.map(|o| (o.pose, o.intrinsics)),
         }
+    }
+
+    /// Whether world point `p_m` lies inside this tick's camera frame (the robot's own
+    /// pose and camera model: where its verifier can look).
+    pub fn in_view(&self, p_m: Vec3) -> bool {
+        self.camera.is_some_and(|(pose, k)| {
+            project(&pose, &k, p_m).is_some_and(|(px, _)| {
+                px.x >= 0.0 && px.y >= 0.0 && px.x < k.width_px as f32 && px.y < k.height_px as f32
+            })
+        })
     }
 
     /// Whether this is the UAV.

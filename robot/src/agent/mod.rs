@@ -18,6 +18,7 @@
 
 mod blind;
 mod comms;
+pub mod cue_prior;
 pub mod io;
 mod leads;
 mod me;
@@ -97,6 +98,7 @@ impl Agent {
         // A searcher UAV stays one (only the blind roles change, between themselves) and
         // never guides a route, the one use a UAV has for heights: it keeps no height map.
         belief.keeps_height_map = role != Role::Searcher;
+        belief.goal_half_depth_m = 0.5 * setup.brief.goal.depth_m;
         let parts = Parts {
             law: setup.law,
             turns: TurnLoop::new(planner),
@@ -134,6 +136,7 @@ impl Agent {
         let me = Me::new(&self.setup, tick);
         let (belief, parts) = (&mut self.belief, &mut self.parts);
         let mut said = Said::default();
+        belief.goal_visible_height_m = parts.law.visible_height_m;
         if let Some(obs) = tick.observation {
             belief.integrate(obs, me.goal_noun(), sensing_radius_m, me.t_s);
         }
@@ -169,10 +172,16 @@ impl Parts {
             Heard::Operator(m) => self.turns.hear_operator(m),
             Heard::PartnerAt(p) => self.partner_m = Some(p),
             Heard::Lead(lead) => self.leads.push(lead, belief),
-            Heard::Converge(p) => self.leads.converge(p),
+            Heard::Converge(p) => {
+                self.leads.converge(p);
+                self.reflex.preempt_for_converge();
+            }
             Heard::NotFound(p) => {
                 belief.reject_site(p);
                 self.leads.not_found(p);
+                if self.reflex.cancel_at(p) {
+                    self.pilot.drop_guide();
+                }
             }
             Heard::Help(p) => {
                 if let Some(b) = &mut self.blind {

@@ -166,45 +166,16 @@ impl Planner for ScriptedPlanner {
         tools
     }
 
+    /// The documented general table for the brief's goal class
+    /// ([`super::cue_prior::CueTable`]); none if it cannot be read.
     fn cue_prior(&self, brief: &MissionBrief) -> Vec<(String, f32)> {
-        let text = brief.text.to_lowercase();
-        let mut prior: Vec<(String, f32)> = [
-            ("rubble", 1.3),
-            ("collapsed house", 1.5),
-            ("warehouse", 1.3),
-            ("hut", 1.0),
-            ("shed", 1.0),
-            ("barn", 1.0),
-            ("farmhouse", 1.0),
-            ("house", 0.8),
-            ("car", 0.6),
-            ("van", 0.6),
-            ("truck", 0.7),
-        ]
-        .iter()
-        .map(|(l, w)| (l.to_string(), *w))
-        .collect();
-        let mut set = |label: &str, w: f32| {
-            if let Some(e) = prior.iter_mut().find(|(l, _)| l == label) {
-                e.1 = w;
-            } else {
-                prior.push((label.to_string(), w));
+        match super::cue_prior::CueTable::builtin() {
+            Ok(table) => table.prior(&brief.goal.noun),
+            Err(e) => {
+                log::warn!("planner: no cue prior: {e}");
+                Vec::new()
             }
-        };
-        if text.contains("hiker") || text.contains("trail") {
-            set("trail", 1.7);
-            set("backpack", 1.6);
-            set("notebook", 1.5);
         }
-        if text.contains("farm") || text.contains("barn") || text.contains("shed") {
-            set("smoke", 1.8);
-            set("barn", 1.8);
-            set("open door", 1.7);
-            set("truck", 1.6);
-            set("farmhouse", 1.5);
-            set("shed", 1.5);
-        }
-        prior
     }
 }
 

@@ -2,8 +2,6 @@
 //! paper's constants live in [`crate::paper`]). A new rule's number goes here, with a row in
 //! `docs/NUMBERS.md` (a test checks the two agree).
 
-use std::f32::consts::{FRAC_PI_2, PI};
-
 // --- Leads -----------------------------------------------------------------------------
 
 /// A site within this of one already inspected counts as inspected, metres.
@@ -51,6 +49,9 @@ pub const VERIFY_HEIGHT_M: f32 = 1.0;
 pub const GATE_MAX_REJECTIONS: u32 = 3;
 /// Give up on a lead never reached after this long, seconds.
 pub const LEAD_TIMEOUT_S: f32 = 60.0;
+/// A partner's [CONVERGE] not reached within this is given up ([UNREACHED]): long enough
+/// to cross a 70 m disk and back at the UGV's pace, with detours, seconds.
+pub const CONVERGE_TIMEOUT_S: f32 = 240.0;
 /// After a [HELP] the lead's clock restarts with this fraction of [`LEAD_TIMEOUT_S`]
 /// counted as spent.
 pub const HELP_RETRY_FRACTION: f32 = 0.5;
@@ -89,17 +90,19 @@ pub const ORBIT_SIGHTING_MARGIN_M: f32 = 2.0;
 
 /// Hold clock cap, seconds.
 pub const HOLD_CAP_S: f32 = 180.0;
-/// The UGV turns to face the site every this long while holding, seconds.
+/// A holding robot turns to face the site every this long (the UGV turns its park
+/// bearing; the UAV, over the site, looks at it afresh), seconds.
 pub const HOLD_FACE_PERIOD_S: f32 = 8.0;
 /// Each facing turns the park bearing by this, alternately either way, radians.
 pub const HOLD_FACE_TURN_RAD: f32 = 0.5;
+/// The hold re-estimates its site from tracks seen within this long, seconds.
+pub const HOLD_FRESH_S: f32 = 10.0;
+/// ... and within this of the site as committed, metres.
+pub const HOLD_REESTIMATE_M: f32 = 3.0;
 /// A UGV within this of its park point steps toward the site instead, metres.
 pub const HOLD_PARKED_M: f32 = 0.3;
 /// That step, metres.
 pub const HOLD_NUDGE_M: f32 = 0.25;
-/// The other sides a UGV tries, as turns from the side it first parked on, before it
-/// releases a hold its partner shares without success: the far side, then both flanks.
-pub const HOLD_SIDES: [f32; 3] = [PI, FRAC_PI_2, -FRAC_PI_2];
 
 // --- The blind UAV -------------------------------------------------------------------------
 

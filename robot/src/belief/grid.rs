@@ -5,7 +5,7 @@
 use glam::{Vec2, Vec3};
 
 use crate::paper;
-use crate::perception::DepthImage;
+use crate::perception::{detection_model, DepthImage, PixelBox};
 
 /// Belief grid cell size, metres (the paper leaves it open; 1 m resolves a person's
 /// footprint and keeps a 70 m disk at 19,600 cells).
@@ -15,9 +15,45 @@ pub const LOG_ODDS_RANGE: (f32, f32) = (-10.0, 4.0);
 /// Ridges never lift a cell above this log-odds (the cap of Eq. ridge).
 pub const RIDGE_CAP: f32 = 1.5;
 
-/// p_det(r) = clip(p0 clip(1.5 - r / 30, 0.15, 1), 0.02, 0.95) (Eq. neg).
-pub fn p_det(range_m: f32) -> f32 {
-    (paper::P_DET_0 * (1.5 - range_m / 30.0).clamp(0.15, 1.0)).clamp(0.02, 0.95)
+/// The miss model of Eq. neg: ln(1 - p_det(r)) tabulated on [`MissModel::BIN_M`] range
+/// bins, p_det read from the detector's own curve ([`detection_model::p_det`]) for a goal
+/// of the given visible height and camera focal length.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissModel {
+    /// The goal's visible height, metres.
+    pub visible_height_m: f32,
+    /// The camera's vertical focal length, pixels.
+    pub fy_px: f32,
+    log_miss: Vec<f32>,
+}
+
+impl MissModel {
+    /// Range bin of the table, metres.
+    pub const BIN_M: f32 = 0.1;
+    /// The table's reach: farther ranges read its last bin, metres.
+    pub const MAX_RANGE_M: f32 = 200.0;
+
+    /// The model for a goal `visible_height_m` tall seen with focal length `fy_px`.
+    pub fn new(visible_height_m: f32, fy_px: f32) -> Self {
+        let bins = (Self::MAX_RANGE_M / Self::BIN_M) as usize + 1;
+        let log_miss = (0..bins)
+            .map(|k| {
+                let r = (k as f32 + 0.5) * Self::BIN_M;
+                (1.0 - detection_model::p_det(r, visible_height_m, fy_px)).ln()
+            })
+            .collect();
+        Self {
+            visible_height_m,
+            fy_px,
+            log_miss,
+        }
+    }
+
+    /// ln(1 - p_det(r)): what one miss at `range_m` adds to a cell's log-odds.
+    pub fn log_miss(&self, range_m: f32) -> f32 {
+        let k = ((range_m / Self::BIN_M) as usize).min(self.log_miss.len() - 1);
+        self.log_miss[k]
+    }
 }
 
 /// kappa(conf) = 0.30 clip(conf / 0.4, 0.2, 1) (Eq. ridge).
@@ -38,9 +74,9 @@ pub struct LogOddsGrid {
     stamp: Vec<u32>,
     frame: u32,
     updates: u64,
-    /// p_det's plateau (it is flat out to 15 m) and the log-odds a miss adds there,
-    /// ln(1 - p), taken once.
-    miss_plateau: (f32, f32),
+    /// The miss model last used (rebuilt when the goal's visible height or the camera
+    /// changes).
+    miss: Option<MissModel>,
 }
 
 impl LogOddsGrid {
@@ -70,7 +106,7 @@ impl LogOddsGrid {
             stamp: vec![0; side * side],
             frame: 0,
             updates: 0,
-            miss_plateau: (p_det(0.0), (1.0 - p_det(0.0)).ln()),
+            miss: None,
         }
     }
 
@@ -119,14 +155,33 @@ impl LogOddsGrid {
     }
 
     /// Negative evidence from one depth image: every cell that a sampled pixel's surface
-    /// point falls in, within `sensing_radius_m` of the camera, gets log(1 - p_det(r)) once
-    /// per frame. Only cells the depth actually shows are touched: what is behind a wall
-    /// stays unobserved. Returns the number of cells updated.
-    pub fn observe(&mut self, depth: &DepthImage, sensing_radius_m: f32, stride: u32) -> usize {
+    /// point falls in, within `sensing_radius_m` of the camera, gets ln(1 - p_det(r)) once
+    /// per frame, p_det for a goal `visible_height_m` tall seen with focal length `fy_px`.
+    /// Only cells the depth actually shows are touched: what is behind a wall stays
+    /// unobserved; pixels inside `goal_boxes` (depth-image pixels) are no miss, as the
+    /// goal was detected there. Returns the number of cells updated.
+    pub fn observe(
+        &mut self,
+        depth: &DepthImage,
+        sensing_radius_m: f32,
+        stride: u32,
+        (visible_height_m, fy_px): (f32, f32),
+        goal_boxes: &[PixelBox],
+    ) -> usize {
         if !depth.pose.is_valid() || !sensing_radius_m.is_finite() || sensing_radius_m <= 0.0 {
             log::warn!("belief: depth image rejected (bad pose or sensing radius)");
             return 0;
         }
+        let stale = self
+            .miss
+            .as_ref()
+            .is_none_or(|m| m.visible_height_m != visible_height_m || m.fy_px != fy_px);
+        if stale {
+            self.miss = Some(MissModel::new(visible_height_m, fy_px));
+        }
+        let Some(miss) = self.miss.take() else {
+            return 0;
+        };
         self.frame = self.frame.wrapping_add(1).max(1);
         let eye = depth.pose.position_m();
         let stride = stride.max(1);
@@ -135,19 +190,30 @@ impl LogOddsGrid {
         while v < depth.height() {
             let mut u = stride / 2;
             while u < depth.width() {
-                if let Some(p) = depth.point_at(u, v) {
-                    updated += self.observe_point(eye, p, sensing_radius_m);
+                let (uc, vc) = (u as f32 + 0.5, v as f32 + 0.5);
+                let in_box = goal_boxes
+                    .iter()
+                    .any(|b| uc >= b.u0 && uc <= b.u1 && vc >= b.v0 && vc <= b.v1);
+                if let Some(p) = depth.point_at(u, v).filter(|_| !in_box) {
+                    updated += self.observe_point(eye, p, sensing_radius_m, &miss);
                 }
                 u += stride;
             }
             v += stride;
         }
+        self.miss = Some(miss);
         self.updates += updated as u64;
         updated
     }
 
     #[inline]
-    fn observe_point(&mut self, eye: Vec3, p: Vec3, sensing_radius_m: f32) -> usize {
+    fn observe_point(
+        &mut self,
+        eye: Vec3,
+        p: Vec3,
+        sensing_radius_m: f32,
+        miss: &MissModel,
+    ) -> usize {
         let range = eye.distance(p);
         if range.is_nan() || range > sensing_radius_m {
             return 0;
@@ -160,14 +226,8 @@ impl LogOddsGrid {
         }
         self.stamp[k] = self.frame;
         self.observed[k] = true;
-        let p = p_det(range);
-        let miss = if p == self.miss_plateau.0 {
-            self.miss_plateau.1
-        } else {
-            (1.0 - p).ln()
-        };
         let l = &mut self.log_odds[k];
-        *l = (*l + miss).clamp(LOG_ODDS_RANGE.0, LOG_ODDS_RANGE.1);
+        *l = (*l + miss.log_miss(range)).clamp(LOG_ODDS_RANGE.0, LOG_ODDS_RANGE.1);
         1
     }
 

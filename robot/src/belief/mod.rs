@@ -9,7 +9,7 @@ pub mod grid;
 pub mod height_map;
 pub mod rays;
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 
 pub use blacklist::Blacklist;
 pub use context::{ContextObject, ContextTracker};
@@ -18,7 +18,7 @@ pub use height_map::{CellState, HeightMap};
 pub use rays::{RayTracker, Track, TrackRay};
 
 use crate::paper;
-use crate::perception::{backproject, Observation};
+use crate::perception::{backproject, Observation, PixelBox};
 
 /// Camera pixels between negative-evidence samples, in each axis (in the camera image's
 /// pixels; a coarser depth image is sampled proportionally denser in its own pixels).
@@ -75,6 +75,13 @@ pub struct Belief {
     /// Whether depth goes into `height_map` (a robot that never plans a ground route
     /// keeps none).
     pub keeps_height_map: bool,
+    /// Half the goal class's smaller horizontal extent, metres (0 for small objects): a
+    /// goal detection's depth return off the object's near face is moved this far on along
+    /// the ray, toward its centre.
+    pub goal_half_depth_m: f32,
+    /// The goal's visible height h nu, metres: the miss model reads the detector's curve
+    /// at the pixel extent a goal this tall would have (the agent keeps it at its law's).
+    pub goal_visible_height_m: f32,
 }
 
 impl Belief {
@@ -87,6 +94,8 @@ impl Belief {
             context: ContextTracker::new(),
             height_map: HeightMap::new(disk_centre_m, disk_radius_m + 20.0),
             keeps_height_map: true,
+            goal_half_depth_m: 0.0,
+            goal_visible_height_m: 1.7,
         }
     }
 
@@ -122,11 +131,15 @@ impl Belief {
                 }
                 self.grid
                     .ridge(bearing.origin_m, bearing.direction, det.confidence);
+                let centre = |p: Vec3| {
+                    p + bearing.direction.truncate().normalize_or_zero().extend(0.0)
+                        * self.goal_half_depth_m
+                };
                 let added = self.rays.add(TrackRay {
                     origin_m: bearing.origin_m,
                     direction: bearing.direction,
                     confidence: det.confidence,
-                    depth_point_m: bearing.point_m,
+                    depth_point_m: bearing.point_m.map(centre),
                     box_height_px: det.bbox.height_px(),
                     t_s,
                 });
@@ -136,10 +149,24 @@ impl Belief {
                 out.context += 1;
             }
         }
+        let to_depth = obs.depth.width() as f32 / obs.intrinsics.width_px.max(1) as f32;
+        let goal_boxes: Vec<PixelBox> = obs
+            .detections
+            .iter()
+            .filter(|d| d.label == goal && d.bbox.is_valid())
+            .map(|d| PixelBox {
+                u0: d.bbox.u0 * to_depth,
+                v0: d.bbox.v0 * to_depth,
+                u1: d.bbox.u1 * to_depth,
+                v1: d.bbox.v1 * to_depth,
+            })
+            .collect();
         out.negative_cells = self.grid.observe(
             &obs.depth,
             sensing_radius_m,
             depth_stride(NEGATIVE_STRIDE, obs),
+            (self.goal_visible_height_m, obs.intrinsics.fy_px),
+            &goal_boxes,
         );
         if self.keeps_height_map {
             self.height_map.integrate(
@@ -286,7 +313,7 @@ mod tests {
         let mut grid = LogOddsGrid::new(Vec2::ZERO, 30.0);
         let before = grid.posterior();
         let pose = CameraPose::from_yaw_decline(Vec3::new(0.0, 0.0, 2.0), 0.0, 0.5);
-        let n = grid.observe(&ground_depth(pose), 15.0, 1);
+        let n = grid.observe(&ground_depth(pose), 15.0, 1, (1.7, 600.0), &[]);
         assert!(n > 20, "{n} cells");
         let after = grid.posterior();
         let looked = grid.cell_of(Vec2::new(5.0, 0.0)).unwrap();

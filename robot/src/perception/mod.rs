@@ -4,6 +4,7 @@
 
 pub mod backproject;
 pub mod depth;
+pub mod detection_model;
 
 use serde::{Deserialize, Serialize};
 

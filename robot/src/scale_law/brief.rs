@@ -58,6 +58,8 @@ pub struct GoalMatch {
     pub as_written: String,
     /// Height h from the table, metres.
     pub height_m: f32,
+    /// The goal's smaller horizontal extent from the table, metres (0 for small objects).
+    pub depth_m: f32,
 }
 
 /// A setting the brief names that the UAV must fly over.
@@ -137,6 +139,7 @@ impl MissionBrief {
             noun: goal_entry.noun.clone(),
             as_written: words[goal_hit.start..goal_hit.end].join(" "),
             height_m: goal_entry.height_m,
+            depth_m: goal_entry.depth_m.unwrap_or(0.0).max(0.0),
         };
 
         let mut settings: Vec<SettingMatch> = Vec::new();

@@ -18,6 +18,10 @@ pub struct GoalEntry {
     pub noun: String,
     /// Upright height h in metres.
     pub height_m: f32,
+    /// The smaller horizontal extent of a structure or vehicle, metres (none for small
+    /// objects).
+    #[serde(default)]
+    pub depth_m: Option<f32>,
     /// Other names, matched like the noun (plurals included).
     #[serde(default)]
     pub synonyms: Vec<String>,

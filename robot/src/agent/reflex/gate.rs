@@ -1,8 +1,9 @@
 //! The arrival gate (paper, Sec. "Arrival Gate"): a robot commits to a site only when
 //! (i) it is within its arrival radius, (ii) close-range rays from at least two poses
-//! support the site, and (iii) the verifier has confirmed it and not since rejected it.
-//! Condition (iv), co-arrival with the partner for the dwell ([`co_arrived`]), is checked
-//! by the hold, which then declares [MISSION COMPLETE].
+//! support the site, and (iii) the verifier, asked about it, has not rejected it (its last
+//! answer is a confirmation or unsure). Condition (iv), the partner within its radius of
+//! the site ([`partner_on_station`]), is checked by the hold, which then declares
+//! [MISSION COMPLETE].
 //!
 //! [`arrival_gate`] is a pure function of what the robot knows; the investigation reads
 //! the belief into a [`CloseEvidence`] and acts on the [`GateDecision`].
@@ -49,14 +50,15 @@ pub struct Verdicts {
     pub confirmed: u32,
     /// Rejections so far.
     pub rejected: u32,
-    /// This tick's answer, if one came.
-    pub latest: Option<Verdict>,
+    /// The latest answer so far (this tick's, if one came), if any.
+    pub last: Option<Verdict>,
 }
 
 impl Verdicts {
-    /// Condition (iii): confirmed, and not rejected since (this tick).
-    pub fn verified(&self) -> bool {
-        self.confirmed > 0 && self.latest != Some(Verdict::Rejected)
+    /// Condition (iii): the verifier has been asked and has not rejected the site: its
+    /// last answer is a confirmation or unsure.
+    pub fn not_rejected(&self) -> bool {
+        matches!(self.last, Some(Verdict::Confirmed | Verdict::Unsure))
     }
 
     /// The verifier has rejected the site [`GATE_MAX_REJECTIONS`] times and never confirmed.
@@ -94,7 +96,7 @@ pub fn arrival_gate(
         return GateDecision::Outside;
     }
     let evidence = evidence();
-    if evidence.support && verdicts.verified() {
+    if evidence.support && verdicts.not_rejected() {
         GateDecision::Pass
     } else if evidence.any_ray {
         GateDecision::Ask {
@@ -105,15 +107,15 @@ pub fn arrival_gate(
     }
 }
 
-/// Condition (iv), co-arrival: the partner has been within its arrival radius of the held
-/// site (since `partner_close_since_s`) for the dwell [`paper::DWELL_S`] at `t_s`. The
-/// hold then declares [MISSION COMPLETE].
-pub fn co_arrived(partner_close_since_s: Option<f32>, t_s: f32) -> bool {
-    partner_close_since_s.is_some_and(|s| t_s - s >= paper::DWELL_S)
+/// Condition (iv), for mission completion: the partner, last heard at `partner_m`, is
+/// within its arrival radius `radius_m` of the held site. The hold then declares
+/// [MISSION COMPLETE]. (The dwell of the success criterion is the scorer's, not the team's.)
+pub fn partner_on_station(partner_m: Option<Vec2>, site_m: Vec2, radius_m: f32) -> bool {
+    partner_m.is_some_and(|p| p.distance(site_m) <= radius_m)
 }
 
 /// The log's words for a passed gate.
-pub const PASSED: &str = "within radius, close support from two poses, verifier confirmed";
+pub const PASSED: &str = "within radius, close support from two poses, verifier did not reject";
 
 #[cfg(test)]
 mod tests {
@@ -126,7 +128,7 @@ mod tests {
     const CONFIRMED: Verdicts = Verdicts {
         confirmed: 1,
         rejected: 0,
-        latest: None,
+        last: Some(Verdict::Confirmed),
     };
 
     #[test]
@@ -168,7 +170,7 @@ mod tests {
     }
 
     #[test]
-    fn condition_iii_verifier_confirmed_and_not_since_rejected() {
+    fn condition_iii_the_verifier_has_not_rejected_it() {
         assert_eq!(
             arrival_gate(1.0, 5.0, || SUPPORTED, CONFIRMED),
             GateDecision::Pass
@@ -176,35 +178,43 @@ mod tests {
         let never = Verdicts::default();
         assert_eq!(
             arrival_gate(1.0, 5.0, || SUPPORTED, never),
-            GateDecision::Ask { exhausted: false }
+            GateDecision::Ask { exhausted: false },
+            "the verifier must have been asked"
         );
-        let rejected_now = Verdicts {
+        // Unsure is not a rejection (regression: a confirmation was required).
+        let unsure = Verdicts {
+            last: Some(Verdict::Unsure),
+            ..never
+        };
+        assert_eq!(
+            arrival_gate(1.0, 5.0, || SUPPORTED, unsure),
+            GateDecision::Pass
+        );
+        let rejected_last = Verdicts {
             confirmed: 2,
             rejected: 1,
-            latest: Some(Verdict::Rejected),
+            last: Some(Verdict::Rejected),
         };
         assert_eq!(
-            arrival_gate(1.0, 5.0, || SUPPORTED, rejected_now),
+            arrival_gate(1.0, 5.0, || SUPPORTED, rejected_last),
             GateDecision::Ask { exhausted: false }
         );
-        let rejected_before = Verdicts {
-            latest: Some(Verdict::Confirmed),
-            ..rejected_now
+        let confirmed_since = Verdicts {
+            last: Some(Verdict::Confirmed),
+            ..rejected_last
         };
         assert_eq!(
-            arrival_gate(1.0, 5.0, || SUPPORTED, rejected_before),
+            arrival_gate(1.0, 5.0, || SUPPORTED, confirmed_since),
             GateDecision::Pass
         );
     }
 
     #[test]
-    fn condition_iv_co_arrival_for_the_dwell() {
-        assert!(co_arrived(Some(100.0), 100.0 + paper::DWELL_S));
-        assert!(
-            !co_arrived(Some(100.0), 99.0 + paper::DWELL_S),
-            "not yet the dwell"
-        );
-        assert!(!co_arrived(None, 1000.0), "partner not on station");
+    fn condition_iv_the_partner_within_its_radius_of_the_site() {
+        let site = Vec2::new(10.0, 0.0);
+        assert!(partner_on_station(Some(Vec2::new(15.0, 0.0)), site, 5.0));
+        assert!(!partner_on_station(Some(Vec2::new(15.1, 0.0)), site, 5.0));
+        assert!(!partner_on_station(None, site, 5.0), "partner never heard");
     }
 
     #[test]
@@ -212,7 +222,7 @@ mod tests {
         let twice = Verdicts {
             confirmed: 0,
             rejected: 2,
-            latest: Some(Verdict::Rejected),
+            last: Some(Verdict::Rejected),
         };
         let ask = |v| arrival_gate(1.0, 5.0, || SUPPORTED, v);
         assert_eq!(ask(twice), GateDecision::Ask { exhausted: false });

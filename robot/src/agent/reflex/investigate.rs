@@ -11,11 +11,11 @@ use super::{ReflexCtx, Step};
 use crate::agent::leads::{Candidate, Source};
 use crate::agent::me::Me;
 use crate::agent::tuning::{
-    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CONVERGE_HOLD_FRACTION, GATE_CLOSE_RANGE_UGV_M,
-    GATE_POSE_SEPARATION_M, HELP_AFTER_STALLS, HELP_RETRY_FRACTION, LEAD_TIMEOUT_S,
-    ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S, UAV_ORBIT_PERIOD_S, UAV_ORBIT_RADIUS_M,
-    UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD, UGV_ORBIT_PERIOD_S, UGV_ORBIT_RADIUS_M,
-    UGV_ORBIT_STEP_RAD, UGV_TRIAGE_ORBIT_RADIUS_M, VERIFY_HEIGHT_M,
+    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CONVERGE_HOLD_FRACTION, CONVERGE_TIMEOUT_S,
+    GATE_CLOSE_RANGE_UGV_M, GATE_POSE_SEPARATION_M, HELP_AFTER_STALLS, HELP_RETRY_FRACTION,
+    LEAD_TIMEOUT_S, ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S, UAV_ORBIT_PERIOD_S,
+    UAV_ORBIT_RADIUS_M, UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD, UGV_ORBIT_PERIOD_S,
+    UGV_ORBIT_RADIUS_M, UGV_ORBIT_STEP_RAD, UGV_TRIAGE_ORBIT_RADIUS_M, VERIFY_HEIGHT_M,
 };
 use crate::agent::AgentEvent;
 use crate::belief::RayTracker;
@@ -97,6 +97,7 @@ pub(crate) struct Investigation {
     next_orbit_s: f32,
     confirmed: u32,
     rejected: u32,
+    last_verdict: Option<Verdict>,
     stalls: u32,
     /// Turn of the approach bearing away from the straight line in, radians (grows while
     /// the route parks the UGV short: come in from another side).
@@ -117,15 +118,29 @@ impl Investigation {
             next_orbit_s: me.t_s,
             confirmed: 0,
             rejected: 0,
+            last_verdict: None,
             stalls: 0,
             approach_turn_rad: 0.0,
         }
     }
 
+    /// Whether this is the approach to a partner's [CONVERGE].
+    pub fn is_converge(&self) -> bool {
+        self.source == Source::Converge
+    }
+
     /// One tick of the investigation.
     pub fn step(mut self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw, help: &mut HelpLog) -> Step {
         let me = cx.me;
-        self.re_estimate(&cx.belief.rays);
+        // A partner's verified site is kept; an own lead follows its track.
+        if self.source != Source::Converge {
+            self.site_m = re_estimated_site(
+                &cx.belief.rays,
+                self.site_m,
+                paper::VETO_EVIDENCE_RADIUS_M,
+                None,
+            );
+        }
         let dist = me.at_m.distance(self.site_m);
         self.closest_m = self.closest_m.min(dist);
         // Parked short of the approach point: as good as a stall (the site is walled in).
@@ -147,15 +162,19 @@ impl Investigation {
             Some(Verdict::Rejected) => self.rejected += 1,
             _ => {}
         }
+        self.last_verdict = cx.verdict.or(self.last_verdict);
         // Parked short on the way in: come in from another side. (Where a blind UAV can
         // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
         if cx.parked_short && (self.source == Source::Converge || !law.blind) {
             self.approach_turn_rad += APPROACH_TURN_STEP_RAD;
         }
-        // A partner's verified arrival is trusted: go and hold.
+        // A partner's verified arrival is trusted: go and hold, within a time limit.
         if self.source == Source::Converge {
             if dist <= CONVERGE_HOLD_FRACTION * radius {
                 return start_hold(self.site_m, &me, cx.said, false);
+            }
+            if me.t_s - self.started_s > CONVERGE_TIMEOUT_S {
+                return self.give_up(cx, law, help, Why::NeverReached);
             }
             let target = approach(&me, self.site_m, self.approach_turn_rad);
             return Step::to(super::Mode::Investigate(self), target);
@@ -167,20 +186,6 @@ impl Investigation {
             return step;
         }
         self.motion(cx, law, help, dist)
-    }
-
-    /// Re-estimates the site from the best-supported track there.
-    fn re_estimate(&mut self, rays: &RayTracker) {
-        let best = rays
-            .tracks_near(self.site_m, paper::VETO_EVIDENCE_RADIUS_M)
-            .max_by_key(|tr| tr.rays.len());
-        if let Some(track) = best {
-            if let Some(p) = track.position_m() {
-                if track.committable() || track.close_rays(GATE_CLOSE_RANGE_UGV_M).count() >= 2 {
-                    self.site_m = p.truncate();
-                }
-            }
-        }
     }
 
     /// The arrival gate ([`gate`]): a pass starts the hold; close evidence asks the verifier.
@@ -203,7 +208,7 @@ impl Investigation {
         let verdicts = Verdicts {
             confirmed: self.confirmed,
             rejected: self.rejected,
-            latest: cx.verdict,
+            last: self.last_verdict,
         };
         match arrival_gate(dist, radius, evidence, verdicts) {
             GateDecision::Pass => {
@@ -215,7 +220,11 @@ impl Investigation {
                 Some(start_hold(site, &cx.me, cx.said, true))
             }
             GateDecision::Ask { exhausted } => {
-                cx.said.verify_at = Some(site.extend(VERIFY_HEIGHT_M));
+                // The verifier looks at the robot's own frame: ask only when the site is in it.
+                let point = site.extend(VERIFY_HEIGHT_M);
+                if cx.me.in_view(point) {
+                    cx.said.verify_at = Some(point);
+                }
                 exhausted.then(|| self.give_up(cx, law, help, Why::VerifierRejected))
             }
             GateDecision::Outside | GateDecision::Wait => None,
@@ -352,6 +361,27 @@ impl Investigation {
         cx.said.send(message);
         Step::abandoned()
     }
+}
+
+/// The site re-estimated from the best-supported track within `radius_m` of `site_m` (a
+/// committable one, or one with two close rays; with `fresh_since_s`, one seen since
+/// then), else `site_m` itself: the investigation and the hold call it every tick.
+pub(crate) fn re_estimated_site(
+    rays: &RayTracker,
+    site_m: Vec2,
+    radius_m: f32,
+    fresh_since_s: Option<f32>,
+) -> Vec2 {
+    let fresh = |tr: &&crate::belief::Track| {
+        fresh_since_s.is_none_or(|s| tr.rays.last().is_some_and(|r| r.t_s >= s))
+    };
+    let best = rays
+        .tracks_near(site_m, radius_m)
+        .filter(fresh)
+        .max_by_key(|tr| tr.rays.len());
+    best.filter(|tr| tr.committable() || tr.close_rays(GATE_CLOSE_RANGE_UGV_M).count() >= 2)
+        .and_then(|tr| tr.position_m())
+        .map_or(site_m, |p| p.truncate())
 }
 
 /// Where a goal-directed route ends: for the UGV the point at the hold's standoff short of

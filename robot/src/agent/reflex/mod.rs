@@ -19,6 +19,7 @@ use super::io::Said;
 use super::leads::LeadQueue;
 use super::me::Me;
 use super::motion::ReflexState;
+use super::tuning::INSPECTED_RADIUS_M;
 use super::AgentEvent;
 use crate::belief::Belief;
 use crate::perception::Verdict;
@@ -156,6 +157,31 @@ impl Reflex {
         ReflexState {
             investigating: matches!(self.mode, Mode::Investigate(_)),
             holding: matches!(self.mode, Mode::Hold(_)),
+        }
+    }
+
+    /// The partner found nothing at `site_m` ([NOT FOUND]): an investigation or a hold of
+    /// that site (within [`INSPECTED_RADIUS_M`] of it) ends. Returns whether one ended.
+    pub fn cancel_at(&mut self, site_m: Vec2) -> bool {
+        let near = |p: Vec2| p.distance(site_m) <= INSPECTED_RADIUS_M;
+        let ends = match &self.mode {
+            Mode::Investigate(i) => near(i.site_m),
+            Mode::Hold(h) => near(h.site_m),
+            Mode::Sweep => false,
+        };
+        if ends {
+            self.mode = Mode::Sweep;
+        }
+        ends
+    }
+
+    /// A partner's [CONVERGE] pre-empts a lead investigation of our own (paper, Sec.
+    /// "Ground Search Policy"): the investigation ends and the sweep takes the converge.
+    pub fn preempt_for_converge(&mut self) {
+        if let Mode::Investigate(i) = &self.mode {
+            if !i.is_converge() {
+                self.mode = Mode::Sweep;
+            }
         }
     }
 

@@ -189,6 +189,13 @@ fn decision_words(f: &mut fmt::Formatter<'_>, decision: &AgentEvent) -> fmt::Res
             Xy(*site_m),
             if *passed { "passed" } else { "failed" }
         ),
+        AgentEvent::CanopyMeasured {
+            overhead_m,
+            altitude_m,
+        } => write!(
+            f,
+            "measured the canopy top at {overhead_m:.1} m: cruising at {altitude_m:.1} m"
+        ),
         AgentEvent::HoldStarted { site_m } => write!(f, "committed hold at {}", Xy(*site_m)),
         AgentEvent::Vetoed { site_m, reason } => {
             write!(f, "hold at {} vetoed: {reason}", Xy(*site_m))

@@ -96,6 +96,14 @@ pub enum AgentEvent {
         /// The new cruise altitude above ground, metres.
         altitude_m: f32,
     },
+    /// The UAV measured the canopy top with its depth camera and the law was re-derived
+    /// with it.
+    CanopyMeasured {
+        /// The measured canopy top above the ground, metres.
+        overhead_m: f32,
+        /// The new commanded altitude, metres.
+        altitude_m: f32,
+    },
     /// The lowered-nu rule re-derived the law after an empty sweep.
     NuLowered {
         /// The new visible fraction.

@@ -17,6 +17,7 @@
 //! its test beside it.
 
 mod blind;
+mod canopy;
 mod comms;
 pub mod cue_prior;
 pub mod io;
@@ -43,6 +44,7 @@ pub use status::AgentStatus;
 pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
 
 use self::blind::{BlindInputs, BlindUav};
+use self::canopy::CanopyGauge;
 use self::comms::{Heard, Heartbeat};
 use self::io::Said;
 use self::leads::LeadQueue;
@@ -52,7 +54,7 @@ use self::reflex::sweep::Sweeper;
 use self::reflex::{Idle, Intent, Mode, Reflex, ReflexCtx};
 use self::turns::TurnLoop;
 use crate::belief::Belief;
-use crate::perception::Verdict;
+use crate::perception::{Observation, Verdict};
 use crate::protocol::Sender;
 use crate::scale_law::ScaleLaw;
 
@@ -81,6 +83,8 @@ struct Parts {
     redirect: Option<Vec2>,
     /// The blind UAV's roles (only a UAV that starts blind has them).
     blind: Option<BlindUav>,
+    /// The UAV's canopy gauge (canopy briefs only).
+    canopy: Option<CanopyGauge>,
     pilot: Pilot,
 }
 
@@ -110,6 +114,7 @@ impl Agent {
             heartbeat: Heartbeat::default(),
             redirect: None,
             blind: (role == Role::Triage).then(BlindUav::default),
+            canopy: (setup.is_uav() && setup.law.inputs.canopy).then(CanopyGauge::default),
             pilot: Pilot::for_robot(&setup),
         };
         Self {
@@ -139,6 +144,7 @@ impl Agent {
         belief.goal_visible_height_m = parts.law.visible_height_m;
         if let Some(obs) = tick.observation {
             belief.integrate(obs, me.goal_noun(), sensing_radius_m, me.t_s);
+            parts.measure_canopy(obs, &me, &mut said);
         }
         for m in tick.messages {
             if let Some(heard) = comms::hear(m, &me, &parts.law) {
@@ -166,6 +172,21 @@ impl Agent {
 }
 
 impl Parts {
+    /// The UAV's canopy gauge (canopy briefs): the law follows the measured canopy.
+    fn measure_canopy(&mut self, obs: &Observation, me: &Me<'_>, said: &mut Said) {
+        let Some(gauge) = self.canopy.as_mut() else {
+            return;
+        };
+        gauge.observe(obs, me);
+        if let Some(law) = gauge.re_derived(&self.law) {
+            said.event(AgentEvent::CanopyMeasured {
+                overhead_m: law.inputs.overhead_m.unwrap_or(0.0),
+                altitude_m: law.altitude_m,
+            });
+            self.law = law;
+        }
+    }
+
     /// Routes one delivered message to the state that owns it.
     fn deliver(&mut self, heard: Heard, t_s: f32, belief: &mut Belief) {
         match heard {

@@ -167,6 +167,18 @@ pub const UAV_BACKOFF_M: f32 = 3.0;
 pub const UAV_BACKOFF_S: f32 = 2.0;
 /// The UAV's climb over an obstacle it stalled against, per stall, metres.
 pub const UAV_CLIMB_STEP_M: f32 = 4.0;
+/// The canopy gauge reads depth returns higher than this above the ground as crowns,
+/// metres.
+pub const CANOPY_MIN_HEIGHT_M: f32 = 5.0;
+/// ... within this planar distance of the UAV, metres.
+pub const CANOPY_GAUGE_RADIUS_M: f32 = 30.0;
+/// ... and takes this quantile of their heights as a frame's canopy top.
+pub const CANOPY_TOP_QUANTILE: f32 = 0.9;
+/// ... over this many frames (the median of their per-frame medians).
+pub const CANOPY_GAUGE_FRAMES: usize = 10;
+/// The law is re-derived when the measured canopy differs from its own by more than this,
+/// metres.
+pub const CANOPY_REMEASURE_M: f32 = 2.0;
 /// The UAV never climbs above this height above ground, metres.
 pub const UAV_MAX_ALTITUDE_M: f32 = 38.0;
 /// After this long without a stall the UAV descends one climb step, seconds.

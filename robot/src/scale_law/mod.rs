@@ -61,8 +61,8 @@ pub struct ScaleLaw {
     pub r_max_m: f32,
     /// The balanced cruise altitude a* = R_max cos(phi / 2), metres (Eq. alt).
     pub balanced_altitude_m: f32,
-    /// The commanded altitude: a* clamped to [6, 25] m, lifted to canopy + 4 m where the
-    /// target stays resolvable from there, metres.
+    /// The commanded altitude: a* clamped to [6, 25] m, never below the lowest safe
+    /// altitude (over a canopy: canopy + 4 m), metres.
     pub altitude_m: f32,
     /// The lowest altitude the UAV may fly: never below 6 m, and 4 m above what it must
     /// clear, metres.
@@ -105,17 +105,12 @@ impl ScaleLaw {
         let clearance = inputs.overhead_m.map(|h| h + paper::OVERHEAD_CLEARANCE_M);
         let lowest_safe = clearance.map_or(paper::ALTITUDE_MIN_M, |c| c.max(paper::ALTITUDE_MIN_M));
 
-        let mut altitude = balanced.clamp(paper::ALTITUDE_MIN_M, paper::ALTITUDE_MAX_M);
-        if let Some(c) = clearance {
-            if inputs.canopy {
-                // Lift above the canopy whenever the target is still resolvable from there.
-                if c < r_max {
-                    altitude = altitude.max(c);
-                }
-            } else {
-                altitude = altitude.max(lowest_safe);
-            }
-        }
+        // a* in the flight band, never below the lowest safe altitude: over a canopy that
+        // is the lift the paper asks for (canopy + 4 m); where the target is not resolvable
+        // from there the blind bit says so, and the UAV still does not fly into the crowns.
+        let altitude = balanced
+            .clamp(paper::ALTITUDE_MIN_M, paper::ALTITUDE_MAX_M)
+            .max(lowest_safe);
         let detectable_at_lowest = detectable_radius_m(r_max, lowest_safe);
         let camera_decline_deg = if inputs.canopy {
             paper::CANOPY_CAMERA_DECLINE_DEG
@@ -273,6 +268,34 @@ mod tests {
         assert_eq!(hut.altitude_m, 28.0);
         assert!(!hut.blind);
         assert!((hut.camera_decline_rad.to_degrees() - 60.0).abs() < 1e-3);
+    }
+
+    /// The law never commands an altitude below its own lowest safe one (regression: the
+    /// hiker brief commanded 9.9 m under a 24 m canopy, lowest safe 28 m).
+    #[test]
+    fn the_commanded_altitude_is_never_below_the_lowest_safe() {
+        for (h, nu, overhead, canopy) in [
+            (1.7, 1.0, Some(24.0), true),
+            (4.0, 1.0, Some(30.0), true),
+            (1.7, 0.5, Some(4.0), false),
+            (15.0, 1.0, None, false),
+            (1.7, 0.3, Some(40.0), false),
+        ] {
+            let law = ScaleLaw::derive(
+                LawInputs {
+                    height_m: h,
+                    visible_fraction: nu,
+                    overhead_m: overhead,
+                    canopy,
+                },
+                &Intrinsics::PAPER,
+            );
+            assert!(law.altitude_m >= law.lowest_safe_altitude_m, "{law:?}");
+        }
+        let (_, hiker) = ScaleLaw::from_text("Find the hiker lost under the dense forest canopy.")
+            .expect("the hiker brief parses");
+        assert_eq!(hiker.altitude_m, 28.0);
+        assert!(hiker.blind);
     }
 
     #[test]

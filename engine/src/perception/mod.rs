@@ -18,7 +18,7 @@ pub mod stage;
 pub mod verifier;
 
 pub use calibration::Vocabulary;
-pub use depth_sensor::{sense, DepthNoise};
+pub use depth_sensor::{sense, DepthNoise, FrameNoise};
 pub use heroic_robot::perception::{
     backproject, Bearing, DepthImage, Detection, Observation, PixelBox,
 };

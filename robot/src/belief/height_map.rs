@@ -1,12 +1,26 @@
 //! A height map from the robot's own depth (paper, Secs. "Ground Search Policy" and
-//! "Route guide"): 0.5 m cells keeping the highest and lowest points seen, a cell an
-//! obstacle when its highest point stands more than 0.4 m above the local ground (the
-//! lowest point seen in its 5x5 neighbourhood).
+//! "Route guide"): 0.5 m cells keeping the height of the highest surface seen, a cell an
+//! obstacle when that surface stands more than 0.4 m above the local ground.
 //!
-//! Only returns the sensor states accurate to a quarter of the obstacle height count
-//! (`DepthImage::sigma_at_m`): a stereo camera's error grows with the square of depth
-//! (0.5 m at 5 m for the full stack's), and the extremes of noisier returns raise walls and
-//! dig pits on open ground. Lite's depth is exact and counts to the full range.
+//! A maximum of raw noisy returns is biased upward (a stereo camera's error grows with the
+//! square of depth: 0.5 m at 20 m for the robot's, [`crate::perception::StereoModel`]), so
+//! each cell keeps a height estimate and its variance, as elevation mapping on legged
+//! robots does (Fankhauser et al. 2014, 2018). A return's variance is the camera's stated
+//! z-error carried along its ray to height. A frame's returns in one cell are first merged
+//! into one measurement (their shared patch error does not average away within a frame);
+//! the measurement is then fused by its variance when consistent with the estimate (within
+//! [`MAHALANOBIS_GATE`] sigmas), replaces it when clearly higher (the cell's highest surface
+//! wins: a wall top over the ground beside it), and is ignored when clearly lower. A
+//! clearly higher measurement replaces the estimate only when the next clearly higher one
+//! agrees with it (no consistent one between): with hundreds of cells a frame, a 2.5-sigma
+//! upward draw is common, two in a row in one cell are not.
+//!
+//! The local ground of a cell is the lowest upper bound (estimate + [`CONFIDENCE_SIGMAS`]
+//! sigma) in its 5x5 neighbourhood: the lowest of 25 noisy estimates would sit about two
+//! sigma low. A cell is an obstacle when its lower bound stands more than 0.4 m above that
+//! ground, free when its upper bound does not, and unknown until it is one or the other (a
+//! cell seen only from far away): so a hovering UAV's frames, fused, make a map it can
+//! route on, and one noisy frame makes neither walls nor free ground.
 //!
 //! The map covers the whole search area but stores it in 16 m tiles allocated on first
 //! write: a robot sees a small part of the area, and a mission starts without touching
@@ -15,12 +29,12 @@
 use glam::Vec2;
 
 use crate::paper;
-use crate::perception::DepthImage;
+use crate::perception::{DepthImage, StereoModel};
 
 /// What the map says of a cell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CellState {
-    /// Never seen.
+    /// Never seen, or not yet seen well enough to tell.
     Unknown,
     /// Seen, traversable.
     Free,
@@ -28,9 +42,18 @@ pub enum CellState {
     Obstacle,
 }
 
-/// Returns whose stated error exceeds this are left out, metres: a quarter of the obstacle
-/// height (a cell's local ground is the lowest of 25 cells, about two sigma low).
-pub const MAX_SIGMA_M: f32 = 0.25 * paper::OBSTACLE_HEIGHT_M;
+/// A measurement further from a cell's estimate than this many sigmas (of the two
+/// variances together) is not fused with it: higher replaces it, lower is ignored
+/// (elevation_mapping's default Mahalanobis threshold).
+pub const MAHALANOBIS_GATE: f32 = 2.5;
+
+/// Sigmas of confidence in a cell's state: an obstacle's estimate minus this many sigma
+/// stands above the threshold, a free cell's plus this many does not (about 98% one-sided).
+pub const CONFIDENCE_SIGMAS: f32 = 2.0;
+
+/// The least sigma a return is given, metres: the spread of heights within a 0.5 m cell of
+/// sloping ground, for a sensor that states no error (a test's exact depth).
+pub const MIN_SIGMA_M: f32 = 0.02;
 
 /// Cells along a tile's side.
 const TILE: usize = 32;
@@ -38,35 +61,102 @@ const TILE: usize = 32;
 /// One tile's cells, row-major.
 #[derive(Clone, Debug)]
 struct Tile {
-    max_z: [f32; TILE * TILE],
-    min_z: [f32; TILE * TILE],
-    /// The lowest point seen in each cell's 5x5 neighbourhood (the local ground), kept up
-    /// to date as points arrive: `min_z` only ever falls, so a running minimum is exact.
-    ground_z: [f32; TILE * TILE],
+    /// The fused height of the cell's highest surface, metres (meaningless while unseen).
+    height_m: [f32; TILE * TILE],
+    /// Its variance, m^2; infinite while unseen.
+    var_m2: [f32; TILE * TILE],
+    /// A clearly higher surface seen once, waiting for a second sight to replace the
+    /// estimate (its variance infinite when there is none).
+    candidate_m: [f32; TILE * TILE],
+    /// Its variance, m^2.
+    candidate_var_m2: [f32; TILE * TILE],
+    /// A floor set by [`HeightMap::mark_blocked`] (infinite otherwise): the cell's own
+    /// ground.
+    floor_m: [f32; TILE * TILE],
+    /// The local ground: the lowest upper bound (or floor) in the 5x5 neighbourhood.
+    ground_m: [f32; TILE * TILE],
 }
 
 impl Tile {
     fn unseen() -> Box<Self> {
         Box::new(Self {
-            max_z: [f32::NEG_INFINITY; TILE * TILE],
-            min_z: [f32::INFINITY; TILE * TILE],
-            ground_z: [f32::INFINITY; TILE * TILE],
+            height_m: [0.0; TILE * TILE],
+            var_m2: [f32::INFINITY; TILE * TILE],
+            candidate_m: [0.0; TILE * TILE],
+            candidate_var_m2: [f32::INFINITY; TILE * TILE],
+            floor_m: [f32::INFINITY; TILE * TILE],
+            ground_m: [f32::INFINITY; TILE * TILE],
         })
+    }
+
+    /// The cell's upper bound on its surface, or its floor, whichever is lower.
+    fn low_bound(&self, at: usize) -> f32 {
+        let upper = self.height_m[at] + CONFIDENCE_SIGMAS * self.var_m2[at].sqrt();
+        upper.min(self.floor_m[at])
     }
 }
 
 /// The state of cell `at` of `tile`.
 #[inline]
 fn tile_state(tile: &Tile, at: usize) -> CellState {
-    let (Some(top), Some(ground)) = (tile.max_z.get(at), tile.ground_z.get(at)) else {
+    let (Some(h), Some(var), Some(ground)) = (
+        tile.height_m.get(at),
+        tile.var_m2.get(at),
+        tile.ground_m.get(at),
+    ) else {
         return CellState::Unknown;
     };
-    if !top.is_finite() {
-        CellState::Unknown
-    } else if top - ground > paper::OBSTACLE_HEIGHT_M {
+    if !var.is_finite() || !ground.is_finite() {
+        return CellState::Unknown;
+    }
+    let margin = CONFIDENCE_SIGMAS * var.sqrt();
+    if h - margin - ground > paper::OBSTACLE_HEIGHT_M {
         CellState::Obstacle
-    } else {
+    } else if h + margin - ground <= paper::OBSTACLE_HEIGHT_M {
         CellState::Free
+    } else {
+        CellState::Unknown
+    }
+}
+
+/// A height and its variance, fused by the map's rule: consistent measurements by their
+/// variances, a clearly higher one replaces, a clearly lower one is ignored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Estimate {
+    height_m: f32,
+    var_m2: f32,
+}
+
+/// What folding a measurement into an estimate did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Fusion {
+    /// Consistent: fused by the variances.
+    Fused,
+    /// Clearly higher (or the first): it replaced the estimate.
+    Replaced,
+    /// Clearly lower: ignored.
+    Ignored,
+}
+
+impl Estimate {
+    /// Folds `m` in.
+    fn fuse(&mut self, m: Estimate) -> Fusion {
+        if !self.var_m2.is_finite() {
+            *self = m;
+            return Fusion::Replaced;
+        }
+        let d = m.height_m - self.height_m;
+        let total = (self.var_m2 + m.var_m2).max(f32::MIN_POSITIVE);
+        if d * d <= MAHALANOBIS_GATE * MAHALANOBIS_GATE * total {
+            self.height_m += d * self.var_m2 / total;
+            self.var_m2 = self.var_m2 * m.var_m2 / total;
+            Fusion::Fused
+        } else if d > 0.0 {
+            *self = m;
+            Fusion::Replaced
+        } else {
+            Fusion::Ignored
+        }
     }
 }
 
@@ -86,11 +176,16 @@ pub struct HeightMap {
     /// Tiles along the map's side.
     tiles_across: usize,
     tiles: Vec<Option<Box<Tile>>>,
-    /// The last depth image integrated and how: the same image again adds nothing (a
-    /// cell's highest and lowest points are a running max and min, and only
-    /// `mark_blocked`, which forgets it, sets them otherwise), so it is skipped.
+    /// The last depth image integrated and how: the same image again would count its
+    /// returns twice, so it is skipped.
     last: Option<(DepthImage, f32, u32)>,
+    /// A frame's returns, (cell, height, variance), reused from frame to frame.
+    returns: Vec<(u32, f32, f32)>,
+    /// Cells whose local ground a frame may have changed, reused from frame to frame.
+    dirty: Vec<u32>,
 }
+
+mod frame;
 
 impl HeightMap {
     /// A map of the square of half side `half_extent_m` around `centre_m`.
@@ -108,6 +203,8 @@ impl HeightMap {
             tiles_across,
             tiles: vec![None; tiles_across * tiles_across],
             last: None,
+            returns: Vec::new(),
+            dirty: Vec::new(),
         }
     }
 
@@ -133,60 +230,26 @@ impl HeightMap {
         Some(slot.get_or_insert_with(Tile::unseen))
     }
 
-    /// Adds the surface points of a depth image within `max_range_m`, sampling every
-    /// `stride` pixels.
-    pub fn integrate(&mut self, depth: &DepthImage, max_range_m: f32, stride: u32) {
-        if !depth.pose.is_valid() {
-            return;
-        }
-        let stride = stride.max(1);
-        if self.last.as_ref().is_some_and(|(d, range, s)| {
-            *range == max_range_m
-                && *s == stride
-                && d.pose == depth.pose
-                && d.intrinsics == depth.intrinsics
-                && d.sigma_k_per_m == depth.sigma_k_per_m
-                && d.depth_m[..] == depth.depth_m[..]
-        }) {
-            return;
-        }
-        self.last = Some((depth.clone(), max_range_m, stride));
-        let eye = depth.pose.position_m();
-        for v in (0..depth.height()).step_by(stride as usize) {
-            for u in (0..depth.width()).step_by(stride as usize) {
-                let Some(p) = depth.point_at(u, v) else {
-                    continue;
-                };
-                if eye.distance(p) > max_range_m {
-                    continue;
-                }
-                let z_cam = depth.depth_at(u, v).unwrap_or(f32::INFINITY);
-                if depth.sigma_at_m(z_cam) > MAX_SIGMA_M {
-                    continue;
-                }
-                self.add_point(p.truncate(), p.z);
-            }
-        }
+    fn tile(&self, c: CellRef) -> Option<&Tile> {
+        self.tiles.get(c.tile).and_then(Option::as_deref)
     }
 
-    fn add_point(&mut self, p: Vec2, z: f32) {
-        let Some((i, j)) = self.grid(p) else { return };
-        let Some(c) = self.at(i, j) else { return };
-        let Some(tile) = self.tile_mut(c) else { return };
-        tile.max_z[c.at] = tile.max_z[c.at].max(z);
-        if z < tile.min_z[c.at] {
-            tile.min_z[c.at] = z;
-            self.lower_ground(i, j, z);
-        }
-    }
-
-    /// The state of the cell containing `p`: an obstacle when its highest point stands
-    /// more than 0.4 m above the lowest point seen in its 5x5 neighbourhood.
+    /// The state of the cell containing `p`: an obstacle when its fused height stands
+    /// confidently more than 0.4 m above its local ground, free when confidently not.
     pub fn state(&self, p: Vec2) -> CellState {
         let Some(c) = self.grid(p).and_then(|(i, j)| self.at(i, j)) else {
             return CellState::Unknown;
         };
         self.state_of(c)
+    }
+
+    /// The fused height of the highest surface in the cell containing `p` and its sigma,
+    /// metres, if the cell was seen.
+    pub fn height_at(&self, p: Vec2) -> Option<(f32, f32)> {
+        let c = self.grid(p).and_then(|(i, j)| self.at(i, j))?;
+        let tile = self.tile(c)?;
+        let var = tile.var_m2[c.at];
+        var.is_finite().then(|| (tile.height_m[c.at], var.sqrt()))
     }
 
     /// The grid coordinates of the cell containing `p`, cells outside the map counted on
@@ -239,212 +302,45 @@ impl HeightMap {
     }
 
     fn state_of(&self, c: CellRef) -> CellState {
-        self.tiles
-            .get(c.tile)
-            .and_then(Option::as_deref)
+        self.tile(c)
             .map_or(CellState::Unknown, |tile| tile_state(tile, c.at))
     }
 
-    /// A new lowest point `z` in cell (i, j): the local ground of its 5x5 neighbourhood.
-    fn lower_ground(&mut self, i: usize, j: usize, z: f32) {
-        let last = self.side - 1;
-        // Most neighbourhoods lie inside one tile: that tile, borrowed once.
-        let (ti, tj) = (i % TILE, j % TILE);
-        if (2..TILE - 2).contains(&ti)
-            && (2..TILE - 2).contains(&tj)
-            && i + 2 <= last
-            && j + 2 <= last
-        {
-            if let Some(tile) = self.at(i, j).and_then(|c| self.tile_mut(c)) {
-                for y in tj - 2..=tj + 2 {
-                    for g in &mut tile.ground_z[y * TILE + ti - 2..=y * TILE + ti + 2] {
-                        *g = g.min(z);
-                    }
-                }
-            }
-            return;
-        }
-        for y in j.saturating_sub(2)..=(j + 2).min(last) {
-            for x in i.saturating_sub(2)..=(i + 2).min(last) {
-                let Some(c) = self.at(x, y) else { continue };
-                if let Some(tile) = self.tile_mut(c) {
-                    tile.ground_z[c.at] = tile.ground_z[c.at].min(z);
-                }
-            }
-        }
-    }
-
-    /// Marks the cell at `p` an obstacle (a stalled route's cell ahead).
+    /// Marks the cell at `p` an obstacle (a stalled route's cell ahead): its own ground
+    /// is its local ground (or 0), and its surface stands well above it. Nothing a later
+    /// frame sees lowers it (a lower surface is ignored).
     pub fn mark_blocked(&mut self, p: Vec2) {
-        // It may lower a cell's highest point: the next image is integrated in full.
-        self.last = None;
         let Some((i, j)) = self.grid(p) else { return };
         let Some(c) = self.at(i, j) else { return };
         let Some(tile) = self.tile_mut(c) else { return };
-        let base = if tile.min_z[c.at].is_finite() {
-            tile.min_z[c.at]
-        } else {
-            0.0
-        };
-        tile.min_z[c.at] = base;
-        tile.max_z[c.at] = base + 2.0 * paper::OBSTACLE_HEIGHT_M + 1.0;
-        self.lower_ground(i, j, base);
+        let ground = tile.ground_m[c.at];
+        let base = if ground.is_finite() { ground } else { 0.0 };
+        let top = base + 2.0 * paper::OBSTACLE_HEIGHT_M + 1.0;
+        let seen = tile.var_m2[c.at].is_finite();
+        if !seen || tile.height_m[c.at] < top {
+            tile.height_m[c.at] = top;
+        }
+        tile.var_m2[c.at] = MIN_SIGMA_M * MIN_SIGMA_M;
+        tile.floor_m[c.at] = tile.floor_m[c.at].min(base);
+        self.dirty.clear();
+        self.dirty.push((j * self.side + i) as u32);
+        self.refresh_ground();
     }
+}
+
+/// The variance of a return's height from the camera's stated z-error: the error moves
+/// the point along its pixel ray, whose vertical part per metre of z-depth is
+/// `rise_per_z`.
+fn height_var_m2(depth: &DepthImage, z_m: f32, rise_per_z: f32) -> f32 {
+    let sigma = (depth.sigma_at_m(z_m) * rise_per_z.abs()).max(MIN_SIGMA_M);
+    sigma * sigma
+}
+
+/// The share of a return's variance common to one patch of one frame (the robot's camera's
+/// datasheet figure).
+fn shared_fraction() -> f32 {
+    StereoModel::D455.shared_variance_fraction.clamp(0.0, 1.0)
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every cell's highest, lowest and ground heights, for comparing maps.
-    fn cells(map: &HeightMap) -> Vec<(f32, f32, f32)> {
-        map.tiles
-            .iter()
-            .flatten()
-            .flat_map(|t| (0..TILE * TILE).map(|k| (t.max_z[k], t.min_z[k], t.ground_z[k])))
-            .collect()
-    }
-
-    /// The same image again is skipped, and a map that forgot it (after `mark_blocked`)
-    /// integrates it in full: either way the map is what integrating every image gives.
-    #[test]
-    fn an_image_integrated_again_changes_nothing_and_is_skipped() {
-        use crate::camera::{CameraPose, Intrinsics};
-        use glam::Vec3;
-        let k = Intrinsics::PAPER.at_resolution(40, 30);
-        let image = |x_m: f32| DepthImage {
-            intrinsics: k,
-            pose: CameraPose::from_yaw_decline(Vec3::new(0.0, 0.0, 1.5), 0.0, 0.0),
-            depth_m: std::sync::Arc::from(vec![x_m; (k.width_px * k.height_px) as usize]),
-            sigma_k_per_m: 0.0,
-        };
-        let wall = Vec2::new(3.0, 0.0);
-        let mut once = HeightMap::new(Vec2::ZERO, 20.0);
-        once.integrate(&image(3.0), 12.0, 1);
-        assert_eq!(once.state(wall), CellState::Obstacle);
-        let mut twice = once.clone();
-        twice.integrate(&image(3.0), 12.0, 1);
-        assert_eq!(cells(&twice), cells(&once));
-        // Marking lowers the wall cell's top; the image seen again raises it back.
-        let mut marked = once.clone();
-        marked.mark_blocked(wall);
-        let lowered = cells(&marked);
-        marked.integrate(&image(3.0), 12.0, 1);
-        let mut full = once.clone();
-        full.mark_blocked(wall);
-        full.last = None;
-        full.integrate(&image(3.0), 12.0, 1);
-        assert_eq!(cells(&marked), cells(&full));
-        assert_ne!(cells(&marked), lowered, "the wall's top came back");
-        // Another image is integrated.
-        let mut other = once.clone();
-        other.integrate(&image(5.0), 12.0, 1);
-        assert_eq!(other.state(Vec2::new(5.0, 0.0)), CellState::Obstacle);
-    }
-
-    #[test]
-    fn a_wall_beside_seen_ground_is_an_obstacle_across_a_tile_edge() {
-        let mut map = HeightMap::new(Vec2::ZERO, 40.0);
-        // Tiles are 16 m: x = -24 m is a tile edge (the map starts at -40 m).
-        let ground = Vec2::new(-24.3, 5.0);
-        let wall = Vec2::new(-23.8, 5.0);
-        assert_eq!(map.state(wall), CellState::Unknown);
-        map.add_point(ground, 0.1);
-        map.add_point(wall, 0.3);
-        assert_eq!(map.state(wall), CellState::Free);
-        map.add_point(wall, 1.2);
-        assert_eq!(map.state(wall), CellState::Obstacle);
-        assert_eq!(map.state(ground), CellState::Free);
-        // Beyond the 5x5 neighbourhood the ground does not count.
-        let far = Vec2::new(-21.0, 5.0);
-        map.add_point(far, 1.2);
-        assert_eq!(map.state(far), CellState::Free);
-        // Outside the map, and never written, it is unknown.
-        assert_eq!(map.state(Vec2::new(100.0, 0.0)), CellState::Unknown);
-        map.mark_blocked(Vec2::new(30.0, 30.0));
-        assert_eq!(map.state(Vec2::new(30.0, 30.0)), CellState::Obstacle);
-    }
-
-    /// Cells read by index say what cells read by point say, inside the map, at its
-    /// edges and beyond them; neighbouring indices are neighbouring cells.
-    #[test]
-    fn cells_read_by_index_are_the_cells_read_by_point() {
-        let mut map = HeightMap::new(Vec2::new(3.0, -2.0), 20.0);
-        let mut rng = crate::rng::Rng::new(7, "cell index");
-        for _ in 0..3000 {
-            let p = Vec2::new(rng.range(-18.0, 24.0), rng.range(-23.0, 19.0));
-            map.add_point(p, rng.range(-0.2, 0.1));
-            if rng.chance(0.3) {
-                map.add_point(p + Vec2::new(0.5, 0.0), 1.0);
-            }
-        }
-        let (mut free, mut blocked, mut walled) = (0, 0, 0);
-        for _ in 0..5000 {
-            let p = Vec2::new(rng.range(-30.0, 36.0), rng.range(-35.0, 31.0));
-            let (i, j) = map.cell_index(p).unwrap();
-            assert_eq!(map.state_at(i, j), map.state(p), "{p}");
-            let walls = map.state(p) == CellState::Free
-                && [(1, 0), (-1, 0), (0, 1), (0, -1)]
-                    .iter()
-                    .any(|(di, dj)| map.state_at(i + di, j + dj) == CellState::Obstacle);
-            assert_eq!(map.state_and_walls_at(i, j), (map.state(p), walls), "{p}");
-            walled += usize::from(walls);
-            let east = p + Vec2::new(paper::HEIGHT_MAP_CELL_M, 0.0);
-            if map.cell_index(east) == Some((i + 1, j)) {
-                assert_eq!(map.state_at(i + 1, j), map.state(east), "{east}");
-            }
-            free += usize::from(map.state(p) == CellState::Free);
-            blocked += usize::from(map.state(p) == CellState::Obstacle);
-        }
-        assert!(
-            free > 500 && blocked > 200,
-            "{free} free, {blocked} blocked"
-        );
-        assert!(walled > 100, "{walled} beside a wall");
-        assert_eq!(map.cell_index(Vec2::NAN), None);
-        assert_eq!(map.state_at(-1, 0), CellState::Unknown);
-        assert_eq!(map.state_at(0, i64::MAX), CellState::Unknown);
-    }
-
-    #[test]
-    fn the_local_ground_is_the_lowest_point_of_each_five_by_five() {
-        // Against a brute-force recomputation from the points themselves, inside tiles
-        // and across their edges.
-        let mut map = HeightMap::new(Vec2::ZERO, 20.0);
-        let mut rng = crate::rng::Rng::new(3, "height map");
-        let mut points = Vec::new();
-        for _ in 0..3000 {
-            let p = Vec2::new(rng.range(-19.9, 19.9), rng.range(-19.9, 19.9));
-            let z = rng.range(0.0, 1.2);
-            map.add_point(p, z);
-            points.push((p, z));
-        }
-        let cell = |p: Vec2| map.grid(p);
-        let mut checked = 0;
-        for _ in 0..2000 {
-            let q = Vec2::new(rng.range(-19.9, 19.9), rng.range(-19.9, 19.9));
-            let Some((i, j)) = cell(q) else { continue };
-            let near = |(a, b): (usize, usize), r: usize| a.abs_diff(i) <= r && b.abs_diff(j) <= r;
-            let top = points
-                .iter()
-                .filter(|(p, _)| cell(*p).is_some_and(|c| near(c, 0)))
-                .map(|(_, z)| *z)
-                .fold(f32::NEG_INFINITY, f32::max);
-            let ground = points
-                .iter()
-                .filter(|(p, _)| cell(*p).is_some_and(|c| near(c, 2)))
-                .map(|(_, z)| *z)
-                .fold(f32::INFINITY, f32::min);
-            let want = if !top.is_finite() {
-                CellState::Unknown
-            } else if top - ground > paper::OBSTACLE_HEIGHT_M {
-                CellState::Obstacle
-            } else {
-                CellState::Free
-            };
-            assert_eq!(map.state(q), want, "cell ({i}, {j})");
-            checked += usize::from(want != CellState::Unknown);
-        }
-        assert!(checked > 500, "{checked}");
-    }
-}
+mod tests;

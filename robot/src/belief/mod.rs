@@ -25,9 +25,10 @@ use crate::perception::{backproject, Observation};
 pub const NEGATIVE_STRIDE: u32 = 2;
 /// Camera pixels between height-map samples, in each axis (as [`NEGATIVE_STRIDE`]).
 pub const HEIGHT_MAP_STRIDE: u32 = 4;
-/// Height-map range from the camera, metres: stereo error grows with z^2, so only close
-/// returns shape the routes.
-pub const HEIGHT_MAP_RANGE_M: f32 = 12.0;
+/// Height-map range from the camera, metres: a UAV hovering 25 m up sees the ground round
+/// a site at 25-40 m (the stereo error there, 0.8-2 m a return, is fused away over frames:
+/// [`HeightMap`]).
+pub const HEIGHT_MAP_RANGE_M: f32 = 40.0;
 
 /// The farthest range at which [`Belief::integrate`] reads a depth return other than
 /// those behind its detections' boxes, metres, given its negative-evidence radius: the

@@ -4,11 +4,13 @@
 
 pub mod backproject;
 pub mod depth;
+pub mod stereo;
 
 use serde::{Deserialize, Serialize};
 
 pub use backproject::{backproject, Bearing};
 pub use depth::DepthImage;
+pub use stereo::StereoModel;
 
 use crate::camera::{CameraPose, Intrinsics};
 

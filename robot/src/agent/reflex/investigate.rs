@@ -11,7 +11,7 @@ use super::{ReflexCtx, Step};
 use crate::agent::leads::{Candidate, Source};
 use crate::agent::me::Me;
 use crate::agent::tuning::{
-    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CONVERGE_HOLD_FRACTION, CONVERGE_TIMEOUT_S,
+    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, HOLD_NUDGE_M, ORBIT_POINT_REACHED_M, CONVERGE_HOLD_FRACTION, CONVERGE_TIMEOUT_S,
     GATE_CLOSE_RANGE_UGV_M, GATE_POSE_SEPARATION_M, HELP_AFTER_STALLS, HELP_RETRY_FRACTION,
     LEAD_TIMEOUT_S, ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S, UAV_ORBIT_PERIOD_S,
     UAV_ORBIT_RADIUS_M, UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD, UGV_ORBIT_PERIOD_S,
@@ -157,12 +157,17 @@ impl Investigation {
         if dist <= radius && self.arrived_s.is_none() {
             self.arrived_s = Some(me.t_s);
         }
-        match cx.verdict {
+        // The verifier answered on this tick's frame: an answer counts only if that frame
+        // shows the site (else "unsure" means nothing more than "not in view").
+        let verdict = cx
+            .verdict
+            .filter(|_| me.in_view(self.site_m.extend(VERIFY_HEIGHT_M)));
+        match verdict {
             Some(Verdict::Confirmed) => self.confirmed += 1,
             Some(Verdict::Rejected) => self.rejected += 1,
             _ => {}
         }
-        self.last_verdict = cx.verdict.or(self.last_verdict);
+        self.last_verdict = verdict.or(self.last_verdict);
         // Parked short on the way in: come in from another side. (Where a blind UAV can
         // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
         if cx.parked_short && (self.source == Source::Converge || !law.blind) {
@@ -304,7 +309,14 @@ impl Investigation {
             } else {
                 UGV_ORBIT_RADIUS_M
             };
-            self.site_m + Vec2::from_angle(self.orbit_angle_rad) * radius
+            let orbit_point = self.site_m + Vec2::from_angle(self.orbit_angle_rad) * radius;
+            // On the orbit point, turn to face the site (a short step toward it): the
+            // verifier reads the robot's own frame, which must show the site.
+            if orbit_point.distance(me.at_m) < ORBIT_POINT_REACHED_M {
+                me.at_m + (self.site_m - me.at_m).normalize_or(Vec2::X) * HOLD_NUDGE_M
+            } else {
+                orbit_point
+            }
         };
         Step::to(super::Mode::Investigate(self), target)
     }

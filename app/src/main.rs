@@ -31,6 +31,8 @@ enum Command {
     Render(cmd::render::RenderArgs),
     /// Measure speed and print a table.
     Bench(cmd::bench::BenchArgs),
+    /// Print the detector statistics the paper states, full beside lite, per tier.
+    Calibrate(cmd::calibrate::CalibrateArgs),
     /// Preview the default mission: its brief, scale law and scene.
     Preview(cmd::preview::PreviewArgs),
 }
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cmd::render::run(&args),
         Some(Command::Run(args)) => cmd::run::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
+        Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::Gui(args)) => cmd::gui::run(&args),
         None => default_job(),
     };

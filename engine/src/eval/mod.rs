@@ -5,11 +5,15 @@
 //! [`table::LiteTable`] is the paper's Lite table workload (tiers x seeds x methods, each
 //! (tier, seed) site built once and shared by its methods) and its [`table::Table`] of
 //! runs and event-log digest; [`episodes::lite_episodes`] runs one method's seeds on one
-//! tier. Both take their work from one queue over the workers (`pool`).
+//! tier; [`calibrate::calibrate`] taps missions' sensing for the calibration report. All
+//! take their work from one queue over the workers (`pool`).
 
+pub mod calibrate;
+pub mod calibrate_stats;
 pub mod episodes;
 mod pool;
 pub mod table;
 
+pub use calibrate::{calibrate, CalibrationRun, CalibrationStats};
 pub use episodes::{lite_episodes, Episodes};
 pub use table::{table_digest, Cell, LiteTable, Run, Table, PAPER_TIERS};

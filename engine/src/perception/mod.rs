@@ -25,7 +25,7 @@ pub use heroic_robot::perception::{
 pub use lite::{LiteCatalog, LiteDetector, LiteTarget, LiteVerifier};
 pub use observe::{camera_poses, observe};
 pub use rendered::RenderedDetector;
-pub use segments::{ClassMap, Segment};
+pub use segments::{segments, ClassMap, Segment};
 pub use stage::{Mode, Sensed, SensingStage};
 pub use verifier::{CalibratedVerifier, Verdict, Verifier};
 

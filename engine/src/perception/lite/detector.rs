@@ -204,6 +204,25 @@ impl LiteDetector {
         out
     }
 
+    /// The instance id and visible box of every catalog object this detector would answer
+    /// for from `pose`: what it sees, before the calibration's draws (the evaluation's
+    /// truth for lite mode; no random draw is made).
+    pub fn visible_objects(
+        &mut self,
+        world: &World,
+        pose: &CameraPose,
+        intrinsics: &Intrinsics,
+    ) -> Vec<(u32, PixelBox)> {
+        let mut boxes = Vec::new();
+        if pose.is_valid() {
+            self.visible_boxes(world, pose, intrinsics, Shadows::Kept, &mut boxes);
+        }
+        boxes
+            .into_iter()
+            .filter_map(|(k, b)| Some((self.catalog.entries.get(k as usize)?.id, b)))
+            .collect()
+    }
+
     /// Each candidate's visible box from `pose`, into `boxes`: the projection of the
     /// visible slab of its bounds, where any of it is visible and big enough to report.
     fn visible_boxes(

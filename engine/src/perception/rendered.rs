@@ -8,6 +8,11 @@ use super::{frame_is_valid, Detection, Detector, PixelBox};
 use crate::render::Frame;
 use crate::rng::Rng;
 
+/// A segment covering fewer pixels than this gets no response from the calibration.
+pub(crate) const MIN_SEGMENT_PIXELS: f32 = 6.0;
+/// A background phantom lands only on a segment at least this tall, pixels.
+pub(crate) const BACKGROUND_MIN_PX: f32 = 8.0;
+
 /// A calibrated model of GroundingDINO + CLIP running on rendered frames.
 pub struct RenderedDetector {
     classes: ClassMap,
@@ -39,7 +44,7 @@ impl Detector for RenderedDetector {
             let Some(label) = self.classes.label(s.id) else {
                 continue;
             };
-            if s.pixels < 6 {
+            if (s.pixels as f32) < MIN_SEGMENT_PIXELS {
                 continue;
             }
             let tight = PixelBox {
@@ -62,7 +67,10 @@ impl Detector for RenderedDetector {
         if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
             let others: Vec<_> = segs
                 .iter()
-                .filter(|s| s.height_px() >= 8 && self.classes.label(s.id) != Some(goal))
+                .filter(|s| {
+                    s.height_px() as f32 >= BACKGROUND_MIN_PX
+                        && self.classes.label(s.id) != Some(goal)
+                })
                 .collect();
             if let Some(s) = self.rng.pick(&others) {
                 let tight = PixelBox {

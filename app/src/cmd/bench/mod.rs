@@ -1,6 +1,7 @@
 //! `heroic bench`: speed tables (never asserted in tests: these machines are noisy). One
 //! file per benchmark; each parses its arguments, calls the engine and prints.
 
+mod agreement;
 mod console;
 mod mission;
 mod perception;
@@ -28,6 +29,8 @@ pub enum BenchWhat {
     Perception(perception::PerceptionBench),
     /// Full-mode real-time factor and lite-mode episodes per second, per tier.
     Mission(mission::MissionBench),
+    /// HEROIC's success in lite and in full mode on the same seeds, per tier.
+    Agreement(agreement::AgreementBench),
     /// The console's frame times at 1280x800 against an empty eframe window (needs a
     /// display: run it under `xvfb-run -s "-screen 0 1280x800x24"` on a machine without one).
     Console(console::ConsoleBench),
@@ -39,6 +42,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Render(r) => render::run(r),
         BenchWhat::Perception(p) => perception::run(p),
         BenchWhat::Mission(m) => mission::run(m),
+        BenchWhat::Agreement(a) => agreement::run(a),
         BenchWhat::Console(c) => console::run(c),
     }
 }

@@ -1,108 +1,32 @@
 //! The lite detector: the same calibration computed from geometry, without rendering.
 //! Visibility comes from parry ray casts to points along each candidate's height; the
 //! pixel extent from the camera model. It reads the scene on the world's side of the
-//! detector boundary, exactly where the renderer would.
+//! detector boundary, exactly where the renderer would, and draws from the rendered
+//! detector's pools: the calibration's response on every named object in view, and a
+//! background phantom on any object in view (the [`LiteCatalog`]'s named and unnamed
+//! parts), as far as the renderer draws.
 
 use glam::{Vec2, Vec3};
 
+use super::catalog::{Entry, Index, LiteCatalog};
 use crate::camera::project_camera;
 use crate::camera::Intrinsics;
 use crate::perception::calibration::{self, Vocabulary, BACKGROUND_PHANTOM_RATE};
+use crate::perception::rendered::{BACKGROUND_MIN_PX, MIN_SEGMENT_PIXELS};
 use crate::perception::{Detection, PixelBox};
-use crate::render::CameraPose;
+use crate::render::{CameraPose, RenderConfig};
 use crate::rng::Rng;
-use crate::scene::Scene;
 use crate::world::{Sight, World};
 
 /// Sample points up each candidate's height.
 const HEIGHT_SAMPLES: usize = 6;
-/// Spatial index cell, metres.
-const CELL_M: f32 = 10.0;
-
-#[derive(Clone, Debug)]
-struct Entry {
-    id: u32,
-    label: String,
-    base_m: Vec3,
-    height_m: f32,
-    half_width_m: f32,
-}
-
-/// The detectable objects of a scene, indexed by position.
-#[derive(Clone, Debug)]
-pub struct LiteCatalog {
-    entries: Vec<Entry>,
-    origin: Vec2,
-    cols: usize,
-    cells: Vec<Vec<u32>>,
-}
-
-impl LiteCatalog {
-    /// The objects of `scene` the vocabulary can report (goal classes, confusers, context).
-    pub fn new(scene: &Scene, vocabulary: &Vocabulary) -> Self {
-        let detectable = |label: &str| {
-            vocabulary.is_context(label)
-                || vocabulary
-                    .confusion
-                    .iter()
-                    .any(|c| c.goal == label || c.confusers.iter().any(|x| x == label))
-        };
-        let entries: Vec<Entry> = scene
-            .entities
-            .iter()
-            .filter(|e| detectable(&e.label))
-            .map(|e| Entry {
-                id: e.id,
-                label: e.label.clone(),
-                base_m: e.position_m,
-                height_m: e.height_m(),
-                half_width_m: 0.5 * e.size_m.x.max(e.size_m.y),
-            })
-            .collect();
-        let half = scene.terrain.half_extent_m;
-        let cols = ((2.0 * half / CELL_M).ceil() as usize).max(1);
-        let mut cells = vec![Vec::new(); cols * cols];
-        let origin = Vec2::splat(-half);
-        for (k, e) in entries.iter().enumerate() {
-            let c = ((e.base_m.truncate() - origin) / CELL_M).floor();
-            let (i, j) = (
-                c.x.clamp(0.0, (cols - 1) as f32) as usize,
-                c.y.clamp(0.0, (cols - 1) as f32) as usize,
-            );
-            if let Some(cell) = cells.get_mut(j * cols + i) {
-                cell.push(k as u32);
-            }
-        }
-        Self {
-            entries,
-            origin,
-            cols,
-            cells,
-        }
-    }
-
-    fn near(&self, p: Vec2, radius: f32, out: &mut Vec<u32>) {
-        out.clear();
-        let lo = ((p - Vec2::splat(radius) - self.origin) / CELL_M).floor();
-        let hi = ((p + Vec2::splat(radius) - self.origin) / CELL_M).floor();
-        let clamp = |x: f32| x.clamp(0.0, (self.cols - 1) as f32) as usize;
-        for j in clamp(lo.y)..=clamp(hi.y) {
-            for i in clamp(lo.x)..=clamp(hi.x) {
-                if let Some(cell) = self.cells.get(j * self.cols + i) {
-                    out.extend_from_slice(cell);
-                }
-            }
-        }
-        out.sort_unstable();
-    }
-}
 
 /// The calibrated detector on geometry.
 pub struct LiteDetector {
     catalog: LiteCatalog,
     vocabulary: Vocabulary,
     rng: Rng,
-    /// Candidates farther than this are not considered, metres.
+    /// Candidates farther than this are not considered, metres (the renderer's range).
     pub max_range_m: f32,
     scratch: Vec<u32>,
     /// The last frame's visible boxes (catalog entry, box) and the camera they were seen
@@ -120,7 +44,16 @@ enum Shadows {
     Cast,
 }
 
-/// What a camera saw of the catalog: each visible entry's box.
+/// Which part of the catalog a frame's visibility is computed for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Part {
+    /// The objects the vocabulary names (every frame).
+    Named,
+    /// The rest (only for a background phantom).
+    Unnamed,
+}
+
+/// What a camera saw of the catalog's named part: each visible entry's box.
 struct Seen {
     pose: CameraPose,
     intrinsics: Intrinsics,
@@ -135,7 +68,7 @@ impl LiteDetector {
             catalog,
             vocabulary,
             rng,
-            max_range_m: 150.0,
+            max_range_m: RenderConfig::default().max_range_m,
             scratch: Vec::new(),
             seen: None,
         }
@@ -168,7 +101,14 @@ impl LiteDetector {
             stale => {
                 // The last frame's allocation, refilled.
                 let mut boxes = stale.map(|s| s.boxes).unwrap_or_default();
-                self.visible_boxes(world, pose, intrinsics, Shadows::Kept, &mut boxes);
+                self.visible_boxes(
+                    Part::Named,
+                    world,
+                    pose,
+                    intrinsics,
+                    Shadows::Kept,
+                    &mut boxes,
+                );
                 Box::new(Seen {
                     pose: *pose,
                     intrinsics: *intrinsics,
@@ -177,13 +117,20 @@ impl LiteDetector {
                 })
             }
         };
-        let mut others: Vec<PixelBox> = Vec::new();
+        // The rendered detector's pools: the calibration's response on each named object
+        // in view (a segment of at least MIN_SEGMENT_PIXELS there: here its box's area),
+        // then perhaps one background phantom on any object in view, not of the goal
+        // class, at least BACKGROUND_MIN_PX tall, in instance id order.
+        let mut others: Vec<(u32, PixelBox)> = Vec::new();
         for &(k, tight) in &seen.boxes {
-            let Some(e) = self.catalog.entries.get(k as usize) else {
+            let Some(e) = self.catalog.named.entries.get(k as usize) else {
                 continue;
             };
-            if e.label != goal && tight.height_px() >= 8.0 {
-                others.push(tight);
+            if e.label != goal && tight.height_px() >= BACKGROUND_MIN_PX {
+                others.push((e.id, tight));
+            }
+            if tight.width_px() * tight.height_px() < MIN_SEGMENT_PIXELS {
+                continue;
             }
             calibration::respond(
                 &self.vocabulary,
@@ -197,16 +144,30 @@ impl LiteDetector {
         }
         self.seen = Some(seen);
         if self.rng.chance(BACKGROUND_PHANTOM_RATE) {
-            if let Some(tight) = self.rng.pick(&others).copied() {
+            let mut unnamed = Vec::new();
+            self.visible_boxes(
+                Part::Unnamed,
+                world,
+                pose,
+                intrinsics,
+                Shadows::Kept,
+                &mut unnamed,
+            );
+            others.extend(unnamed.into_iter().filter_map(|(k, tight)| {
+                let e = self.catalog.unnamed.entries.get(k as usize)?;
+                (tight.height_px() >= BACKGROUND_MIN_PX).then_some((e.id, tight))
+            }));
+            others.sort_by_key(|(id, _)| *id);
+            if let Some(&(_, tight)) = self.rng.pick(&others) {
                 out.push(calibration::phantom_on(&mut self.rng, goal, tight, image));
             }
         }
         out
     }
 
-    /// The instance id and visible box of every catalog object this detector would answer
-    /// for from `pose`: what it sees, before the calibration's draws (the evaluation's
-    /// truth for lite mode; no random draw is made).
+    /// The instance id and visible box of every named catalog object (goal classes,
+    /// confusers, context) in view from `pose`: what the detector answers for, before the
+    /// calibration's draws (the evaluation's truth for lite mode; no random draw is made).
     pub fn visible_objects(
         &mut self,
         world: &World,
@@ -215,18 +176,27 @@ impl LiteDetector {
     ) -> Vec<(u32, PixelBox)> {
         let mut boxes = Vec::new();
         if pose.is_valid() {
-            self.visible_boxes(world, pose, intrinsics, Shadows::Kept, &mut boxes);
+            self.visible_boxes(
+                Part::Named,
+                world,
+                pose,
+                intrinsics,
+                Shadows::Kept,
+                &mut boxes,
+            );
         }
         boxes
             .into_iter()
-            .filter_map(|(k, b)| Some((self.catalog.entries.get(k as usize)?.id, b)))
+            .filter_map(|(k, b)| Some((self.catalog.named.entries.get(k as usize)?.id, b)))
             .collect()
     }
 
-    /// Each candidate's visible box from `pose`, into `boxes`: the projection of the
-    /// visible slab of its bounds, where any of it is visible and big enough to report.
+    /// Each candidate's visible box from `pose` in catalog `part`, into `boxes` (its index
+    /// there, its box): the projection of the visible slab of its bounds, where any of it
+    /// is visible and big enough to report.
     fn visible_boxes(
         &mut self,
+        part: Part,
         world: &World,
         pose: &CameraPose,
         intrinsics: &Intrinsics,
@@ -239,12 +209,15 @@ impl LiteDetector {
         // Every point of this frame is projected through the same inverse pose.
         let camera_from_world = pose.camera_from_world();
         let project = |p: Vec3| project_camera(intrinsics, camera_from_world.transform_point3(p));
+        let index: &Index = match part {
+            Part::Named => &self.catalog.named,
+            Part::Unnamed => &self.catalog.unnamed,
+        };
         let mut candidates = std::mem::take(&mut self.scratch);
-        self.catalog
-            .near(eye.truncate(), self.max_range_m, &mut candidates);
+        index.near(eye.truncate(), self.max_range_m, &mut candidates);
         let mut blocker = None;
         for &k in &candidates {
-            let Some(e) = self.catalog.entries.get(k as usize) else {
+            let Some(e) = index.entries.get(k as usize) else {
                 continue;
             };
             if !may_show(&project, intrinsics, e, image) {
@@ -479,10 +452,12 @@ mod tests {
                     rng.range(-std::f32::consts::PI, std::f32::consts::PI),
                     decline,
                 );
-                detector.visible_boxes(&world, &pose, &k, Shadows::Kept, &mut kept);
-                detector.visible_boxes(&world, &pose, &k, Shadows::Cast, &mut cast);
-                assert_eq!(kept, cast, "{tier}: pose {n}");
-                seen += kept.len();
+                for part in [Part::Named, Part::Unnamed] {
+                    detector.visible_boxes(part, &world, &pose, &k, Shadows::Kept, &mut kept);
+                    detector.visible_boxes(part, &world, &pose, &k, Shadows::Cast, &mut cast);
+                    assert_eq!(kept, cast, "{tier}: pose {n} {part:?}");
+                    seen += kept.len();
+                }
             }
             assert!(seen > 20, "{tier}: {seen} boxes");
         }

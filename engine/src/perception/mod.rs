@@ -22,7 +22,7 @@ pub use depth_sensor::{sense, DepthNoise, FrameNoise};
 pub use heroic_robot::perception::{
     backproject, Bearing, DepthImage, Detection, Observation, PixelBox,
 };
-pub use lite::{LiteCatalog, LiteDetector, LiteTarget, LiteVerifier};
+pub use lite::{LiteCatalog, LiteDetector, LiteVerifier};
 pub use observe::{camera_poses, observe};
 pub use rendered::RenderedDetector;
 pub use segments::{segments, ClassMap, Segment};

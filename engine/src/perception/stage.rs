@@ -215,7 +215,10 @@ impl LiteSensing {
             &detections,
             &mut self.depth[i],
         );
-        let verdict = verify.map(|p| self.verifier.verify(world, pose, &k, p));
+        let verdict = verify.map(|p| {
+            let visible = self.detectors[i].visible_objects(world, pose, &k);
+            self.verifier.verify(pose, &k, p, &visible)
+        });
         Sensed {
             detections,
             depth,

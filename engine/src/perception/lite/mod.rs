@@ -10,4 +10,4 @@ pub use catalog::LiteCatalog;
 pub use depth::LITE_DEPTH_PX;
 pub(crate) use depth::{lite_depth, LiteDepth};
 pub use detector::LiteDetector;
-pub use verifier::{LiteTarget, LiteVerifier};
+pub use verifier::LiteVerifier;

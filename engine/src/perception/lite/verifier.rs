@@ -1,64 +1,41 @@
 //! Lite mode's verifier: the calibrated verifier's rates applied to what the robot's own
-//! camera would show at the asked point, as the full-mode verifier reads its frame: a point
-//! out of the frame is unsure; a goal object in sight within the verifier's window is
-//! confirmed at the calibrated rate when big enough (unsure when too small); an occluded
-//! one is not seen; a confuser in sight fools it now and then; anything else is rejected.
+//! camera shows at the asked point, read as the full-mode verifier reads its frame
+//! ([`crate::perception::verifier`]) but from the lite detector's visible boxes instead of
+//! the instance-id image: a point out of the frame is unsure; a goal object's visible box
+//! in the window round the point is confirmed at the calibrated rate when its part in the
+//! window is at least px_min tall (unsure when smaller); a confuser's box there fools it
+//! now and then; anything else is rejected.
 
 use glam::Vec3;
 
 use heroic_robot::camera::{project, CameraPose, Intrinsics};
-use heroic_robot::perception::Verdict;
+use heroic_robot::perception::{PixelBox, Verdict};
 
 use crate::paper;
 use crate::perception::calibration::Vocabulary;
 use crate::perception::verifier::VerifierRates;
 use crate::rng::Rng;
 use crate::scene::Scene;
-use crate::world::World;
 
-/// A goal object of the scene as the lite verifier checks it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LiteTarget {
-    /// The scene entity's id (its own sight lines pass it).
-    pub id: u32,
-    /// Its base, world frame, metres.
-    pub base_m: Vec3,
-    /// Its full height, metres.
-    pub height_m: f32,
-    /// The height of it that can be seen (the unburied part), metres.
-    pub visible_height_m: f32,
-    /// Half its larger footprint side, metres.
-    pub half_size_m: f32,
-}
-
-/// The lite verifier of one mission: the scene's targets and the goal's confusers, and the
-/// stream its calibrated draws come from (both robots share it, UAV first).
+/// The lite verifier of one mission: which instances are the goal and which its confusers,
+/// and the stream its calibrated draws come from (both robots share it, UAV first).
 pub struct LiteVerifier {
-    /// The scene's goal objects.
-    targets: Vec<LiteTarget>,
-    /// Where the objects a verifier may mistake for the goal stand, world frame, metres.
-    confusers: Vec<Vec3>,
+    /// Instance ids of the scene's goal objects.
+    targets: Vec<u32>,
+    /// Instance ids of the objects a verifier may mistake for the goal.
+    confusers: Vec<u32>,
     rng: Rng,
 }
 
 impl LiteVerifier {
     /// The verifier for goal `goal` on `scene`, drawing from `rng`.
     pub fn new(scene: &Scene, vocabulary: &Vocabulary, goal: &str, rng: Rng) -> Self {
-        let targets = scene
-            .targets()
-            .map(|e| LiteTarget {
-                id: e.id,
-                base_m: e.position_m,
-                height_m: e.height_m(),
-                visible_height_m: e.height_m() * e.visible_fraction.unwrap_or(1.0),
-                half_size_m: 0.5 * e.size_m.x.max(e.size_m.y),
-            })
-            .collect();
+        let targets = scene.targets().map(|e| e.id).collect();
         let confusers = scene
             .entities
             .iter()
             .filter(|e| vocabulary.confusers(goal).contains(&e.label))
-            .map(|e| e.position_m)
+            .map(|e| e.id)
             .collect();
         Self {
             targets,
@@ -68,24 +45,35 @@ impl LiteVerifier {
     }
 
     /// The verdict on point `p` (world frame) from a camera at `pose` with intrinsics `k`,
-    /// from what that camera shows (the full-mode verifier's rules, on geometry).
-    pub fn verify(&mut self, world: &World, pose: &CameraPose, k: &Intrinsics, p: Vec3) -> Verdict {
-        if !in_frame(pose, k, p) {
+    /// given the objects in view and their visible boxes (`visible`, from the lite
+    /// detector: what this camera's frame shows).
+    pub fn verify(
+        &mut self,
+        pose: &CameraPose,
+        k: &Intrinsics,
+        p: Vec3,
+        visible: &[(u32, PixelBox)],
+    ) -> Verdict {
+        let Some(window) = window(pose, k, p) else {
             return Verdict::Unsure;
-        }
+        };
         let rates = VerifierRates::default();
-        let eye = pose.position_m();
-        for t in &self.targets {
-            let reach = t.half_size_m + WINDOW_HALF_WIDTH_M;
-            if t.base_m.truncate().distance(p.truncate()) > reach {
+        let mut goal_rows: Option<(f32, f32)> = None;
+        let mut confuser = false;
+        for (id, b) in visible {
+            let Some(part) = overlap(b, &window) else {
                 continue;
+            };
+            if self.targets.contains(id) {
+                goal_rows = Some(goal_rows.map_or((part.v0, part.v1), |(lo, hi)| {
+                    (lo.min(part.v0), hi.max(part.v1))
+                }));
+            } else if self.confusers.contains(id) {
+                confuser = true;
             }
-            let top = t.base_m + Vec3::Z * (t.visible_height_m - 0.1).max(0.05);
-            if !world.line_of_sight_fast(eye, top, Some(t.id)) {
-                continue;
-            }
-            let px = k.pixel_extent(t.visible_height_m, eye.distance(t.base_m).max(0.1));
-            if px < paper::PX_MIN {
+        }
+        if let Some((lo, hi)) = goal_rows {
+            if hi - lo < paper::PX_MIN {
                 return Verdict::Unsure;
             }
             return if self.rng.chance(rates.true_confirm) {
@@ -94,96 +82,117 @@ impl LiteVerifier {
                 Verdict::Rejected
             };
         }
-        let confuser_in_sight = self.confusers.iter().any(|c| {
-            c.truncate().distance(p.truncate()) < WINDOW_HALF_WIDTH_M + 0.5
-                && world.line_of_sight_fast(eye, *c + Vec3::Z * 0.3, None)
-        });
-        if confuser_in_sight && self.rng.chance(rates.fooled) {
+        if confuser && self.rng.chance(rates.fooled) {
             return Verdict::Confirmed;
         }
         Verdict::Rejected
     }
 }
 
-/// How far either side of the asked point the verifier looks, metres (the full-mode
-/// verifier reads a window about a metre either side of the point's pixel).
-const WINDOW_HALF_WIDTH_M: f32 = 1.0;
-
-/// Whether `p` projects inside the image of a camera at `pose` (in front of it).
-fn in_frame(pose: &CameraPose, k: &Intrinsics, p: Vec3) -> bool {
+/// The window the verifier reads round `p`'s pixel, as the full-mode verifier does: about
+/// a metre either side, two above and one below; `None` when `p` is out of the frame.
+fn window(pose: &CameraPose, k: &Intrinsics, p: Vec3) -> Option<PixelBox> {
     if !p.is_finite() {
-        return false;
+        return None;
     }
-    project(pose, k, p).is_some_and(|(px, _)| {
-        px.x >= 0.0 && px.y >= 0.0 && px.x < k.width_px as f32 && px.y < k.height_px as f32
+    let (px, z) = project(pose, k, p)?;
+    let (w, h) = (k.width_px as f32, k.height_px as f32);
+    if px.x < 0.0 || px.y < 0.0 || px.x >= w || px.y >= h {
+        return None;
+    }
+    let r = (k.fy_px * 1.0 / z).clamp(4.0, 120.0);
+    Some(PixelBox {
+        u0: (px.x - r).max(0.0),
+        v0: (px.y - 2.0 * r).max(0.0),
+        u1: (px.x + r).min(w),
+        v1: (px.y + r).min(h),
     })
+}
+
+/// The part of `b` inside `window`, if they overlap.
+fn overlap(b: &PixelBox, window: &PixelBox) -> Option<PixelBox> {
+    let part = PixelBox {
+        u0: b.u0.max(window.u0),
+        v0: b.v0.max(window.v0),
+        u1: b.u1.min(window.u1),
+        v1: b.v1.min(window.v1),
+    };
+    (part.u1 > part.u0 && part.v1 > part.v0).then_some(part)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::Tier;
 
-    /// The primary target of a standard scene, its world and a verifier for it.
-    fn standard() -> (Vec3, World, LiteVerifier) {
-        let (scene, world) = crate::world::test_world(Tier::Standard, 1);
-        let (Ok(vocabulary), Some(target)) = (Vocabulary::builtin(), scene.primary_target()) else {
-            panic!("vocabulary or target");
-        };
-        let verifier = LiteVerifier::new(&scene, &vocabulary, "person", Rng::new(3, "v"));
-        (target.position_m, world, verifier)
+    /// A verifier with goal id 1 and confuser id 2.
+    fn verifier() -> LiteVerifier {
+        LiteVerifier {
+            targets: vec![1],
+            confusers: vec![2],
+            rng: Rng::new(3, "v"),
+        }
     }
 
-    /// A camera straight above `p`, `height_m` up, looking down.
-    fn above(world: &World, p: Vec3, height_m: f32) -> CameraPose {
-        let eye = Vec3::new(p.x, p.y, world.ground_height_m(p.truncate()) + height_m);
-        CameraPose::from_yaw_decline(eye, 0.0, std::f32::consts::FRAC_PI_2 - 0.01)
+    /// A camera 10 m south of the origin, 1.5 m up, looking north.
+    fn camera() -> CameraPose {
+        CameraPose::from_yaw_decline(Vec3::new(0.0, -10.0, 1.5), std::f32::consts::FRAC_PI_2, 0.0)
+    }
+
+    /// The pixel box round the projection of the origin, `half_px` either side.
+    fn box_at_origin(half_px: f32) -> PixelBox {
+        let (px, _) = project(&camera(), &Intrinsics::PAPER, Vec3::new(0.0, 0.0, 1.0))
+            .expect("the origin is in front");
+        PixelBox {
+            u0: px.x - half_px,
+            v0: px.y - half_px,
+            u1: px.x + half_px,
+            v1: px.y + half_px,
+        }
     }
 
     /// Nothing at a point in view: rejected, and no draw is made for it.
     #[test]
     fn an_empty_point_in_view_is_rejected_without_a_draw() {
-        let (_, world, mut verifier) = standard();
-        verifier.targets.clear();
-        verifier.confusers.clear();
-        let pose = above(&world, Vec3::ZERO, 10.0);
-        let verdict = verifier.verify(&world, &pose, &Intrinsics::PAPER, Vec3::ZERO);
+        let mut v = verifier();
+        let verdict = v.verify(&camera(), &Intrinsics::PAPER, Vec3::Z, &[]);
         assert_eq!(verdict, Verdict::Rejected);
-        assert_eq!(verifier.rng.unit(), Rng::new(3, "v").unit());
+        assert_eq!(v.rng.unit(), Rng::new(3, "v").unit());
     }
 
     /// A point the camera does not show is unsure whatever is there: the answer comes from
-    /// the frame, not from where the targets are (regression: empty ground out of view was
-    /// "rejected" and only points near a victim were "unsure").
+    /// the frame, not from where the targets are (regression: the lite verifier answered
+    /// from the true target list, "rejected" for empty ground out of view and "unsure"
+    /// only near a victim).
     #[test]
     fn a_point_out_of_view_is_unsure_whatever_is_there() {
-        let (target_m, world, mut verifier) = standard();
-        let behind = CameraPose::from_yaw_decline(target_m + Vec3::new(10.0, 0.0, 2.0), 0.0, 0.0);
-        let empty = target_m + Vec3::new(-20.0, 5.0, 0.0);
-        for p in [target_m, empty] {
-            let verdict = verifier.verify(&world, &behind, &Intrinsics::PAPER, p);
-            assert_eq!(verdict, Verdict::Unsure, "at {p}");
+        let mut v = verifier();
+        let behind = Vec3::new(0.0, -20.0, 1.0);
+        for visible in [vec![], vec![(1, box_at_origin(40.0))]] {
+            let verdict = v.verify(&camera(), &Intrinsics::PAPER, behind, &visible);
+            assert_eq!(verdict, Verdict::Unsure);
         }
-        let mut none = verifier;
-        none.targets.clear();
-        let verdict = none.verify(&world, &behind, &Intrinsics::PAPER, empty);
-        assert_eq!(verdict, Verdict::Unsure);
     }
 
-    /// A resolvable target in view is confirmed at the calibrated rate; the same target
-    /// from far above (too few pixels) is unsure.
+    /// A goal box in the window is confirmed at the calibrated rate when tall enough, and
+    /// unsure when too small; a confuser's box fools it at its rate.
     #[test]
-    fn a_target_in_view_is_confirmed_when_resolvable_and_unsure_when_small() {
-        let (target_m, world, mut verifier) = standard();
-        let near = above(&world, target_m, 6.0);
-        let confirmed = (0..200)
-            .filter(|_| {
-                verifier.verify(&world, &near, &Intrinsics::PAPER, target_m) == Verdict::Confirmed
-            })
+    fn a_goal_in_the_window_is_confirmed_when_resolvable_and_unsure_when_small() {
+        let mut v = verifier();
+        let k = Intrinsics::PAPER;
+        let big = [(1, box_at_origin(40.0))];
+        let confirmed = (0..400)
+            .filter(|_| v.verify(&camera(), &k, Vec3::Z, &big) == Verdict::Confirmed)
             .count();
-        assert!((170..=200).contains(&confirmed), "{confirmed} of 200");
-        let far = above(&world, target_m, 200.0);
-        let verdict = verifier.verify(&world, &far, &Intrinsics::PAPER, target_m);
-        assert_eq!(verdict, Verdict::Unsure);
+        assert!((360..=396).contains(&confirmed), "{confirmed} of 400");
+        let small = [(1, box_at_origin(5.0))];
+        assert_eq!(v.verify(&camera(), &k, Vec3::Z, &small), Verdict::Unsure);
+        let fake = [(2, box_at_origin(40.0))];
+        let fooled = (0..400)
+            .filter(|_| v.verify(&camera(), &k, Vec3::Z, &fake) == Verdict::Confirmed)
+            .count();
+        assert!((25..=80).contains(&fooled), "{fooled} of 400");
+        // An object in view but far from the asked point is not in the window.
+        let aside = Vec3::new(8.0, 0.0, 1.0);
+        assert_eq!(v.verify(&camera(), &k, aside, &big), Verdict::Rejected);
     }
 }

@@ -53,9 +53,11 @@ pub fn backproject(
         v1: b.v1 * sy,
     };
     let centre = b.centre();
-    // Median depth over the middle half of the box.
-    let (u0, u1) = (b.u0 + 0.25 * b.width_px(), b.u1 - 0.25 * b.width_px());
-    let (v0, v1) = (b.v0 + 0.25 * b.height_px(), b.v1 - 0.25 * b.height_px());
+    // Median depth over the whole box, as a detector's box is read: where the object
+    // fills less than half its loose box (a far person, a post) the median is the
+    // background's, the far-range error the paper measured (Sec. "Observation Model").
+    let (u0, u1) = (b.u0, b.u1);
+    let (v0, v1) = (b.v0, b.v1);
     let mut zs: Vec<f32> = Vec::new();
     let step_u = ((u1 - u0) / 8.0).max(0.5);
     let step_v = ((v1 - v0) / 8.0).max(0.5);

@@ -18,8 +18,9 @@ pub(crate) enum Heard {
     Operator(Message),
     /// The partner's [POSITION].
     PartnerAt(Vec2),
-    /// A partner [LEAD] (the queue drops it if the site is blacklisted).
-    Lead(Candidate),
+    /// A partner [LEAD] (the queue drops it if the site is blacklisted), and what it is of:
+    /// its label and whether it is tagged `VLM-confirmed`.
+    Lead(Candidate, String),
     /// A partner's verified arrival ([CONVERGE]).
     Converge(Vec2),
     /// A partner's [NOT FOUND] for a site.
@@ -49,7 +50,9 @@ pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
             } else {
                 Source::Partner
             };
-            Some(Heard::Lead(Candidate { site_m: p, source }))
+            let mut lead = Candidate::plain(p, source);
+            lead.vlm_confirmed = m.body.contains(VLM_CONFIRMED);
+            Some(Heard::Lead(lead, lead_label(&m.body, me.goal_noun())))
         }
         Some(Tag::Converge) => Some(Heard::Converge(p)),
         Some(Tag::NotFound) => Some(Heard::NotFound(p)),
@@ -59,6 +62,20 @@ pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
         }
         _ => None,
     }
+}
+
+/// The tag a [LEAD] carries when the sender's own verifier confirmed it (paper, Sec.
+/// "Role Assignment": "tagged `VLM-confirmed`").
+pub(crate) const VLM_CONFIRMED: &str = "VLM-confirmed";
+
+/// What a [LEAD] is of: the container class a triage lead names ("triage: rubble at ..."),
+/// else the goal.
+fn lead_label(body: &str, goal: &str) -> String {
+    body.strip_prefix("triage: ")
+        .and_then(|rest| rest.split(" at (").next())
+        .filter(|l| !l.is_empty())
+        .unwrap_or(goal)
+        .to_string()
 }
 
 /// The [POSITION] heartbeat, every [`paper::HEARTBEAT_PERIOD_S`].
@@ -88,5 +105,22 @@ impl Heartbeat {
             Some(at),
             format!("{} at ({:.1}, {:.1}), {state}", me.setup.robot, at.x, at.y),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lead_names_its_container_or_else_the_goal() {
+        let triage = "triage: collapsed house at (0, -6) may hide the person";
+        assert_eq!(lead_label(triage, "person"), "collapsed house");
+        assert_eq!(
+            lead_label("person triangulated from 3 rays", "person"),
+            "person"
+        );
+        let confirmed = format!("{VLM_CONFIRMED}: my verifier confirmed the hut at (1.0, 2.0)");
+        assert_eq!(lead_label(&confirmed, "hut"), "hut");
     }
 }

@@ -1,13 +1,17 @@
 //! Leads: the sites a robot may investigate, most trusted first (a partner's verified
-//! arrival, then its own committable tracks or close sightings, then the partner's leads in
-//! the order heard), the sites already inspected, and the UAV searcher's [LEAD] broadcasts.
+//! arrival, then its own committable tracks or close sightings, then the partner's leads:
+//! those the UAV's own verifier confirmed, tagged `VLM-confirmed`, first; the others by the
+//! credibility of their label, which a label loses with each rejection (paper, Sec. "Role
+//! Assignment", searcher), in the order heard), the sites already inspected, and the UAV
+//! searcher's [LEAD] broadcasts.
 
 use glam::Vec2;
 
 use super::io::Said;
 use super::me::Me;
 use super::tuning::{
-    CLOSE_SIGHTING_M, INSPECTED_RADIUS_M, LEAD_DISTANCE_PENALTY_PER_M, REDIRECT_LEAD_RADIUS_M,
+    CLOSE_SIGHTING_M, CREDIBILITY_DISCOUNT, INSPECTED_RADIUS_M, LEAD_DISTANCE_PENALTY_PER_M,
+    REDIRECT_LEAD_RADIUS_M,
 };
 use crate::belief::Belief;
 use crate::paper;
@@ -39,6 +43,10 @@ impl Source {
     }
 }
 
+/// A label's key in its lead queue (labels are interned there).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct LabelKey(usize);
+
 /// A site to investigate and whose it is.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Candidate {
@@ -46,6 +54,22 @@ pub(crate) struct Candidate {
     pub site_m: Vec2,
     /// Whose lead.
     pub source: Source,
+    /// What the lead is of (the goal, or a triaged container's class), if known.
+    pub label: Option<LabelKey>,
+    /// The partner's own verifier confirmed it (`VLM-confirmed`).
+    pub vlm_confirmed: bool,
+}
+
+impl Candidate {
+    /// A lead of unknown label, not verified.
+    pub fn plain(site_m: Vec2, source: Source) -> Self {
+        Self {
+            site_m,
+            source,
+            label: None,
+            vlm_confirmed: false,
+        }
+    }
 }
 
 /// The lead queue and what has been inspected.
@@ -57,6 +81,8 @@ pub(crate) struct LeadQueue {
     inspected: Vec<Vec2>,
     /// Track ids this UAV has broadcast as [LEAD]s.
     broadcast_tracks: Vec<u32>,
+    /// Lead labels heard so far and how often a lead of each was rejected.
+    labels: Vec<(String, u32)>,
 }
 
 impl LeadQueue {
@@ -67,20 +93,57 @@ impl LeadQueue {
         }
     }
 
+    /// The key of `label`, interned on first use.
+    pub fn label(&mut self, label: &str) -> LabelKey {
+        let k = match self.labels.iter().position(|(l, _)| l == label) {
+            Some(k) => k,
+            None => {
+                self.labels.push((label.to_string(), 0));
+                self.labels.len() - 1
+            }
+        };
+        LabelKey(k)
+    }
+
+    /// A lead of `label` was rejected: the label's leads lose credibility.
+    pub fn discredit(&mut self, label: Option<LabelKey>) {
+        if let Some(e) = label.and_then(|LabelKey(k)| self.labels.get_mut(k)) {
+            e.1 += 1;
+        }
+    }
+
+    /// The credibility of a candidate: 1 for a VLM-confirmed one, else
+    /// [`CREDIBILITY_DISCOUNT`] to the power of its label's rejections.
+    fn credibility(&self, c: &Candidate) -> f32 {
+        if c.vlm_confirmed {
+            return 1.0;
+        }
+        let rejections = c
+            .label
+            .and_then(|LabelKey(k)| self.labels.get(k))
+            .map_or(0, |e| e.1);
+        CREDIBILITY_DISCOUNT.powi(rejections as i32)
+    }
+
     /// A partner's [CONVERGE] at `p` replaces the leads near it and goes first.
     pub fn converge(&mut self, p: Vec2) {
         self.forget_near(p);
-        self.candidates.insert(
-            0,
-            Candidate {
-                site_m: p,
-                source: Source::Converge,
-            },
-        );
+        self.candidates
+            .insert(0, Candidate::plain(p, Source::Converge));
     }
 
-    /// A site the partner found nothing at: its leads go, and it counts as inspected.
+    /// A site the partner found nothing at: its leads go (their labels discredited), and it
+    /// counts as inspected.
     pub fn not_found(&mut self, p: Vec2) {
+        let near: Vec<Option<LabelKey>> = self
+            .candidates
+            .iter()
+            .filter(|c| c.site_m.distance(p) <= INSPECTED_RADIUS_M && !c.vlm_confirmed)
+            .map(|c| c.label)
+            .collect();
+        for label in near {
+            self.discredit(label);
+        }
         self.forget_near(p);
         self.inspected.push(p);
     }
@@ -121,10 +184,7 @@ impl LeadQueue {
         let uav_blind = me.is_uav() && law.blind && me.heroic();
         if !uav_blind {
             if let Some(site) = self.best_own_track(me, belief) {
-                return Some(Candidate {
-                    site_m: site,
-                    source: Source::Own,
-                });
+                return Some(Candidate::plain(site, Source::Own));
             }
         }
         if me.is_ugv() {
@@ -179,17 +239,27 @@ impl LeadQueue {
                     && c.site_m.distance(at_m) > REDIRECT_LEAD_RADIUS_M
             })
         };
-        let mut k = 0;
-        while let Some(c) = self.candidates.get(k).copied() {
-            if belief.blacklist.contains(c.site_m) || self.was_inspected(c.site_m) {
-                self.candidates.remove(k);
-            } else if deferred(&c) {
-                k += 1;
-            } else {
-                return Some(self.candidates.remove(k));
+        let stale =
+            |c: &Candidate| belief.blacklist.contains(c.site_m) || self.was_inspected(c.site_m);
+        let kept: Vec<Candidate> = self
+            .candidates
+            .iter()
+            .copied()
+            .filter(|c| !stale(c))
+            .collect();
+        self.candidates = kept;
+        // VLM-confirmed first, then the most credible label, then the order heard.
+        let mut best: Option<(usize, (bool, f32))> = None;
+        for (k, c) in self.candidates.iter().enumerate() {
+            if deferred(c) {
+                continue;
+            }
+            let rank = (c.vlm_confirmed, self.credibility(c));
+            if best.is_none_or(|(_, b)| rank.0 > b.0 || (rank.0 == b.0 && rank.1 > b.1)) {
+                best = Some((k, rank));
             }
         }
-        None
+        best.map(|(k, _)| self.candidates.remove(k))
     }
 
     /// The UAV searcher's [LEAD]s: each committable track outside the blacklist, once.
@@ -215,5 +285,57 @@ impl LeadQueue {
                 ),
             ));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A partner lead at `x` of `label`.
+    fn lead(queue: &mut LeadQueue, x: f32, label: &str, vlm_confirmed: bool) -> Candidate {
+        Candidate {
+            label: Some(queue.label(label)),
+            vlm_confirmed,
+            ..Candidate::plain(Vec2::new(x, 0.0), Source::Partner)
+        }
+    }
+
+    /// Leads the partner's own verifier confirmed go first; among the others a label that
+    /// was rejected waits behind one that was not (regression: partner leads were FIFO).
+    #[test]
+    fn vlm_confirmed_leads_first_then_the_most_credible_label() {
+        let belief = Belief::new(Vec2::ZERO, 60.0);
+        let mut queue = LeadQueue::default();
+        let rubble = lead(&mut queue, 10.0, "rubble", false);
+        let car = lead(&mut queue, 20.0, "car", false);
+        let confirmed = lead(&mut queue, 30.0, "person", true);
+        for c in [rubble, car, confirmed] {
+            queue.push(c, &belief);
+        }
+        let next = |q: &mut LeadQueue| q.next_partner_lead(Vec2::ZERO, &belief, None);
+        assert_eq!(next(&mut queue).map(|c| c.site_m.x), Some(30.0));
+        queue.discredit(rubble.label);
+        assert_eq!(
+            next(&mut queue).map(|c| c.site_m.x),
+            Some(20.0),
+            "rubble discredited"
+        );
+        assert_eq!(next(&mut queue).map(|c| c.site_m.x), Some(10.0));
+        assert!(next(&mut queue).is_none());
+    }
+
+    /// A [NOT FOUND] at a lead's site discredits its label; a VLM-confirmed lead is exempt.
+    #[test]
+    fn a_not_found_discredits_the_label_of_the_lead_there() {
+        let belief = Belief::new(Vec2::ZERO, 60.0);
+        let mut queue = LeadQueue::default();
+        let first = lead(&mut queue, 10.0, "rubble", false);
+        queue.push(first, &belief);
+        queue.not_found(Vec2::new(10.5, 0.0));
+        let later = lead(&mut queue, 40.0, "rubble", false);
+        assert!((queue.credibility(&later) - CREDIBILITY_DISCOUNT).abs() < 1e-6);
+        let confirmed = lead(&mut queue, 40.0, "rubble", true);
+        assert_eq!(queue.credibility(&confirmed), 1.0);
     }
 }

@@ -192,7 +192,10 @@ impl Parts {
         match heard {
             Heard::Operator(m) => self.turns.hear_operator(m),
             Heard::PartnerAt(p) => self.partner_m = Some(p),
-            Heard::Lead(lead) => self.leads.push(lead, belief),
+            Heard::Lead(mut lead, label) => {
+                lead.label = Some(self.leads.label(&label));
+                self.leads.push(lead, belief);
+            }
             Heard::Converge(p) => {
                 self.leads.converge(p);
                 self.reflex.preempt_for_converge();

@@ -49,6 +49,9 @@ pub const VERIFY_HEIGHT_M: f32 = 1.0;
 pub const GATE_MAX_REJECTIONS: u32 = 3;
 /// Give up on a lead never reached after this long, seconds.
 pub const LEAD_TIMEOUT_S: f32 = 60.0;
+/// A partner lead's credibility is this to the power of its label's rejections (a
+/// VLM-confirmed lead has none): leads of a label that keeps being wrong wait.
+pub const CREDIBILITY_DISCOUNT: f32 = 0.7;
 /// A partner's [CONVERGE] not reached within this is given up ([UNREACHED]): long enough
 /// to cross a 70 m disk and back at the UGV's pace, with detours, seconds.
 pub const CONVERGE_TIMEOUT_S: f32 = 240.0;

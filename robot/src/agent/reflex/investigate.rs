@@ -8,7 +8,8 @@ use glam::Vec2;
 use super::gate::{self, arrival_gate, CloseEvidence, GateDecision, Verdicts};
 use super::hold::start_hold;
 use super::{ReflexCtx, Step};
-use crate::agent::leads::{Candidate, Source};
+use crate::agent::comms::VLM_CONFIRMED;
+use crate::agent::leads::{Candidate, LabelKey, Source};
 use crate::agent::me::Me;
 use crate::agent::tuning::{
     APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CONVERGE_HOLD_FRACTION, CONVERGE_TIMEOUT_S,
@@ -90,6 +91,7 @@ pub(crate) struct Investigation {
     /// The site, re-estimated from the track there.
     pub site_m: Vec2,
     source: Source,
+    label: Option<LabelKey>,
     started_s: f32,
     arrived_s: Option<f32>,
     closest_m: f32,
@@ -111,6 +113,7 @@ impl Investigation {
         Self {
             site_m: lead.site_m,
             source: lead.source,
+            label: lead.label,
             started_s: me.t_s,
             arrived_s: None,
             closest_m: f32::INFINITY,
@@ -164,7 +167,12 @@ impl Investigation {
             .verdict
             .filter(|_| me.in_view(self.site_m.extend(VERIFY_HEIGHT_M)));
         match verdict {
-            Some(Verdict::Confirmed) => self.confirmed += 1,
+            Some(Verdict::Confirmed) => {
+                self.confirmed += 1;
+                if self.confirmed == 1 && me.is_uav() && self.source == Source::Own {
+                    self.tell_confirmed(cx);
+                }
+            }
             Some(Verdict::Rejected) => self.rejected += 1,
             _ => {}
         }
@@ -322,6 +330,22 @@ impl Investigation {
         Step::to(super::Mode::Investigate(self), target)
     }
 
+    /// The UAV's own verifier confirmed its lead: a [LEAD] tagged `VLM-confirmed`, which
+    /// the UGV ranks first.
+    fn tell_confirmed(&self, cx: &mut ReflexCtx<'_>) {
+        let site = self.site_m;
+        cx.said.send(cx.me.say(
+            Tag::Lead,
+            Some(site),
+            format!(
+                "{VLM_CONFIRMED}: my verifier confirmed the {} at ({:.1}, {:.1})",
+                cx.me.goal_noun(),
+                site.x,
+                site.y
+            ),
+        ));
+    }
+
     /// [HELP]: ask the UAV for a route to the site and keep at it for another window.
     fn ask_help(mut self, cx: &mut ReflexCtx<'_>, help: &mut HelpLog, why: Why) -> Step {
         help.asked.push(self.site_m);
@@ -365,6 +389,7 @@ impl Investigation {
             )
         } else {
             cx.belief.reject_site(site);
+            cx.leads.discredit(self.label);
             cx.me.say(
                 Tag::NotFound,
                 Some(site),

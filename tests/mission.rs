@@ -242,3 +242,57 @@ fn heroic_finds_targets_in_lite_mode() {
     }
     assert!(wins >= 3, "{wins}/6 forest missions");
 }
+
+/// The team's claim is scored from its own messages and gate decisions, as the log has
+/// them: every [MISSION COMPLETE] counted, those naming a point more than 5 m from every
+/// victim (these tiers' targets are people, so no footprint matters) false, a success
+/// declared only by a true one, and a target identified only by a gate passed beside it.
+#[test]
+fn the_teams_claim_is_scored_from_the_log() {
+    use heroic_engine::agent::AgentEvent;
+    use heroic_engine::protocol::{parse, Tag};
+    let mut sent = 0;
+    for (tier, seed) in [
+        (Tier::Standard, 4),
+        (Tier::Disaster, 1),
+        (Tier::Warehouse, 0),
+    ] {
+        let mut m = lite(tier, seed);
+        let (o, events) = m.run().unwrap();
+        let victims: Vec<glam::Vec2> = m.scene().targets().map(|e| e.position_xy()).collect();
+        assert!(m.scene().targets().all(|e| e.label == "person"));
+        let names = |p: glam::Vec2| victims.iter().any(|v| v.distance(p) <= 5.0);
+        let claims: Vec<bool> = events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Message {
+                    from,
+                    tag: Some(Tag::MissionComplete),
+                    text,
+                    ..
+                } => Some(
+                    parse(*from, text)
+                        .ok()
+                        .and_then(|m| m.point_m)
+                        .is_some_and(names),
+                ),
+                _ => None,
+            })
+            .collect();
+        let identified = events.iter().any(|e| {
+            matches!(e, Event::Agent { decision: AgentEvent::Gate { site_m, passed: true, .. }, .. } if names(*site_m))
+        });
+        let why = format!("{tier} seed {seed}: {o:?}");
+        assert_eq!(o.format_version, 2, "{why}");
+        assert_eq!(o.mission_complete_messages as usize, claims.len(), "{why}");
+        let false_ones = claims.iter().filter(|c| !**c).count();
+        assert_eq!(o.false_declarations as usize, false_ones, "{why}");
+        assert_eq!(o.declared, o.success && claims.contains(&true), "{why}");
+        assert_eq!(o.identified, identified, "{why}");
+        sent += claims.len();
+    }
+    assert!(
+        sent > 0,
+        "no [MISSION COMPLETE] on these seeds: pick others"
+    );
+}

@@ -270,6 +270,11 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
     let text = stdout(&o);
     assert!(text.contains("[POSITION]"), "{text}");
     assert!(text.contains("SUCCESS") || text.contains("FAILURE"));
+    assert!(text.contains("claim: declared "), "{text}");
+    assert!(
+        text.contains("[MISSION COMPLETE] messages; identified "),
+        "{text}"
+    );
     let a = heroic(&[
         "run", "--tier", "disaster", "--seed", "4", "--lite", "--json",
     ]);
@@ -280,6 +285,17 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
     let vb: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
     assert_eq!(va["event_log_hash"], vb["event_log_hash"]);
     assert!(va["outcome"]["success"].is_boolean());
+    assert_eq!(va["outcome"]["format_version"], 2);
+    for flag in ["declared", "identified"] {
+        assert!(
+            va["outcome"][flag].is_boolean(),
+            "{flag}: {}",
+            va["outcome"]
+        );
+    }
+    for count in ["false_declarations", "mission_complete_messages"] {
+        assert!(va["outcome"][count].is_u64(), "{count}: {}", va["outcome"]);
+    }
     fails_with(
         &["run", "--tier", "farm", "--method", "vlfm2"],
         "unknown method",
@@ -288,6 +304,34 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
         &["run", "--tier", "farm", "--lite", "--say", "soon"],
         "--say",
     );
+}
+
+/// `--all-tiers` runs the table over the six tiers, each row with the team's claim beside
+/// success.
+#[test]
+fn the_lite_table_scores_the_claim_on_all_six_tiers() {
+    let o = heroic(&[
+        "bench",
+        "mission",
+        "--table-only",
+        "--all-tiers",
+        "--lite-seeds",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("declared identified        false/MC"), "{out}");
+    for tier in [
+        "standard",
+        "forest",
+        "disaster",
+        "warehouse",
+        "hiker",
+        "farm",
+    ] {
+        let rows = out.lines().filter(|l| l.starts_with(tier)).count();
+        assert_eq!(rows, 3, "{tier}: {out}");
+    }
 }
 
 /// The Lite table's digest of every episode's event log is the same on one thread and on

@@ -1,10 +1,11 @@
 //! `heroic run`: one mission, headless, with the message transcript as it happens and the
-//! outcome (success, T*, final distances); `--json` for machines.
+//! outcome (success, T*, final distances, and the team's own claim: declared, false
+//! [MISSION COMPLETE] messages, identified); `--json` for machines (docs/OUTCOME.md).
 
 use anyhow::{bail, Result};
 use clap::Args;
 use heroic_engine::agent::Method;
-use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode};
+use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Outcome};
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
 
@@ -92,16 +93,29 @@ pub fn run(args: &RunArgs) -> Result<()> {
         return Ok(());
     }
     if let Some(o) = outcome {
-        println!(
-            "\n{}: T* = {}, final distances UAV {:.1} m, UGV {:.1} m; victims found {:?}; event log {hash:016x}",
-            if o.success { "SUCCESS" } else { "FAILURE" },
-            o.t_star_s.map_or("-".to_string(), |t| format!("{t:.1} s")),
-            o.uav_distance_m,
-            o.ugv_distance_m,
-            o.victims_found
-        );
+        print_outcome(&o, hash);
     }
     Ok(())
+}
+
+/// The transcript's closing lines: co-arrival success, then the team's own claim.
+fn print_outcome(o: &Outcome, hash: u64) {
+    println!(
+        "\n{}: T* = {}, final distances UAV {:.1} m, UGV {:.1} m; victims found {:?}; event log {hash:016x}",
+        if o.success { "SUCCESS" } else { "FAILURE" },
+        o.t_star_s.map_or("-".to_string(), |t| format!("{t:.1} s")),
+        o.uav_distance_m,
+        o.ugv_distance_m,
+        o.victims_found
+    );
+    let yes = |b: bool| if b { "yes" } else { "no" };
+    println!(
+        "claim: declared {}; false declarations {} of {} [MISSION COMPLETE] messages; identified {}",
+        yes(o.declared),
+        o.false_declarations,
+        o.mission_complete_messages,
+        yes(o.identified)
+    );
 }
 
 /// The `--say T:TEXT` messages as (sim time in seconds, text).

@@ -38,6 +38,14 @@ pub struct Run {
     pub method: usize,
     /// Whether the mission succeeded.
     pub success: bool,
+    /// Whether the success was declared: a [MISSION COMPLETE] naming a true target by T*.
+    pub declared: bool,
+    /// [MISSION COMPLETE] messages naming no true target.
+    pub false_declarations: u32,
+    /// Every [MISSION COMPLETE] message.
+    pub mission_complete_messages: u32,
+    /// Whether an arrival gate passed at a true target (by T*, or by the end).
+    pub identified: bool,
     /// One thread's wall seconds on it.
     pub thread_s: f64,
     /// Its wall time per stage.
@@ -69,10 +77,32 @@ pub struct Cell {
     pub episodes: usize,
     /// Of which succeeded.
     pub successes: usize,
+    /// Of which succeeded with a true declaration ([`Run::declared`]).
+    pub declared: usize,
+    /// [MISSION COMPLETE] messages naming no true target, summed.
+    pub false_declarations: u32,
+    /// Every [MISSION COMPLETE] message, summed.
+    pub mission_complete_messages: u32,
+    /// Episodes with an arrival gate passed at a true target ([`Run::identified`]).
+    pub identified: usize,
     /// One thread's wall seconds, summed.
     pub thread_s: f64,
     /// Wall time per stage, summed.
     pub times: StageTimes,
+}
+
+impl Cell {
+    /// Declared successes as a share of the successes (none without a success).
+    pub fn declared_share(&self) -> Option<f64> {
+        (self.successes > 0).then(|| self.declared as f64 / self.successes as f64)
+    }
+
+    /// False declarations as a share of every [MISSION COMPLETE] message (none without a
+    /// message).
+    pub fn false_share(&self) -> Option<f64> {
+        (self.mission_complete_messages > 0)
+            .then(|| f64::from(self.false_declarations) / f64::from(self.mission_complete_messages))
+    }
 }
 
 impl LiteTable {
@@ -83,6 +113,14 @@ impl LiteTable {
             seeds,
             methods: Method::ALL.to_vec(),
             hash_logs,
+        }
+    }
+
+    /// The same workload over all six tiers ([`Tier::ALL`]).
+    pub fn all_tiers(seeds: u64, hash_logs: bool) -> Self {
+        Self {
+            tiers: Tier::ALL.to_vec(),
+            ..Self::paper(seeds, hash_logs)
         }
     }
 
@@ -146,6 +184,10 @@ impl LiteTable {
                     seed,
                     method: m,
                     success: outcome.success,
+                    declared: outcome.declared,
+                    false_declarations: outcome.false_declarations,
+                    mission_complete_messages: outcome.mission_complete_messages,
+                    identified: outcome.identified,
                     thread_s,
                     times: *mission.times(),
                     log_hash: if self.hash_logs { log_hash(&events) } else { 0 },
@@ -166,6 +208,10 @@ impl Table {
         {
             cell.episodes += 1;
             cell.successes += usize::from(r.success);
+            cell.declared += usize::from(r.declared);
+            cell.false_declarations += r.false_declarations;
+            cell.mission_complete_messages += r.mission_complete_messages;
+            cell.identified += usize::from(r.identified);
             cell.thread_s += r.thread_s;
             cell.times += r.times;
         }
@@ -225,5 +271,48 @@ mod tests {
         let cell = one.cell(1, 0);
         assert_eq!(cell.episodes, 2);
         assert!(cell.successes <= 2);
+        assert!(cell.declared <= cell.successes);
+        assert!(cell.false_declarations <= cell.mission_complete_messages);
+    }
+
+    /// A cell sums its runs' claims, and its shares are of the successes and of the
+    /// [MISSION COMPLETE] messages.
+    #[test]
+    fn a_cell_sums_the_claims_of_its_runs() {
+        let run = |seed, success, declared, false_declarations, messages, identified| Run {
+            tier: 0,
+            seed,
+            method: 0,
+            success,
+            declared,
+            false_declarations,
+            mission_complete_messages: messages,
+            identified,
+            thread_s: 0.0,
+            times: StageTimes::default(),
+            log_hash: 0,
+        };
+        let table = Table {
+            runs: vec![
+                run(0, true, true, 1, 3, true),
+                run(1, true, false, 0, 0, false),
+                run(2, false, false, 2, 2, true),
+                run(3, true, false, 1, 1, false),
+            ],
+            digest: None,
+            wall_s: 0.0,
+            site_s: 0.0,
+            sites: 4,
+        };
+        let cell = table.cell(0, 0);
+        assert_eq!((cell.successes, cell.declared, cell.identified), (3, 1, 2));
+        assert_eq!(
+            (cell.false_declarations, cell.mission_complete_messages),
+            (4, 6)
+        );
+        assert_eq!(cell.declared_share(), Some(1.0 / 3.0));
+        assert_eq!(cell.false_share(), Some(4.0 / 6.0));
+        assert_eq!(Cell::default().declared_share(), None);
+        assert_eq!(Cell::default().false_share(), None);
     }
 }

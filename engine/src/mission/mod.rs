@@ -6,10 +6,14 @@
 //! shared [`Site`]); `mission.step(&mut events)` advances one step;
 //! `mission.send_operator(text)` injects an operator message; `mission.outcome()`. An
 //! episode is a pure function of (scene, config): same inputs, same event log. Each robot's
-//! state is its slot in the crew ([`crew`]); the co-arrival criterion is [`score`]'s.
+//! state is its slot in the crew ([`crew`]); the co-arrival criterion is [`score`]'s, the
+//! scoring of the team's own claim beside it [`claim`]'s, and how a mission ended
+//! [`outcome`]'s.
 
+mod claim;
 mod crew;
 mod events;
+mod outcome;
 mod score;
 mod timing;
 
@@ -19,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::perception::Mode;
 pub use events::{log_hash, Event, Fnv1a};
-pub use score::Outcome;
+pub use outcome::{Outcome, OUTCOME_FORMAT_VERSION};
 pub use timing::StageTimes;
 
 use heroic_robot::agent::{Agent, Method};
@@ -306,7 +310,9 @@ impl Mission {
     }
 
     /// Advances one step: physics (UGV, then UAV), the messages in flight, the reflex once
-    /// a period (UAV, then UGV), then the score.
+    /// a period (UAV, then UGV), then the score: the team's claims among the events this
+    /// step appended to `events` ([MISSION COMPLETE] messages, gate passes), then the
+    /// co-arrival criterion.
     pub fn step(&mut self, events: &mut Vec<Event>) -> Result<()> {
         if self.done() {
             return Ok(());
@@ -314,6 +320,7 @@ impl Mission {
         self.step_index += 1;
         let t = self.t_s();
         let dt = self.config.dt_s;
+        let logged = events.len();
 
         // Physics: each robot toward its command (its wall time sampled, one step in
         // PHYSICS_TIMED_EVERY: a clock read costs about what a step in open ground does).
@@ -344,6 +351,7 @@ impl Mission {
         }
 
         let (scene, team_xy_m) = (&self.site.scene, self.crew.positions_xy_m());
+        self.scorer.observe(scene, &events[logged..]);
         self.scorer.score(scene, team_xy_m, dt, t, events);
         if self.scorer.outcome().is_none() && t >= self.config.budget_s {
             self.scorer.finish(scene, team_xy_m, t, false, events);
@@ -393,7 +401,7 @@ impl Mission {
             .scorer
             .outcome()
             .cloned()
-            .unwrap_or_else(|| Outcome::unended(self.t_s()));
+            .unwrap_or_else(|| self.scorer.unended(self.t_s()));
         Ok((outcome, events))
     }
 }

@@ -1,6 +1,8 @@
 //! `heroic bench mission`: full-mode real-time factor and HEROIC's lite episodes per second
-//! per tier, and the paper's Lite table workload with its event-log digest. The episodes
-//! run in [`heroic_engine::eval`]; this file parses and prints.
+//! per tier, and the paper's Lite table workload (or all six tiers) with its event-log
+//! digest: per tier and method, co-arrival success beside the team's own claim (declared
+//! successes, false [MISSION COMPLETE] messages, identified targets). The episodes run in
+//! [`heroic_engine::eval`]; this file parses and prints.
 
 use std::time::Instant;
 
@@ -27,6 +29,10 @@ pub struct MissionBench {
     /// Run only the Lite table workload (no per-tier section, no GPU).
     #[arg(long)]
     pub table_only: bool,
+    /// Run the Lite table workload over all six tiers, not only the paper's three (its
+    /// digest is then another number).
+    #[arg(long)]
+    pub all_tiers: bool,
     /// Also hash every table episode's event log and print one digest of them all (a
     /// check that a change left every episode as it was; about 2% of the table's time).
     #[arg(long)]
@@ -45,7 +51,7 @@ pub fn run(args: &MissionBench) -> Result<()> {
     };
     if args.table_only {
         println!("lite episodes run on {workers} threads, one episode per thread at a time");
-        return lite_table(args.lite_seeds, workers, args.digest);
+        return lite_table(args, workers);
     }
     // Full mode needs an adapter; lite mode (and `--full-s 0`) none.
     let gpu = if args.full_s > 0.0 {
@@ -79,7 +85,7 @@ pub fn run(args: &MissionBench) -> Result<()> {
         (6 * args.lite_seeds) as f64 / total_lite,
     );
     if args.table {
-        lite_table(args.lite_seeds, workers, args.digest)?;
+        lite_table(args, workers)?;
     }
     Ok(())
 }
@@ -132,11 +138,17 @@ fn tier_row(args: &MissionBench, tier: Tier, gpu: Option<&Gpu>, workers: usize) 
     Ok(secs)
 }
 
-/// Runs and prints the paper's Lite table workload: its three shared tiers x every method,
-/// `seeds` paired episodes per cell, and the time 300 per cell (4,500 in all) would take at
-/// that rate ([`LiteTable`]). With `digest`, also one hash of every episode's event log.
-fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
-    let workload = LiteTable::paper(seeds, digest);
+/// Runs and prints the paper's Lite table workload: its three shared tiers (all six with
+/// `--all-tiers`) x every method, `--lite-seeds` paired episodes per cell, and the time 300
+/// per cell (4,500 in all) would take at that rate ([`LiteTable`]). With `--digest`, also
+/// one hash of every episode's event log.
+fn lite_table(args: &MissionBench, workers: usize) -> Result<()> {
+    let (seeds, digest) = (args.lite_seeds, args.digest);
+    let workload = if args.all_tiers {
+        LiteTable::all_tiers(seeds, digest)
+    } else {
+        LiteTable::paper(seeds, digest)
+    };
     println!(
         "\nthe Lite table's workload: {} x {} methods, {seeds} seeds per cell\n",
         workload
@@ -149,20 +161,33 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
     );
     let table = workload.run(workers)?;
     println!(
-        "{:<10} {:<10} | {:>9} {:>8} | {:>28}",
-        "tier", "method", "ms/ep", "success", "ms/ep: setup phys sense agent"
+        "{:<10} {:<10} | {:>9} {:>9} | {:>13} {:>10} {:>15} | {:>28}",
+        "tier",
+        "method",
+        "ms/ep",
+        "success",
+        "declared",
+        "identified",
+        "false/MC",
+        "ms/ep: setup phys sense agent"
     );
     for (t, tier) in workload.tiers.iter().enumerate() {
         for (m, method) in workload.methods.iter().enumerate() {
             let cell = table.cell(t, m);
             let ms = |s: f64| 1e3 * s / cell.episodes.max(1) as f64;
             println!(
-                "{:<10} {:<10} | {:>9.1} {:>5}/{} | {:>13.1} {:>5.1} {:>5.1} {:>5.1}",
+                "{:<10} {:<10} | {:>9.1} {:>5}/{:<3} | {:>5} {:>7} {:>10} {:>4}/{:<4} {:>5} | {:>13.1} {:>5.1} {:>5.1} {:>5.1}",
                 tier.name(),
                 method.name(),
                 ms(cell.thread_s),
                 cell.successes,
                 seeds,
+                cell.declared,
+                percent(cell.declared_share()),
+                cell.identified,
+                cell.false_declarations,
+                cell.mission_complete_messages,
+                percent(cell.false_share()),
                 ms(cell.times.setup_s),
                 ms(cell.times.physics_s),
                 ms(cell.times.sensing_s),
@@ -170,11 +195,14 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
             );
         }
     }
+    println!(
+        "\nsuccess: co-arrival (the paper's metric); declared: successes with a [MISSION COMPLETE] naming a true target by T* (and their share of the successes); identified: episodes with an arrival-gate pass at a true target by T* (or the end); false/MC: [MISSION COMPLETE] messages naming no true target, of all sent (and that share); naming a target: within 5 m of it or inside its footprint (docs/OUTCOME.md)"
+    );
     let episodes = table.runs.len();
     let wall_s = table.wall_s;
     let rate = episodes as f64 / wall_s;
     println!(
-        "\nms/ep: one thread's time per episode; sites (scene and world, one per tier and seed, shared by the methods): {:.1} ms each",
+        "ms/ep: one thread's time per episode; sites (scene and world, one per tier and seed, shared by the methods): {:.1} ms each",
         1e3 * table.mean_site_s()
     );
     println!(
@@ -187,4 +215,9 @@ fn lite_table(seeds: u64, workers: usize, digest: bool) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A share as a whole percentage in parentheses, "(-)" for none.
+fn percent(share: Option<f64>) -> String {
+    share.map_or("(-)".to_string(), |s| format!("({:.0}%)", 100.0 * s))
 }

@@ -209,7 +209,10 @@ mod tests {
         let (scene, victim) = scene_and_victim();
         let silent = dwell_with(&scene, victim, Vec::new());
         assert!(silent.success);
-        assert_eq!(silent.format_version, crate::mission::OUTCOME_FORMAT_VERSION);
+        assert_eq!(
+            silent.format_version,
+            crate::mission::OUTCOME_FORMAT_VERSION
+        );
         assert!(!silent.declared);
         assert_eq!(silent.mission_complete_messages, 0);
         let said = dwell_with(&scene, victim, vec![(1.0, complete(1.0, victim))]);

@@ -255,7 +255,7 @@ impl LeadQueue {
                 continue;
             }
             let rank = (c.vlm_confirmed, self.credibility(c));
-            if best.is_none_or(|(_, b)| rank.0 > b.0 || (rank.0 == b.0 && rank.1 > b.1)) {
+            if best.is_none_or(|(_, b)| (rank.0 && !b.0) || (rank.0 == b.0 && rank.1 > b.1)) {
                 best = Some((k, rank));
             }
         }

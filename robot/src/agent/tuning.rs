@@ -47,6 +47,9 @@ pub const GATE_POSE_SEPARATION_M: f32 = 0.8;
 pub const VERIFY_HEIGHT_M: f32 = 1.0;
 /// Verifier rejections (with no confirmation) after which a lead is given up.
 pub const GATE_MAX_REJECTIONS: u32 = 3;
+/// A holding robot declares [MISSION COMPLETE] only after its own verifier confirmed the
+/// site this often (and more often than it rejected it).
+pub const DECLARE_CONFIRMATIONS: u32 = 2;
 /// Give up on a lead never reached after this long, seconds.
 pub const LEAD_TIMEOUT_S: f32 = 60.0;
 /// A partner lead's credibility is this to the power of its label's rejections (a

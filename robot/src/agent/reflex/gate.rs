@@ -10,7 +10,7 @@
 
 use glam::Vec2;
 
-use crate::agent::tuning::GATE_MAX_REJECTIONS;
+use crate::agent::tuning::{DECLARE_CONFIRMATIONS, GATE_MAX_REJECTIONS};
 use crate::belief::RayTracker;
 use crate::paper;
 use crate::perception::Verdict;
@@ -59,6 +59,23 @@ impl Verdicts {
     /// last answer is a confirmation or unsure.
     pub fn not_rejected(&self) -> bool {
         matches!(self.last, Some(Verdict::Confirmed | Verdict::Unsure))
+    }
+
+    /// Enough to declare [MISSION COMPLETE] on: [`DECLARE_CONFIRMATIONS`] confirmations
+    /// from this robot's own verifier, more than its rejections (a verifier fooled now and
+    /// then is rarely fooled twice).
+    pub fn declarable(&self) -> bool {
+        self.confirmed >= DECLARE_CONFIRMATIONS && self.confirmed > self.rejected
+    }
+
+    /// Counts one answer, if one came.
+    pub fn count(&mut self, verdict: Option<Verdict>) {
+        match verdict {
+            Some(Verdict::Confirmed) => self.confirmed += 1,
+            Some(Verdict::Rejected) => self.rejected += 1,
+            _ => {}
+        }
+        self.last = verdict.or(self.last);
     }
 
     /// The verifier has rejected the site [`GATE_MAX_REJECTIONS`] times and never confirmed.
@@ -197,7 +214,8 @@ mod tests {
         };
         assert_eq!(
             arrival_gate(1.0, 5.0, || SUPPORTED, rejected_last),
-            GateDecision::Ask { exhausted: false }
+            GateDecision::Ask { exhausted: false },
+            "the last answer a rejection"
         );
         let confirmed_since = Verdicts {
             last: Some(Verdict::Confirmed),
@@ -207,6 +225,20 @@ mod tests {
             arrival_gate(1.0, 5.0, || SUPPORTED, confirmed_since),
             GateDecision::Pass
         );
+    }
+
+    /// The team declares [MISSION COMPLETE] only on its own repeated confirmation.
+    #[test]
+    fn a_declaration_needs_two_own_confirmations_and_more_than_rejections() {
+        let v = |confirmed, rejected| Verdicts {
+            confirmed,
+            rejected,
+            last: None,
+        };
+        assert!(!v(1, 0).declarable());
+        assert!(v(2, 0).declarable());
+        assert!(!v(2, 2).declarable());
+        assert!(v(3, 1).declarable());
     }
 
     #[test]

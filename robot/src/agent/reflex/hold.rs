@@ -2,11 +2,13 @@
 //! partner's [CONVERGE]) the robot parks at the standoff facing the site, re-estimates the
 //! site from fresh evidence every tick, turns to face it now and then, sends
 //! [MISSION COMPLETE] once the partner is within its radius of the site (gate condition
-//! iv), and is released by a [`veto`](super::veto) or by the partner's [NOT FOUND].
+//! iv) and its own verifier has confirmed the site often enough
+//! ([`Verdicts::declarable`]: asked again while holding), and is released by a
+//! [`veto`](super::veto) or by the partner's [NOT FOUND].
 
 use glam::Vec2;
 
-use super::gate::partner_on_station;
+use super::gate::{partner_on_station, Verdicts};
 use super::investigate::re_estimated_site;
 use super::veto::{veto, Veto, VetoInputs};
 use super::{Mode, ReflexCtx, Step};
@@ -14,7 +16,7 @@ use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
     HOLD_FACE_PERIOD_S, HOLD_FACE_TURN_RAD, HOLD_FRESH_S, HOLD_NUDGE_M, HOLD_PARKED_M,
-    HOLD_REESTIMATE_M,
+    HOLD_REESTIMATE_M, VERIFY_HEIGHT_M,
 };
 use crate::agent::AgentEvent;
 use crate::paper;
@@ -34,12 +36,15 @@ pub(crate) struct Hold {
     /// Since when the partner has been within its arrival radius of the site, seconds.
     pub partner_close_since_s: Option<f32>,
     complete_sent: bool,
+    /// This robot's own verifier's answers about the site.
+    verdicts: Verdicts,
 }
 
-/// Starts a hold at `site`; `announce` sends [CONVERGE] (this robot's own gate passed).
-pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, announce: bool) -> Step {
+/// Starts a hold at `site`; `own` carries this robot's verifier answers when its own gate
+/// passed (it then sends [CONVERGE]); `None` for a partner's [CONVERGE].
+pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, own: Option<Verdicts>) -> Step {
     said.event(AgentEvent::HoldStarted { site_m: site });
-    if announce {
+    if own.is_some() {
         said.send(me.say(
             Tag::Converge,
             Some(site),
@@ -59,6 +64,7 @@ pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, announce: boo
         next_face_s: me.t_s + HOLD_FACE_PERIOD_S,
         partner_close_since_s: None,
         complete_sent: false,
+        verdicts: own.unwrap_or_default(),
     }))
 }
 
@@ -95,7 +101,14 @@ impl Hold {
         if let Some(why) = vetoed {
             return self.release(cx, why);
         }
-        if partner_close && !self.complete_sent {
+        // The verifier answers on this tick's frame; ask again while the site is in it.
+        let point = self.site_m.extend(VERIFY_HEIGHT_M);
+        self.verdicts
+            .count(cx.verdict.filter(|_| me.in_view(point)));
+        if me.in_view(point) && !self.verdicts.declarable() {
+            cx.said.verify_at = Some(point);
+        }
+        if partner_close && self.verdicts.declarable() && !self.complete_sent {
             self.complete_sent = true;
             cx.said.send(me.say(
                 Tag::MissionComplete,
@@ -174,6 +187,7 @@ mod tests {
             next_face_s: HOLD_FACE_PERIOD_S,
             partner_close_since_s: None,
             complete_sent: false,
+            verdicts: Verdicts::default(),
         };
         let turns: Vec<f32> = (0..=20).map(|t| hold.face(t as f32)).collect();
         assert_eq!(hold.faces, 2);

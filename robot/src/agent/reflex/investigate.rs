@@ -98,9 +98,8 @@ pub(crate) struct Investigation {
     orbit_angle_rad: f32,
     orbited_rad: f32,
     next_orbit_s: f32,
-    confirmed: u32,
-    rejected: u32,
-    last_verdict: Option<Verdict>,
+    /// The verifier's answers about the site.
+    verdicts: Verdicts,
     stalls: u32,
     /// Turn of the approach bearing away from the straight line in, radians (grows while
     /// the route parks the UGV short: come in from another side).
@@ -120,9 +119,7 @@ impl Investigation {
             orbit_angle_rad: (me.at_m - lead.site_m).to_angle(),
             orbited_rad: 0.0,
             next_orbit_s: me.t_s,
-            confirmed: 0,
-            rejected: 0,
-            last_verdict: None,
+            verdicts: Verdicts::default(),
             stalls: 0,
             approach_turn_rad: 0.0,
         }
@@ -166,17 +163,12 @@ impl Investigation {
         let verdict = cx
             .verdict
             .filter(|_| me.in_view(self.site_m.extend(VERIFY_HEIGHT_M)));
-        match verdict {
-            Some(Verdict::Confirmed) => {
-                self.confirmed += 1;
-                if self.confirmed == 1 && me.is_uav() && self.source == Source::Own {
-                    self.tell_confirmed(cx);
-                }
-            }
-            Some(Verdict::Rejected) => self.rejected += 1,
-            _ => {}
+        self.verdicts.count(verdict);
+        let first_confirmation =
+            verdict == Some(Verdict::Confirmed) && self.verdicts.confirmed == 1;
+        if first_confirmation && me.is_uav() && self.source == Source::Own {
+            self.tell_confirmed(cx);
         }
-        self.last_verdict = verdict.or(self.last_verdict);
         // Parked short on the way in: come in from another side. (Where a blind UAV can
         // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
         if cx.parked_short && (self.source == Source::Converge || !law.blind) {
@@ -185,7 +177,7 @@ impl Investigation {
         // A partner's verified arrival is trusted: go and hold, within a time limit.
         if self.source == Source::Converge {
             if dist <= CONVERGE_HOLD_FRACTION * radius {
-                return start_hold(self.site_m, &me, cx.said, false);
+                return start_hold(self.site_m, &me, cx.said, None);
             }
             if me.t_s - self.started_s > CONVERGE_TIMEOUT_S {
                 return self.give_up(cx, law, help, Why::NeverReached);
@@ -219,19 +211,14 @@ impl Investigation {
         let (site, since) = (self.site_m, self.started_s);
         let rays = &cx.belief.rays;
         let evidence = || CloseEvidence::read(rays, site, range, since, GATE_POSE_SEPARATION_M);
-        let verdicts = Verdicts {
-            confirmed: self.confirmed,
-            rejected: self.rejected,
-            last: self.last_verdict,
-        };
-        match arrival_gate(dist, radius, evidence, verdicts) {
+        match arrival_gate(dist, radius, evidence, self.verdicts) {
             GateDecision::Pass => {
                 cx.said.event(AgentEvent::Gate {
                     site_m: site,
                     passed: true,
                     reason: gate::PASSED.into(),
                 });
-                Some(start_hold(site, &cx.me, cx.said, true))
+                Some(start_hold(site, &cx.me, cx.said, Some(self.verdicts)))
             }
             GateDecision::Ask { exhausted } => {
                 // The verifier looks at the robot's own frame: ask only when the site is in it.
@@ -265,8 +252,8 @@ impl Investigation {
             .any(|tr| tr.rays.iter().any(|r| r.t_s > t - SIGHTING_RECUR_S));
         let phantom = self.source == Source::Own
             && t - arrived > SIGHTING_RECUR_S
-            && self.rejected > 0
-            && self.confirmed == 0
+            && self.verdicts.rejected > 0
+            && self.verdicts.confirmed == 0
             && !fresh;
         phantom.then(|| self.give_up(cx, law, help, Why::SightingDidNotRecur))
     }
@@ -313,7 +300,7 @@ impl Investigation {
             }
             // Tight around a sighting; wide around a triaged container, whose victim may
             // be anywhere inside it.
-            let radius = if self.source == Source::Triage && self.confirmed == 0 {
+            let radius = if self.source == Source::Triage && self.verdicts.confirmed == 0 {
                 UGV_TRIAGE_ORBIT_RADIUS_M
             } else {
                 UGV_ORBIT_RADIUS_M

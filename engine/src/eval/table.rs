@@ -18,8 +18,10 @@ pub const PAPER_TIERS: [Tier; 3] = [Tier::Standard, Tier::Forest, Tier::Disaster
 pub struct LiteTable {
     /// The tiers, in table order.
     pub tiers: Vec<Tier>,
-    /// Seeds `0..seeds` per tier: the paired episodes per cell.
+    /// Seeds `first_seed..first_seed + seeds` per tier: the paired episodes per cell.
     pub seeds: u64,
+    /// The first seed (0 for the seeds tuned on; 1000 and up for held-out numbers).
+    pub first_seed: u64,
     /// The methods, in table order; each runs on every site.
     pub methods: Vec<Method>,
     /// Hash every episode's event log and digest them ([`Table::digest`]; about 2% of
@@ -111,6 +113,7 @@ impl LiteTable {
         Self {
             tiers: PAPER_TIERS.to_vec(),
             seeds,
+            first_seed: 0,
             methods: Method::ALL.to_vec(),
             hash_logs,
         }
@@ -128,7 +131,10 @@ impl LiteTable {
     /// episode's error, if any, in (tier, seed, method) order.
     pub fn run(&self, workers: usize) -> Result<Table> {
         let sites: Vec<(usize, Tier, u64)> = (self.tiers.iter().enumerate())
-            .flat_map(|(t, tier)| (0..self.seeds).map(move |seed| (t, *tier, seed)))
+            .flat_map(|(t, tier)| {
+                let seeds = self.first_seed..self.first_seed + self.seeds;
+                seeds.map(move |seed| (t, *tier, seed))
+            })
             .collect();
         let started = Instant::now();
         let done = run_queued(&sites, workers, |&(t, tier, seed)| {
@@ -252,6 +258,7 @@ mod tests {
         let workload = LiteTable {
             tiers: vec![Tier::Standard, Tier::Disaster],
             seeds: 2,
+            first_seed: 1000,
             methods: vec![Method::Heroic, Method::Random],
             hash_logs: true,
         };

@@ -20,6 +20,10 @@ pub struct MissionBench {
     /// Lite episodes (seeds) per tier.
     #[arg(long, default_value = "20")]
     pub lite_seeds: u64,
+    /// The table's first seed: seeds first..first + lite-seeds (1000 and up were never
+    /// tuned on).
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
     /// Simulated seconds of the full-mode mission per tier (0 skips full mode).
     #[arg(long, default_value = "120")]
     pub full_s: f32,
@@ -144,20 +148,22 @@ fn tier_row(args: &MissionBench, tier: Tier, gpu: Option<&Gpu>, workers: usize) 
 /// one hash of every episode's event log.
 fn lite_table(args: &MissionBench, workers: usize) -> Result<()> {
     let (seeds, digest) = (args.lite_seeds, args.digest);
-    let workload = if args.all_tiers {
+    let mut workload = if args.all_tiers {
         LiteTable::all_tiers(seeds, digest)
     } else {
         LiteTable::paper(seeds, digest)
     };
+    workload.first_seed = args.first_seed;
     println!(
-        "\nthe Lite table's workload: {} x {} methods, {seeds} seeds per cell\n",
+        "\nthe Lite table's workload: {} x {} methods, {seeds} seeds per cell (from seed {})\n",
         workload
             .tiers
             .iter()
             .map(|t| t.name())
             .collect::<Vec<_>>()
             .join(", "),
-        workload.methods.len()
+        workload.methods.len(),
+        workload.first_seed
     );
     let table = workload.run(workers)?;
     println!(

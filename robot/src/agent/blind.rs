@@ -167,7 +167,8 @@ impl BlindUav {
     }
 
     /// The route guide: hover over the site while the depth camera fills the height map,
-    /// then plan from the UGV to the site and answer [GUIDE] with the waypoints.
+    /// then plan from the UGV to the reachable cell closest to the guide's standoff
+    /// ([`paper::GUIDE_STANDOFF_M`]) from the site and answer [GUIDE] with the waypoints.
     fn guide(&mut self, task: GuideTask, me: &Me<'_>, inputs: &BlindInputs<'_>, said: &mut Said) {
         let (t, site, since) = (me.t_s, task.site_m, task.since_s);
         let over = me.at_m.distance(site) < GUIDE_OVER_SITE_M;
@@ -176,9 +177,9 @@ impl BlindUav {
         }
         self.guiding = None;
         let Some(from) = inputs.partner_m else { return };
-        let planned = self
-            .route_search
-            .plan(&inputs.belief.height_map, from, site);
+        let map = &inputs.belief.height_map;
+        let planned =
+            (self.route_search).plan_to_standoff(map, from, site, paper::GUIDE_STANDOFF_M);
         let Some(path) = planned else {
             said.event(AgentEvent::PlannerTool {
                 tool: "route_guide".into(),

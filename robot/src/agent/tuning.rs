@@ -22,8 +22,6 @@ pub const WAYPOINT_REACHED_M: f32 = 3.0;
 /// A value-ordered sweep point within this is visited (and the current goal is kept while
 /// farther than this), metres.
 pub const SWEEP_POINT_VISITED_M: f32 = 2.5;
-/// The ground sweep's spacing is never below this, metres.
-pub const GROUND_SWEEP_MIN_SPACING_M: f32 = 6.0;
 /// The blind UAV's triage survey lane spacing, metres.
 pub const TRIAGE_SURVEY_SPACING_M: f32 = 16.0;
 /// A context object adds salience to sweep points within this, metres.

@@ -241,6 +241,31 @@ impl RouteSearch {
         self.path_to(&w, k, cells)
     }
 
+    /// The route guide's search (paper, Sec. "Route guide"): the cheapest path from `from`
+    /// to the reachable cell closest to a `standoff_m` standoff from `to` (the first cell
+    /// the search reaches inside that radius lies on its edge, on the cheapest side), with
+    /// the search's costs for unknown and wall-adjacent cells.
+    pub fn plan_to_standoff(
+        &mut self,
+        map: &HeightMap,
+        from: Vec2,
+        to: Vec2,
+        standoff_m: f32,
+    ) -> Option<Vec<Vec2>> {
+        if !(from.is_finite() && to.is_finite() && standoff_m.is_finite()) {
+            return None;
+        }
+        let (w, cells) = Window::new(map, from, to)?;
+        self.begin(cells);
+        let start = w.index(from)?;
+        visit(&mut self.nodes, self.stamp, start, || {
+            w.fresh(start % w.cols, start / w.cols)
+        })?
+        .g = 0.0;
+        let k = self.expand(&w, start, from.distance(to), standoff_m.max(CELL))?;
+        self.path_to(&w, k, cells)
+    }
+
     /// A* from `start` until a cell within `end_radius_m` of the target is expanded.
     fn expand(
         &mut self,

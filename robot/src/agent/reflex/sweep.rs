@@ -11,8 +11,8 @@ use super::sweep_points;
 use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
-    GROUND_SWEEP_MIN_SPACING_M, SALIENCE_CUE_FLOOR, SALIENCE_RADIUS_M, SWEEP_PATIENCE_S,
-    SWEEP_POINT_VISITED_M, SWEEP_PROGRESS_M, TRIAGE_SURVEY_SPACING_M, WAYPOINT_REACHED_M,
+    SALIENCE_CUE_FLOOR, SALIENCE_RADIUS_M, SWEEP_PATIENCE_S, SWEEP_POINT_VISITED_M,
+    SWEEP_PROGRESS_M, TRIAGE_SURVEY_SPACING_M, WAYPOINT_REACHED_M,
 };
 use crate::agent::{AgentEvent, AgentSetup, Method, Role};
 use crate::belief::Belief;
@@ -46,6 +46,8 @@ pub(crate) struct SweepInputs<'a> {
 pub(crate) struct Sweeper {
     /// Boustrophedon lanes and the next one.
     lawn: Vec<Vec2>,
+    /// The lanes are the blind UAV's triage survey (not spaced at s).
+    triage_lanes: bool,
     lawn_next: usize,
     /// Full laps flown.
     lawn_laps: u32,
@@ -71,11 +73,11 @@ impl Sweeper {
         };
         let reverse = setup.is_uav() && setup.method == Method::Lawnmower;
         let lawn = sweep_points::boustrophedon(c, r, spacing, reverse);
-        let points =
-            sweep_points::sweep_points(c, r, law.sweep_spacing_m.max(GROUND_SWEEP_MIN_SPACING_M));
+        let points = sweep_points::sweep_points(c, r, law.sweep_spacing_m);
         let visited = vec![false; points.len()];
         Self {
             lawn,
+            triage_lanes: role == Role::Triage,
             lawn_next: 0,
             lawn_laps: 0,
             points,
@@ -133,7 +135,7 @@ impl Sweeper {
                 self.goal.unwrap_or(at)
             }
             Method::Heroic if !me.is_uav() => {
-                self.value_ordered_goal(at, stale || parked_short, inputs, law)
+                self.value_ordered_goal(me, stale || parked_short, inputs, law, said)
             }
             _ => self.lawn_goal(me, stale || parked_short, law, said),
         }
@@ -186,28 +188,50 @@ impl Sweeper {
         if self.lawn_next >= self.lawn.len() {
             self.lawn_next = 0;
             self.lawn_laps += 1;
-            if me.heroic() {
-                if let Some(lowered) = law.after_empty_sweep(&Intrinsics::PAPER) {
-                    *law = lowered;
-                    said.event(AgentEvent::NuLowered {
-                        visible_fraction: lowered.inputs.visible_fraction,
-                    });
-                }
-            }
+            self.lower_nu(me, law, said);
         }
         let p = self.lawn.get(self.lawn_next).copied().unwrap_or(at);
         self.goal = Some(p);
         p
     }
 
-    /// The value-ordered sweep's next point; `skip` marks the current goal visited.
+    /// The nu-lowering rule after an empty sweep (HEROIC, either robot, on its own sweep):
+    /// the law is re-derived at the lowered nu and the sweep's lanes and points are laid
+    /// again at its spacing s. (The role a UAV started in is kept: a lowered nu only makes
+    /// a blind UAV blinder, as on every brief where it applies, at 50% visible.)
+    fn lower_nu(&mut self, me: &Me<'_>, law: &mut ScaleLaw, said: &mut Said) {
+        if !me.heroic() {
+            return;
+        }
+        let Some(lowered) = law.after_empty_sweep(&Intrinsics::PAPER) else {
+            return;
+        };
+        *law = lowered;
+        said.event(AgentEvent::NuLowered {
+            visible_fraction: lowered.inputs.visible_fraction,
+        });
+        let (c, r) = (me.setup.disk_centre_m, me.setup.disk_radius_m);
+        if !self.triage_lanes {
+            let reverse = me.is_uav() && me.setup.method == Method::Lawnmower;
+            self.lawn = sweep_points::boustrophedon(c, r, law.sweep_spacing_m, reverse);
+            self.lawn_next = 0;
+        }
+        self.points = sweep_points::sweep_points(c, r, law.sweep_spacing_m);
+        self.visited = vec![false; self.points.len()];
+        self.goal = None;
+    }
+
+    /// The value-ordered sweep's next point; `skip` marks the current goal visited. A sweep
+    /// that visited every point without a lead is an empty sweep: the nu-lowering rule.
     fn value_ordered_goal(
         &mut self,
-        at: Vec2,
+        me: &Me<'_>,
         skip: bool,
         inputs: &SweepInputs<'_>,
-        law: &ScaleLaw,
+        law: &mut ScaleLaw,
+        said: &mut Said,
     ) -> Vec2 {
+        let at = me.at_m;
         let unreachable = self.goal.filter(|_| skip);
         for (p, v) in self.points.iter().zip(self.visited.iter_mut()) {
             if p.distance(at) < SWEEP_POINT_VISITED_M || Some(*p) == unreachable {
@@ -226,8 +250,9 @@ impl Sweeper {
         }
         if self.visited.iter().all(|v| *v) {
             self.visited.iter_mut().for_each(|v| *v = false);
+            self.lower_nu(me, law, said);
         }
-        let spacing = law.sweep_spacing_m.max(GROUND_SWEEP_MIN_SPACING_M);
+        let spacing = law.sweep_spacing_m;
         let salience = |p: Vec2| salience(inputs, p);
         let choice = sweep_points::value_ordered(
             &self.points,

@@ -85,3 +85,29 @@ fn quantile(xs: &mut [f32], q: f32) -> Option<f32> {
     let (_, m, _) = xs.select_nth_unstable_by(k, f32::total_cmp);
     Some(*m)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The law follows the measured canopy (regression: the table's canopy height was
+    /// used, `with_measured_overhead` had no caller); the blind bit is kept.
+    #[test]
+    fn a_measured_canopy_re_derives_the_altitude_and_keeps_the_role() {
+        let (_, law) = ScaleLaw::from_text("Find the hut in the forest.").expect("brief");
+        assert_eq!(law.inputs.overhead_m, Some(24.0));
+        let mut gauge = CanopyGauge::default();
+        assert!(gauge.re_derived(&law).is_none(), "nothing measured yet");
+        gauge.tops_m = vec![29.0; CANOPY_GAUGE_FRAMES];
+        let new = gauge
+            .re_derived(&law)
+            .expect("5 m above the table's canopy");
+        assert_eq!(new.altitude_m, 33.0);
+        assert_eq!(new.blind, law.blind);
+        gauge.tops_m = vec![24.5; CANOPY_GAUGE_FRAMES];
+        assert!(
+            gauge.re_derived(&law).is_none(),
+            "within the re-measure margin"
+        );
+    }
+}

@@ -254,3 +254,56 @@ fn a_wedged_ugv_retraces_its_trail() {
         assert_eq!(act.command.target_m.truncate(), wall.truncate());
     }
 }
+
+/// A partner's [CONVERGE] the UGV cannot reach is given up after
+/// [`tuning::CONVERGE_TIMEOUT_S`] (regression: the approach had no timeout), and a
+/// [NOT FOUND] for the site cancels the approach (regression: it did not).
+#[test]
+fn a_converge_times_out_and_a_not_found_cancels_it() {
+    let site = Vec2::new(30.0, 0.0);
+    let converge = Message::new(Sender::Uav, Tag::Converge, Some(site), "verified");
+    let stuck = Vec3::new(-20.0, 0.0, 0.0);
+    let mut ugv = agent(Sender::Ugv, "Find the person in the open field.");
+    tick_at(&mut ugv, 1.0, stuck, std::slice::from_ref(&converge));
+    assert_eq!(ugv.goal_m(), Some(site));
+    let mut gave_up_s = None;
+    for t in 2..400 {
+        let act = tick_at(&mut ugv, t as f32, stuck, &[]);
+        if act.outbox.iter().any(|m| m.tag == Some(Tag::Unreached)) {
+            gave_up_s = Some(t as f32);
+            break;
+        }
+    }
+    let gave_up_s = gave_up_s.expect("the approach never timed out");
+    assert!(gave_up_s > tuning::CONVERGE_TIMEOUT_S, "{gave_up_s}");
+
+    let mut ugv = agent(Sender::Ugv, "Find the person in the open field.");
+    tick_at(&mut ugv, 1.0, stuck, std::slice::from_ref(&converge));
+    let not_found = Message::new(Sender::Uav, Tag::NotFound, Some(site), "released");
+    tick_at(&mut ugv, 2.0, stuck, std::slice::from_ref(&not_found));
+    assert_eq!(ugv.state_name(), "sweep");
+    assert_ne!(ugv.goal_m(), Some(site));
+}
+
+/// The UGV's value-ordered sweep is spaced at the law's s, below the old 6 m floor where
+/// the law says so (a person half visible: s = 5.2 m).
+#[test]
+fn the_ground_sweep_is_spaced_at_s() {
+    let setup = setup(
+        Sender::Ugv,
+        "Find the person trapped in the collapsed house.",
+    );
+    let s = setup.law.sweep_spacing_m;
+    assert!(s < 6.0, "{s}");
+    let points = reflex::sweep_points::sweep_points(setup.disk_centre_m, setup.disk_radius_m, s);
+    let nearest = points[1..]
+        .iter()
+        .map(|p| p.distance(points[0]))
+        .fold(f32::INFINITY, f32::min);
+    assert!(
+        (nearest - s).abs() < 0.3,
+        "neighbours {nearest} m apart, s = {s}"
+    );
+    let sweeper = reflex::sweep::Sweeper::new(&setup, Role::Ground);
+    assert_eq!(sweeper.point_count(), points.len());
+}

@@ -437,6 +437,27 @@ pub fn lookahead(map: &HeightMap, path: &[Vec2], from: Vec2, lookahead_m: f32) -
 mod tests {
     use super::*;
 
+    /// The route guide's search ends at the standoff, not at the site (regression:
+    /// GUIDE_STANDOFF_M was unused and guides ran to the target's own cell).
+    #[test]
+    fn the_guide_plans_to_the_cell_at_its_standoff() {
+        let map = HeightMap::new(Vec2::ZERO, 40.0);
+        let (from, to) = (Vec2::new(-20.0, 0.0), Vec2::new(10.0, 0.0));
+        let mut search = RouteSearch::default();
+        let path = search
+            .plan_to_standoff(&map, from, to, paper::GUIDE_STANDOFF_M)
+            .expect("a route on an open map");
+        let end = path.last().copied().expect("a path has an end");
+        let d = end.distance(to);
+        assert!(
+            (2.5..=paper::GUIDE_STANDOFF_M + 0.01).contains(&d),
+            "ends {d} m off"
+        );
+        let to_site = search.plan(&map, from, to).expect("a route");
+        let d_site = to_site.last().map_or(f32::INFINITY, |p| p.distance(to));
+        assert!(d_site < 1.0, "plan() still runs to the site: {d_site}");
+    }
+
     /// Pushes and pops in any mix: the quad heap pops what a binary heap pops.
     #[test]
     fn the_quad_heap_pops_the_least_key_as_a_binary_heap_does() {

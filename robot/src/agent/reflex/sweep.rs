@@ -88,6 +88,11 @@ impl Sweeper {
         }
     }
 
+    /// How many value-ordered sweep points it lays.
+    pub fn point_count(&self) -> usize {
+        self.points.len()
+    }
+
     /// The current sweep goal.
     pub fn goal(&self) -> Option<Vec2> {
         self.goal

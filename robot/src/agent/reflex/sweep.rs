@@ -89,6 +89,7 @@ impl Sweeper {
     }
 
     /// How many value-ordered sweep points it lays.
+    #[cfg(test)]
     pub fn point_count(&self) -> usize {
         self.points.len()
     }

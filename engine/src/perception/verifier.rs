@@ -18,6 +18,11 @@ use crate::render::camera::project;
 use crate::render::Frame;
 use crate::rng::Rng;
 
+/// How far in front of or behind the asked location (camera z-depth) a pixel may lie and
+/// still show it, metres: the verifier judges what is at the location, not a goal standing
+/// far behind it in the same direction.
+pub const DEPTH_WINDOW_M: f32 = 3.0;
+
 /// A verifier of "is the goal at this location?" on the robot's own frame.
 pub trait Verifier {
     /// Judges whether `frame` shows goal class `goal` at `location_m`.
@@ -92,6 +97,13 @@ impl Verifier for CalibratedVerifier {
                 let Some(id) = frame.id_at(u, v) else {
                     continue;
                 };
+                // What the location shows, not what stands behind or before it.
+                let at_location = frame
+                    .depth_at(u, v)
+                    .is_some_and(|d| (d - z).abs() <= DEPTH_WINDOW_M);
+                if !at_location {
+                    continue;
+                }
                 match self.classes.label(id) {
                     Some(l) if l == goal => {
                         goal_rows = (goal_rows.0.min(v), goal_rows.1.max(v));

@@ -190,10 +190,12 @@ impl LogOddsGrid {
         while v < depth.height() {
             let mut u = stride / 2;
             while u < depth.width() {
-                let (uc, vc) = (u as f32 + 0.5, v as f32 + 0.5);
+                // A pixel whose footprint meets a goal box (a coarse image's pixel may be
+                // wider than the box) is no miss.
+                let (uf, vf) = (u as f32, v as f32);
                 let in_box = goal_boxes
                     .iter()
-                    .any(|b| uc >= b.u0 && uc <= b.u1 && vc >= b.v0 && vc <= b.v1);
+                    .any(|b| uf < b.u1 && uf + 1.0 > b.u0 && vf < b.v1 && vf + 1.0 > b.v0);
                 if let Some(p) = depth.point_at(u, v).filter(|_| !in_box) {
                     updated += self.observe_point(eye, p, sensing_radius_m, &miss);
                 }

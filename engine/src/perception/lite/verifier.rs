@@ -13,7 +13,7 @@ use heroic_robot::perception::{PixelBox, Verdict};
 
 use crate::paper;
 use crate::perception::calibration::Vocabulary;
-use crate::perception::verifier::VerifierRates;
+use crate::perception::verifier::{VerifierRates, DEPTH_WINDOW_M};
 use crate::rng::Rng;
 use crate::scene::Scene;
 
@@ -22,6 +22,9 @@ use crate::scene::Scene;
 pub struct LiteVerifier {
     /// Instance ids of the scene's goal objects.
     targets: Vec<u32>,
+    /// Where each instance stands and half its larger footprint side, metres (what the
+    /// frame's depth would show of it), by instance id.
+    placed: Vec<(u32, Vec3, f32)>,
     /// Instance ids of the objects a verifier may mistake for the goal.
     confusers: Vec<u32>,
     rng: Rng,
@@ -31,6 +34,11 @@ impl LiteVerifier {
     /// The verifier for goal `goal` on `scene`, drawing from `rng`.
     pub fn new(scene: &Scene, vocabulary: &Vocabulary, goal: &str, rng: Rng) -> Self {
         let targets = scene.targets().map(|e| e.id).collect();
+        let placed = scene
+            .entities
+            .iter()
+            .map(|e| (e.id, e.position_m, 0.5 * e.size_m.x.max(e.size_m.y)))
+            .collect();
         let confusers = scene
             .entities
             .iter()
@@ -39,9 +47,24 @@ impl LiteVerifier {
             .collect();
         Self {
             targets,
+            placed,
             confusers,
             rng,
         }
+    }
+
+    /// Whether instance `id` stands at the asked point's range from `eye` (within the
+    /// verifier's depth window and its own half size): the frame shows it there, not
+    /// behind or before the point.
+    fn at_range(&self, id: u32, eye: Vec3, p: Vec3) -> bool {
+        self.placed
+            .iter()
+            .find(|(i, _, _)| *i == id)
+            .is_none_or(|(_, base, half)| {
+                let object_m = eye.truncate().distance(base.truncate());
+                let point_m = eye.truncate().distance(p.truncate());
+                (object_m - point_m).abs() <= DEPTH_WINDOW_M + half
+            })
     }
 
     /// The verdict on point `p` (world frame) from a camera at `pose` with intrinsics `k`,
@@ -60,10 +83,14 @@ impl LiteVerifier {
         let rates = VerifierRates::default();
         let mut goal_rows: Option<(f32, f32)> = None;
         let mut confuser = false;
+        let eye = pose.position_m();
         for (id, b) in visible {
             let Some(part) = overlap(b, &window) else {
                 continue;
             };
+            if !self.at_range(*id, eye, p) {
+                continue;
+            }
             if self.targets.contains(id) {
                 goal_rows = Some(goal_rows.map_or((part.v0, part.v1), |(lo, hi)| {
                     (lo.min(part.v0), hi.max(part.v1))
@@ -128,6 +155,7 @@ mod tests {
     fn verifier() -> LiteVerifier {
         LiteVerifier {
             targets: vec![1],
+            placed: Vec::new(),
             confusers: vec![2],
             rng: Rng::new(3, "v"),
         }
@@ -194,5 +222,14 @@ mod tests {
         // An object in view but far from the asked point is not in the window.
         let aside = Vec3::new(8.0, 0.0, 1.0);
         assert_eq!(v.verify(&camera(), &k, aside, &big), Verdict::Rejected);
+        // A goal far behind the asked point, in the same direction, is not at it
+        // (regression: trees 15 m before a hut were confirmed as the hut).
+        v.placed = vec![(1, Vec3::new(0.0, 15.0, 0.0), 2.0)];
+        assert_eq!(v.verify(&camera(), &k, Vec3::Z, &big), Verdict::Rejected);
+        v.placed = vec![(1, Vec3::new(0.0, 1.0, 0.0), 2.0)];
+        let near = (0..100)
+            .filter(|_| v.verify(&camera(), &k, Vec3::Z, &big) == Verdict::Confirmed)
+            .count();
+        assert!(near >= 85, "{near} of 100");
     }
 }

@@ -75,8 +75,9 @@ impl Hold {
         let t = me.t_s;
         let fresh_since_s = t - HOLD_FRESH_S;
         let rays = &cx.belief.rays;
-        self.site_m =
-            re_estimated_site(rays, self.anchor_m, HOLD_REESTIMATE_M, Some(fresh_since_s));
+        // With no fresh track near it, the hold stands on the site as committed.
+        let re = re_estimated_site(rays, self.anchor_m, HOLD_REESTIMATE_M, Some(fresh_since_s));
+        self.site_m = re.unwrap_or(self.anchor_m);
         let partner_close = partner_on_station(cx.partner_m, self.site_m, me.partner_radius_m());
         self.partner_close_since_s = if partner_close {
             self.partner_close_since_s.or(Some(t))

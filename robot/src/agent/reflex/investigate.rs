@@ -135,12 +135,10 @@ impl Investigation {
         let me = cx.me;
         // A partner's verified site is kept; an own lead follows its track.
         if self.source != Source::Converge {
-            self.site_m = re_estimated_site(
-                &cx.belief.rays,
-                self.site_m,
-                paper::VETO_EVIDENCE_RADIUS_M,
-                None,
-            );
+            let rays = &cx.belief.rays;
+            let radius = paper::VETO_EVIDENCE_RADIUS_M;
+            let re = re_estimated_site(rays, self.site_m, radius, None);
+            self.site_m = re.unwrap_or(self.site_m);
         }
         let dist = me.at_m.distance(self.site_m);
         self.closest_m = self.closest_m.min(dist);
@@ -390,13 +388,13 @@ impl Investigation {
 
 /// The site re-estimated from the best-supported track within `radius_m` of `site_m` (a
 /// committable one, or one with two close rays; with `fresh_since_s`, one seen since
-/// then), else `site_m` itself: the investigation and the hold call it every tick.
+/// then), if there is one: the investigation and the hold call it every tick.
 pub(crate) fn re_estimated_site(
     rays: &RayTracker,
     site_m: Vec2,
     radius_m: f32,
     fresh_since_s: Option<f32>,
-) -> Vec2 {
+) -> Option<Vec2> {
     let fresh = |tr: &&crate::belief::Track| {
         fresh_since_s.is_none_or(|s| tr.rays.last().is_some_and(|r| r.t_s >= s))
     };
@@ -406,7 +404,7 @@ pub(crate) fn re_estimated_site(
         .max_by_key(|tr| tr.rays.len());
     best.filter(|tr| tr.committable() || tr.close_rays(GATE_CLOSE_RANGE_UGV_M).count() >= 2)
         .and_then(|tr| tr.position_m())
-        .map_or(site_m, |p| p.truncate())
+        .map(|p| p.truncate())
 }
 
 /// Where a goal-directed route ends: for the UGV the point at the hold's standoff short of

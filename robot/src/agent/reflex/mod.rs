@@ -161,7 +161,9 @@ impl Reflex {
     }
 
     /// The partner found nothing at `site_m` ([NOT FOUND]): an investigation or a hold of
-    /// that site (within [`INSPECTED_RADIUS_M`] of it) ends. Returns whether one ended.
+    /// that site (within [`INSPECTED_RADIUS_M`] of it) ends (the site is blacklisted for
+    /// both robots). Returns whether one ended. (Keeping a hold this robot's own verifier
+    /// had confirmed cost successes on seeds 0-59: 46 to 41 standard, 56 to 50 forest.)
     pub fn cancel_at(&mut self, site_m: Vec2) -> bool {
         let near = |p: Vec2| p.distance(site_m) <= INSPECTED_RADIUS_M;
         let ends = match &self.mode {

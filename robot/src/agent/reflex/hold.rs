@@ -21,6 +21,21 @@ use crate::agent::tuning::{
 use crate::agent::AgentEvent;
 use crate::paper;
 use crate::protocol::Tag;
+use crate::scale_law::ScaleLaw;
+
+/// Whether `me` looks at the site: its frame shows it, and a standing goal of visible
+/// height `visible_height_m` there would be at least px_min tall in it (its height seen at
+/// the camera's elevation angle).
+fn looks_at(me: &Me<'_>, site_m: Vec2, visible_height_m: f32) -> bool {
+    let point = site_m.extend(VERIFY_HEIGHT_M);
+    let Some((pose, k)) = me.camera.filter(|_| me.in_view(point)) else {
+        return false;
+    };
+    let to_site = point - pose.position_m();
+    let range_m = to_site.length().max(0.1);
+    let upright = (to_site.truncate().length() / range_m).clamp(0.0, 1.0);
+    k.fy_px * visible_height_m * upright / range_m >= paper::PX_MIN
+}
 
 /// A committed hold.
 #[derive(Clone, Debug)]
@@ -70,7 +85,7 @@ pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, own: Option<V
 
 impl Hold {
     /// One tick of the hold.
-    pub fn step(mut self, cx: &mut ReflexCtx<'_>) -> Step {
+    pub fn step(mut self, cx: &mut ReflexCtx<'_>, law: &ScaleLaw) -> Step {
         let me = cx.me;
         let t = me.t_s;
         let fresh_since_s = t - HOLD_FRESH_S;
@@ -84,7 +99,7 @@ impl Hold {
         } else {
             None
         };
-        let facing = self.face(t);
+        let facing = self.face(t, looks_at(&me, self.site_m, law.visible_height_m));
         let fresh_rays = cx
             .belief
             .rays
@@ -122,13 +137,18 @@ impl Hold {
     }
 
     /// Counts a turn to face the site when one is due: its sign (alternately either way),
-    /// else 0. Both robots face the site (veto 2 counts both).
-    fn face(&mut self, t_s: f32) -> f32 {
+    /// else 0. Both robots face the site, and veto 2 counts a facing only when the robot
+    /// `looks` at it: its frame shows the site and a goal there would be resolvable (a UAV
+    /// straight above a person sees too few pixels of it to count as having looked).
+    fn face(&mut self, t_s: f32, looks: bool) -> f32 {
         if t_s < self.next_face_s {
             return 0.0;
         }
-        self.faces += 1;
         self.next_face_s = t_s + HOLD_FACE_PERIOD_S;
+        if !looks {
+            return 0.0;
+        }
+        self.faces += 1;
         if self.faces.is_multiple_of(2) {
             1.0
         } else {
@@ -190,8 +210,12 @@ mod tests {
             complete_sent: false,
             verdicts: Verdicts::default(),
         };
-        let turns: Vec<f32> = (0..=20).map(|t| hold.face(t as f32)).collect();
+        let turns: Vec<f32> = (0..=20).map(|t| hold.face(t as f32, true)).collect();
         assert_eq!(hold.faces, 2);
         assert_eq!(turns.iter().filter(|x| **x != 0.0).count(), 2);
+        // A look that could not have resolved the goal is no facing.
+        let turns: Vec<f32> = (21..=40).map(|t| hold.face(t as f32, false)).collect();
+        assert_eq!(hold.faces, 2);
+        assert!(turns.iter().all(|x| *x == 0.0));
     }
 }

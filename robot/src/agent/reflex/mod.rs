@@ -191,7 +191,7 @@ impl Reflex {
     pub fn step(&mut self, cx: &mut ReflexCtx<'_>, law: &mut ScaleLaw, idle: Idle<'_>) -> Intent {
         let mode = std::mem::replace(&mut self.mode, Mode::Sweep);
         let step = match mode {
-            Mode::Hold(h) => h.step(cx),
+            Mode::Hold(h) => h.step(cx, law),
             Mode::Investigate(i) => i.step(cx, law, &mut self.help),
             Mode::Sweep => self.sweep(cx, law, idle),
         };

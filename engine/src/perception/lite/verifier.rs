@@ -20,7 +20,7 @@ use crate::scene::Scene;
 /// The lite verifier of one mission: which instances are the goal and which its confusers,
 /// and the stream its calibrated draws come from (both robots share it, UAV first).
 pub struct LiteVerifier {
-    /// Instance ids of the scene's goal objects.
+    /// Instance ids of the objects of the goal class.
     targets: Vec<u32>,
     /// Where each instance stands and half its larger footprint side, metres (what the
     /// frame's depth would show of it), by instance id.
@@ -33,7 +33,14 @@ pub struct LiteVerifier {
 impl LiteVerifier {
     /// The verifier for goal `goal` on `scene`, drawing from `rng`.
     pub fn new(scene: &Scene, vocabulary: &Vocabulary, goal: &str, rng: Rng) -> Self {
-        let targets = scene.targets().map(|e| e.id).collect();
+        // The goal class by its label, as the full verifier reads the class map (not the
+        // scene's target list: a same-label decoy would be confirmed in both modes).
+        let targets = scene
+            .entities
+            .iter()
+            .filter(|e| e.label == goal)
+            .map(|e| e.id)
+            .collect();
         let placed = scene
             .entities
             .iter()

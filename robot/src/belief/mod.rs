@@ -325,6 +325,29 @@ mod tests {
         assert!(grid.log_odds().iter().all(|l| l.is_finite()));
     }
 
+    /// Cells seen inside a goal detection's box get no miss (paper: a miss is a cell
+    /// observed "with no goal detection"; regression: the boxes were ignored).
+    #[test]
+    fn a_goal_box_is_no_miss() {
+        let pose = CameraPose::from_yaw_decline(Vec3::new(0.0, 0.0, 2.0), 0.0, 0.5);
+        let depth = ground_depth(pose);
+        let whole = PixelBox {
+            u0: 0.0,
+            v0: 0.0,
+            u1: depth.width() as f32,
+            v1: depth.height() as f32,
+        };
+        let mut grid = LogOddsGrid::new(Vec2::ZERO, 30.0);
+        assert_eq!(grid.observe(&depth, 15.0, 1, (1.7, 600.0), &[whole]), 0);
+        let left = PixelBox {
+            u1: 0.5 * depth.width() as f32,
+            ..whole
+        };
+        let some = grid.observe(&depth, 15.0, 1, (1.7, 600.0), &[left]);
+        let all = LogOddsGrid::new(Vec2::ZERO, 30.0).observe(&depth, 15.0, 1, (1.7, 600.0), &[]);
+        assert!(some > 0 && some < all, "{some} of {all}");
+    }
+
     #[test]
     fn malformed_input_is_rejected_and_never_leaves_a_nan() {
         let mut belief = Belief::new(Vec2::ZERO, 30.0);

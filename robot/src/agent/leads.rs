@@ -239,15 +239,13 @@ impl LeadQueue {
                     && c.site_m.distance(at_m) > REDIRECT_LEAD_RADIUS_M
             })
         };
-        let stale =
-            |c: &Candidate| belief.blacklist.contains(c.site_m) || self.was_inspected(c.site_m);
-        let kept: Vec<Candidate> = self
-            .candidates
-            .iter()
-            .copied()
-            .filter(|c| !stale(c))
-            .collect();
-        self.candidates = kept;
+        let inspected = &self.inspected;
+        self.candidates.retain(|c| {
+            !belief.blacklist.contains(c.site_m)
+                && !inspected
+                    .iter()
+                    .any(|q| q.distance(c.site_m) < INSPECTED_RADIUS_M)
+        });
         // VLM-confirmed first, then the most credible label, then the order heard.
         let mut best: Option<(usize, (bool, f32))> = None;
         for (k, c) in self.candidates.iter().enumerate() {

@@ -167,23 +167,30 @@ impl LiteDetector {
 
     /// The instance id and visible box of every named catalog object (goal classes,
     /// confusers, context) in view from `pose`: what the detector answers for, before the
-    /// calibration's draws (the evaluation's truth for lite mode; no random draw is made).
+    /// calibration's draws (the lite verifier's frame, and the evaluation's truth for lite
+    /// mode; no random draw is made). The boxes of the last [`Self::detect`] are reused
+    /// when it was called from the same camera, as the verifier's call is.
     pub fn visible_objects(
         &mut self,
         world: &World,
         pose: &CameraPose,
         intrinsics: &Intrinsics,
     ) -> Vec<(u32, PixelBox)> {
+        let same_camera = |s: &&Seen| {
+            s.pose == *pose && s.intrinsics == *intrinsics && s.max_range_m == self.max_range_m
+        };
         let mut boxes = Vec::new();
-        if pose.is_valid() {
-            self.visible_boxes(
+        match self.seen.as_deref().filter(same_camera) {
+            Some(seen) => boxes.clone_from(&seen.boxes),
+            None if pose.is_valid() => self.visible_boxes(
                 Part::Named,
                 world,
                 pose,
                 intrinsics,
                 Shadows::Kept,
                 &mut boxes,
-            );
+            ),
+            None => {}
         }
         boxes
             .into_iter()

@@ -22,8 +22,8 @@ use crate::scene::Scene;
 pub struct LiteVerifier {
     /// Instance ids of the objects of the goal class.
     targets: Vec<u32>,
-    /// Where each instance stands and half its larger footprint side, metres (what the
-    /// frame's depth would show of it), by instance id.
+    /// Where each goal-class or confuser instance stands and half its larger footprint
+    /// side, metres (what the frame's depth would show of it), by instance id.
     placed: Vec<(u32, Vec3, f32)>,
     /// Instance ids of the objects a verifier may mistake for the goal.
     confusers: Vec<u32>,
@@ -41,16 +41,18 @@ impl LiteVerifier {
             .filter(|e| e.label == goal)
             .map(|e| e.id)
             .collect();
-        let placed = scene
-            .entities
-            .iter()
-            .map(|e| (e.id, e.position_m, 0.5 * e.size_m.x.max(e.size_m.y)))
-            .collect();
-        let confusers = scene
+        let confusers: Vec<u32> = scene
             .entities
             .iter()
             .filter(|e| vocabulary.confusers(goal).contains(&e.label))
             .map(|e| e.id)
+            .collect();
+        // Only the objects the verifier judges need placing (others are neither).
+        let placed = scene
+            .entities
+            .iter()
+            .filter(|e| e.label == goal || confusers.contains(&e.id))
+            .map(|e| (e.id, e.position_m, 0.5 * e.size_m.x.max(e.size_m.y)))
             .collect();
         Self {
             targets,

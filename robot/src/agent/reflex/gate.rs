@@ -8,9 +8,9 @@
 //! [`arrival_gate`] is a pure function of what the robot knows; the investigation reads
 //! the belief into a [`CloseEvidence`] and acts on the [`GateDecision`].
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 
-use crate::agent::tuning::{DECLARE_CONFIRMATIONS, GATE_MAX_REJECTIONS};
+use crate::agent::tuning::{DECLARE_CONFIRMATIONS, GATE_MAX_REJECTIONS, VERIFY_HEIGHT_M};
 use crate::belief::RayTracker;
 use crate::paper;
 use crate::perception::Verdict;
@@ -129,6 +129,12 @@ pub fn arrival_gate(
 /// [MISSION COMPLETE]. (The dwell of the success criterion is the scorer's, not the team's.)
 pub fn partner_on_station(partner_m: Option<Vec2>, site_m: Vec2, radius_m: f32) -> bool {
     partner_m.is_some_and(|p| p.distance(site_m) <= radius_m)
+}
+
+/// The point the verifier is asked about at `site_m` (and that the robot's frame must show
+/// for an answer to count): [`VERIFY_HEIGHT_M`] over the site.
+pub fn verify_point(site_m: Vec2) -> Vec3 {
+    site_m.extend(VERIFY_HEIGHT_M)
 }
 
 /// The log's words for a passed gate.

@@ -8,7 +8,7 @@
 
 use glam::Vec2;
 
-use super::gate::{partner_on_station, Verdicts};
+use super::gate::{partner_on_station, verify_point, Verdicts};
 use super::investigate::re_estimated_site;
 use super::veto::{veto, Veto, VetoInputs};
 use super::{Mode, ReflexCtx, Step};
@@ -16,7 +16,7 @@ use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
     HOLD_FACE_PERIOD_S, HOLD_FACE_TURN_RAD, HOLD_FRESH_S, HOLD_NUDGE_M, HOLD_PARKED_M,
-    HOLD_REESTIMATE_M, VERIFY_HEIGHT_M,
+    HOLD_REESTIMATE_M,
 };
 use crate::agent::AgentEvent;
 use crate::paper;
@@ -27,7 +27,7 @@ use crate::scale_law::ScaleLaw;
 /// height `visible_height_m` there would be at least px_min tall in it (its height seen at
 /// the camera's elevation angle).
 fn looks_at(me: &Me<'_>, site_m: Vec2, visible_height_m: f32) -> bool {
-    let point = site_m.extend(VERIFY_HEIGHT_M);
+    let point = verify_point(site_m);
     let Some((pose, k)) = me.camera.filter(|_| me.in_view(point)) else {
         return false;
     };
@@ -118,7 +118,7 @@ impl Hold {
             return self.release(cx, why);
         }
         // The verifier answers on this tick's frame; ask again while the site is in it.
-        let point = self.site_m.extend(VERIFY_HEIGHT_M);
+        let point = verify_point(self.site_m);
         self.verdicts
             .count(cx.verdict.filter(|_| me.in_view(point)));
         if me.in_view(point) && !self.verdicts.declarable() {

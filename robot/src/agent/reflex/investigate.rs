@@ -17,7 +17,6 @@ use crate::agent::tuning::{
     HOLD_NUDGE_M, LEAD_TIMEOUT_S, ORBIT_POINT_REACHED_M, ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S,
     UAV_ORBIT_PERIOD_S, UAV_ORBIT_RADIUS_M, UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD,
     UGV_ORBIT_PERIOD_S, UGV_ORBIT_RADIUS_M, UGV_ORBIT_STEP_RAD, UGV_TRIAGE_ORBIT_RADIUS_M,
-    VERIFY_HEIGHT_M,
 };
 use crate::agent::AgentEvent;
 use crate::belief::RayTracker;
@@ -160,7 +159,7 @@ impl Investigation {
         // shows the site (else "unsure" means nothing more than "not in view").
         let verdict = cx
             .verdict
-            .filter(|_| me.in_view(self.site_m.extend(VERIFY_HEIGHT_M)));
+            .filter(|_| me.in_view(gate::verify_point(self.site_m)));
         self.verdicts.count(verdict);
         let first_confirmation =
             verdict == Some(Verdict::Confirmed) && self.verdicts.confirmed == 1;
@@ -220,7 +219,7 @@ impl Investigation {
             }
             GateDecision::Ask { exhausted } => {
                 // The verifier looks at the robot's own frame: ask only when the site is in it.
-                let point = site.extend(VERIFY_HEIGHT_M);
+                let point = gate::verify_point(site);
                 if cx.me.in_view(point) {
                     cx.said.verify_at = Some(point);
                 }

@@ -13,6 +13,7 @@ pub mod calibrate;
 pub mod calibrate_stats;
 pub mod episodes;
 mod pool;
+pub mod stats;
 pub mod table;
 
 pub use agreement::{agreement, Agreement};

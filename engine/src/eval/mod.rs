@@ -12,6 +12,7 @@ pub mod agreement;
 pub mod calibrate;
 pub mod calibrate_stats;
 pub mod episodes;
+pub mod plots;
 mod pool;
 pub mod stats;
 pub mod table;

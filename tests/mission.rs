@@ -283,7 +283,8 @@ fn the_teams_claim_is_scored_from_the_log() {
             matches!(e, Event::Agent { decision: AgentEvent::Gate { site_m, passed: true, .. }, .. } if names(*site_m))
         });
         let why = format!("{tier} seed {seed}: {o:?}");
-        assert_eq!(o.format_version, 2, "{why}");
+        assert_eq!(o.format_version, heroic_engine::mission::OUTCOME_FORMAT_VERSION, "{why}");
+        assert_eq!(o.failure_cause.is_none(), o.success, "{why}");
         assert_eq!(o.mission_complete_messages as usize, claims.len(), "{why}");
         let false_ones = claims.iter().filter(|c| !**c).count();
         assert_eq!(o.false_declarations as usize, false_ones, "{why}");

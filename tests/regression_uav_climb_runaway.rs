@@ -41,6 +41,7 @@ fn a_stalled_uav_climbs_within_bounds_and_comes_back_down() {
         disk_radius_m: 60.0,
         method: Method::Heroic,
         seed: 3,
+        ablations: Default::default(),
     });
     let cruise = tick(&mut uav, 1.0, false);
     assert!((cruise - law.altitude_m).abs() < 1e-3);

@@ -35,6 +35,9 @@ enum Command {
     Calibrate(cmd::calibrate::CalibrateArgs),
     /// Preview the default mission: its brief, scale law and scene.
     Preview(cmd::preview::PreviewArgs),
+    /// The paired evaluation: methods and ablations over tiers and seeds, with the
+    /// paper's tables and statistics (`eval merge` joins a sharded sweep).
+    Eval(cmd::eval::EvalArgs),
 }
 
 fn main() -> ExitCode {
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Some(Command::Bench(args)) => cmd::bench::run(&args),
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::Gui(args)) => cmd::gui::run(&args),
+        Some(Command::Eval(args)) => cmd::eval::run(&args),
         None => default_job(),
     };
     match result {

@@ -285,7 +285,9 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
     let vb: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
     assert_eq!(va["event_log_hash"], vb["event_log_hash"]);
     assert!(va["outcome"]["success"].is_boolean());
-    assert_eq!(va["outcome"]["format_version"], 2);
+    assert_eq!(va["outcome"]["format_version"], 3);
+    let cause = &va["outcome"]["failure_cause"];
+    assert!(cause.is_null() == va["outcome"]["success"].as_bool().unwrap(), "{cause}");
     for flag in ["declared", "identified"] {
         assert!(
             va["outcome"][flag].is_boolean(),

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod calibrate;
+pub mod eval;
 pub mod gui;
 pub mod law;
 pub mod preview;

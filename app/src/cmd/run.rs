@@ -4,7 +4,7 @@
 
 use anyhow::{bail, Result};
 use clap::Args;
-use heroic_engine::agent::Method;
+use heroic_engine::agent::{Ablation, Ablations, Method};
 use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Outcome};
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
@@ -12,6 +12,10 @@ use heroic_engine::scene::Tier;
 use super::SceneSource;
 
 fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse()
+}
+
+fn parse_ablation(s: &str) -> Result<Ablation, String> {
     s.parse()
 }
 
@@ -27,6 +31,10 @@ pub struct RunArgs {
     /// Method: heroic, lawnmower, random.
     #[arg(long, value_parser = parse_method, default_value = "heroic")]
     pub method: Method,
+    /// A HEROIC ablation (may repeat): no_commit_gate, no_ray_belief, no_scale_altitude,
+    /// no_air_role_switch.
+    #[arg(long = "ablation", value_parser = parse_ablation, value_name = "NAME")]
+    pub ablations: Vec<Ablation>,
     /// Print one JSON object (outcome, event-log hash, events) instead of the transcript.
     #[arg(long)]
     pub json: bool,
@@ -45,6 +53,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let mode = if args.lite { Mode::Lite } else { Mode::Full };
     let config = MissionConfig {
         method: args.method,
+        ablations: args
+            .ablations
+            .iter()
+            .fold(Ablations::NONE, |set, a| set.with(*a)),
         ..MissionConfig::default()
     };
     let tier = scene.tier;
@@ -84,6 +96,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             "tier": tier,
             "seed": seed,
             "method": args.method,
+            "ablations": args.ablations,
             "mode": if args.lite { "lite" } else { "full" },
             "outcome": outcome,
             "event_log_hash": format!("{hash:016x}"),
@@ -116,6 +129,9 @@ fn print_outcome(o: &Outcome, hash: u64) {
         o.mission_complete_messages,
         yes(o.identified)
     );
+    if let Some(cause) = o.failure_cause {
+        println!("failure cause: {}", cause.name());
+    }
 }
 
 /// The `--say T:TEXT` messages as (sim time in seconds, text).
@@ -160,6 +176,7 @@ pub fn default_mission() -> Result<()> {
         source: SceneSource::generated(Tier::Disaster, 7),
         lite,
         method: Method::Heroic,
+        ablations: Vec::new(),
         json: false,
         quiet: false,
         say: Vec::new(),

@@ -11,6 +11,7 @@
 pub mod agreement;
 pub mod calibrate;
 pub mod calibrate_stats;
+pub mod campaign;
 pub mod episodes;
 pub mod plots;
 mod pool;

@@ -5,7 +5,7 @@
 
 use glam::{Vec2, Vec3};
 
-use heroic_robot::agent::{Agent, AgentSetup, Command, Method, Tick};
+use heroic_robot::agent::{Ablations, Agent, AgentSetup, Command, Method, Tick};
 use heroic_robot::camera::CameraPose;
 use heroic_robot::perception::Detection;
 use heroic_robot::protocol::{
@@ -173,7 +173,9 @@ pub(crate) struct CrewSetup<'a> {
     pub(crate) law: ScaleLaw,
     /// The method.
     pub(crate) method: Method,
-    /// The mission's seed.
+    /// The ablations in force.
+    pub(crate) ablations: Ablations,
+    /// The mission's stream key ([`stream_key`](super::stream_key)).
     pub(crate) seed: u64,
     /// The mission's keys.
     pub(crate) keyring: &'a Keyring,
@@ -193,6 +195,7 @@ impl Crew {
                 disk_radius_m: scene.search_disk.radius_m,
                 method: setup.method,
                 seed: setup.seed,
+                ablations: setup.ablations,
             })
         };
         let (uav_agent, ugv_agent) = (agent(Sender::Uav), agent(Sender::Ugv));

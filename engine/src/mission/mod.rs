@@ -13,8 +13,10 @@
 mod claim;
 mod crew;
 mod events;
+mod failure;
 mod outcome;
 mod score;
+mod streams;
 mod timing;
 
 use std::sync::Arc;
@@ -23,14 +25,17 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::perception::Mode;
 pub use events::{log_hash, Event, Fnv1a};
+pub use failure::FailureCause;
 pub use outcome::{Outcome, OUTCOME_FORMAT_VERSION};
+pub use streams::stream_key;
 pub use timing::StageTimes;
 
-use heroic_robot::agent::{Agent, Method};
+use heroic_robot::agent::{Ablations, Agent, Method};
 use heroic_robot::camera::CameraPose;
+use heroic_robot::camera::Intrinsics;
 use heroic_robot::perception::Detection;
 use heroic_robot::protocol::{self, Channel, ChannelConfig, Keyring, Sender, Signer};
-use heroic_robot::scale_law::ScaleLaw;
+use heroic_robot::scale_law::{AltitudeRule, ScaleLaw};
 
 use crate::error::Result;
 use crate::paper;
@@ -52,6 +57,9 @@ pub struct MissionConfig {
     pub budget_s: f32,
     /// The method.
     pub method: Method,
+    /// HEROIC's ablations in force (none: the full framework).
+    #[serde(default)]
+    pub ablations: Ablations,
     /// The channel's impairments.
     pub channel: ChannelConfig,
 }
@@ -63,6 +71,7 @@ impl Default for MissionConfig {
             reflex_period_s: paper::REFLEX_PERIOD_S,
             budget_s: paper::MISSION_BUDGET_S,
             method: Method::Heroic,
+            ablations: Ablations::NONE,
             channel: ChannelConfig::default(),
         }
     }
@@ -138,6 +147,26 @@ pub fn start_poses(scene: &Scene) -> Result<(CameraPose, CameraPose)> {
     Ok((uav, ugv))
 }
 
+/// The law a mission's robots start from: the brief's, with the scale-altitude ablation's
+/// rule where it is in force. Ablations are HEROIC's: a baseline with one is refused.
+fn mission_law(law: ScaleLaw, config: &MissionConfig) -> Result<ScaleLaw> {
+    use heroic_robot::agent::Ablation;
+    if !config.ablations.is_none() && config.method != Method::Heroic {
+        return Err(heroic_robot::error::InputError::invalid(
+            "mission config",
+            "method",
+            config.method,
+            "ablations apply to heroic only",
+        )
+        .into());
+    }
+    Ok(if config.ablations.has(Ablation::NoScaleAltitude) {
+        law.with_altitude_rule(AltitudeRule::AtRangeLimit, &Intrinsics::PAPER)
+    } else {
+        law
+    })
+}
+
 impl Mission {
     /// A mission on `scene` with perception `mode`; full mode renders on `gpu` (or a new
     /// headless device).
@@ -158,8 +187,9 @@ impl Mission {
         let started = std::time::Instant::now();
         let (scene, world) = (&site.scene, &site.world);
         let (brief, law) = ScaleLaw::from_text(&scene.mission)?;
+        let law = mission_law(law, &config)?;
         let goal = brief.goal.noun.clone();
-        let seed = scene.seed ^ (u64::from(config.method as u8) << 56);
+        let seed = stream_key(scene);
         let stage = SensingStage::new(mode, scene, gpu, seed, &goal)?;
         let (uav, ugv) = spawn_bodies(world, scene, &law);
         let keyring = Keyring::from_seed(seed, &format!("{}/{}", scene.tier, scene.seed));
@@ -168,6 +198,7 @@ impl Mission {
             brief: &brief,
             law,
             method: config.method,
+            ablations: config.ablations,
             seed,
             keyring: &keyring,
         };
@@ -388,6 +419,8 @@ impl Mission {
         crew.ugv
             .reflex(&ctx, ugv_pose, ugv, &mut self.channel, events);
         self.times.agents_s += clock.elapsed().as_secs_f64();
+        self.scorer
+            .observe_beliefs(&self.site.scene, self.crew.agents());
         Ok(())
     }
 

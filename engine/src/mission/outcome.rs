@@ -5,10 +5,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::mission::claim::Claims;
+use crate::mission::failure::FailureCause;
 
 /// The version of the [`Outcome`] format this build writes: 2 added the team's claim
-/// (`declared`, `false_declarations`, `mission_complete_messages`, `identified`).
-pub const OUTCOME_FORMAT_VERSION: u32 = 2;
+/// (`declared`, `false_declarations`, `mission_complete_messages`, `identified`), 3 a
+/// failure's cause (`failure_cause`).
+pub const OUTCOME_FORMAT_VERSION: u32 = 3;
 
 /// The format version of an outcome written without one (before the claim was scored).
 fn format_1() -> u32 {
@@ -49,6 +51,10 @@ pub struct Outcome {
     /// success).
     #[serde(default)]
     pub identified: bool,
+    /// Why a mission without success failed, the furthest stage it reached ([`FailureCause`]);
+    /// none for a success (and in formats before 3).
+    #[serde(default)]
+    pub failure_cause: Option<FailureCause>,
 }
 
 impl Outcome {
@@ -67,6 +73,7 @@ impl Outcome {
             false_declarations: claims.false_declarations,
             mission_complete_messages: claims.messages,
             identified: claims.identified_s.is_some(),
+            failure_cause: None,
         }
     }
 }

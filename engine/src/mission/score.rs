@@ -7,6 +7,7 @@ use glam::Vec2;
 
 use crate::mission::claim::Claims;
 use crate::mission::events::Event;
+use crate::mission::failure::Diagnosis;
 use crate::mission::outcome::Outcome;
 use crate::paper;
 use crate::scene::Scene;
@@ -17,6 +18,7 @@ pub(crate) struct Scorer {
     dwell_s: Vec<(u32, f32)>,
     found: Vec<u32>,
     claims: Claims,
+    diagnosis: Diagnosis,
     outcome: Option<Outcome>,
 }
 
@@ -27,6 +29,7 @@ impl Scorer {
             dwell_s: scene.truth.target_ids.iter().map(|id| (*id, 0.0)).collect(),
             found: Vec::new(),
             claims: Claims::default(),
+            diagnosis: Diagnosis::default(),
             outcome: None,
         }
     }
@@ -39,7 +42,21 @@ impl Scorer {
     /// The outcome of a mission stopped at `ended_s` that never ended: no success, no
     /// distances, the claims scored so far.
     pub(crate) fn unended(&self, ended_s: f32) -> Outcome {
-        Outcome::scored(false, ended_s, &self.claims)
+        Outcome {
+            failure_cause: Some(self.diagnosis.cause()),
+            ..Outcome::scored(false, ended_s, &self.claims)
+        }
+    }
+
+    /// Notes what the agents' beliefs hold after a reflex tick (for a failure's cause).
+    pub(crate) fn observe_beliefs(
+        &mut self,
+        scene: &Scene,
+        agents: [&heroic_robot::agent::Agent; 2],
+    ) {
+        if self.outcome.is_none() {
+            self.diagnosis.observe_beliefs(scene, agents);
+        }
     }
 
     /// Scores the team's claims among `events`, the events of the step being scored (call
@@ -48,6 +65,7 @@ impl Scorer {
     pub(crate) fn observe(&mut self, scene: &Scene, events: &[Event]) {
         if self.outcome.is_none() {
             self.claims.observe(scene, events);
+            self.diagnosis.observe(scene, events);
         }
     }
 
@@ -63,6 +81,7 @@ impl Scorer {
         events: &mut Vec<Event>,
     ) {
         let [uav, ugv] = team_xy_m;
+        self.diagnosis.observe_ugv(scene, ugv);
         let primary = scene.truth.primary_id;
         let mut primary_done = false;
         for k in 0..self.dwell_s.len() {
@@ -107,6 +126,7 @@ impl Scorer {
             uav_distance_m: uav.distance(victim),
             ugv_distance_m: ugv.distance(victim),
             victims_found: self.found.clone(),
+            failure_cause: (!success).then(|| self.diagnosis.cause()),
             ..Outcome::scored(success, t, &self.claims)
         });
     }

@@ -45,7 +45,7 @@ pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
         Some(Tag::Position) => Some(Heard::PartnerAt(p)),
         Some(Tag::Lead) => {
             // A blind partner's leads are its aerial triage.
-            let source = if me.heroic() && me.is_ugv() && law.blind {
+            let source = if me.air_role_switch() && me.is_ugv() && law.blind {
                 Source::Triage
             } else {
                 Source::Partner

@@ -181,7 +181,7 @@ impl LeadQueue {
         {
             return Some(self.candidates.remove(k));
         }
-        let uav_blind = me.is_uav() && law.blind && me.heroic();
+        let uav_blind = me.is_uav() && law.blind && me.air_role_switch();
         if !uav_blind {
             if let Some(site) = self.best_own_track(me, belief) {
                 return Some(Candidate::plain(site, Source::Own));

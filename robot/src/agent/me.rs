@@ -4,7 +4,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::{AgentSetup, Method, Tick};
+use super::{Ablation, AgentSetup, Method, Tick};
 use crate::camera::{project, CameraPose, Intrinsics};
 use crate::paper;
 use crate::protocol::{Message, Sender, Tag};
@@ -65,6 +65,12 @@ impl<'a> Me<'a> {
     /// Whether the method is HEROIC.
     pub fn heroic(&self) -> bool {
         self.setup.method == Method::Heroic
+    }
+
+    /// Whether the law's blind bit re-tasks the UAV (HEROIC's air role switch, unless
+    /// ablated): then the UAV's leads are aerial triage and it guides routes.
+    pub fn air_role_switch(&self) -> bool {
+        self.heroic() && !self.setup.ablated(Ablation::NoAirRoleSwitch)
     }
 
     /// The partner robot.

@@ -39,7 +39,7 @@ use glam::Vec2;
 pub use io::{Act, AgentEvent, Command, RobotState, Tick};
 pub use motion::route;
 pub use planner::{Planner, PlannerContext, ScriptedPlanner, Tool};
-pub use setup::{AgentSetup, Method, Role};
+pub use setup::{Ablation, Ablations, AgentSetup, Method, Role};
 pub use status::AgentStatus;
 pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
 
@@ -103,6 +103,9 @@ impl Agent {
         // never guides a route, the one use a UAV has for heights: it keeps no height map.
         belief.keeps_height_map = role != Role::Searcher;
         belief.goal_half_depth_m = 0.5 * setup.brief.goal.depth_m;
+        if setup.ablated(Ablation::NoRayBelief) {
+            belief.rays = crate::belief::RayTracker::single_view();
+        }
         let parts = Parts {
             law: setup.law,
             turns: TurnLoop::new(planner),

@@ -17,6 +17,7 @@ pub(super) fn setup(robot: Sender, brief: &str) -> AgentSetup {
         disk_radius_m: 40.0,
         method: Method::Heroic,
         seed: 1,
+        ablations: Default::default(),
     }
 }
 

@@ -47,11 +47,17 @@ pub struct Track {
     pub baseline_m: f32,
     /// Last time a ray joined, seconds.
     pub last_seen_s: f32,
+    /// A track of the ablation without the ray belief ([`RayTracker::single_view`]): its
+    /// estimate is its rays' mean depth point, committable from one view.
+    pub single_view: bool,
 }
 
 impl Track {
     /// Whether the track is committable: >= 2 poses >= 5 m apart, sigma <= 4 m.
     pub fn committable(&self) -> bool {
+        if self.single_view {
+            return self.estimate_m.is_some();
+        }
         self.rays.len() >= paper::TRACK_MIN_POSES
             && self.baseline_m >= paper::TRACK_MIN_BASELINE_M
             && self.sigma_m <= paper::TRACK_MAX_SIGMA_M
@@ -103,7 +109,11 @@ impl Track {
     }
 
     fn retriangulate(&mut self) {
-        let (estimate, sigma) = triangulate(&self.rays);
+        let (estimate, sigma) = if self.single_view {
+            (mean_depth_point(&self.rays), 0.0)
+        } else {
+            triangulate(&self.rays)
+        };
         self.estimate_m = estimate;
         self.sigma_m = sigma;
         let mut baseline = 0.0_f32;
@@ -168,6 +178,15 @@ pub fn triangulate(rays: &[TrackRay]) -> (Option<Vec3>, f32) {
     )
 }
 
+/// The mean of the rays' depth points, if any has one.
+fn mean_depth_point(rays: &[TrackRay]) -> Option<Vec3> {
+    let (sum, n) = rays
+        .iter()
+        .filter_map(|r| r.depth_point_m)
+        .fold((Vec3::ZERO, 0usize), |(sum, n), p| (sum + p, n + 1));
+    (n > 0).then(|| sum / n as f32)
+}
+
 /// Closest-approach distance of two rays, and the distances along each, metres.
 fn ray_ray(a: &TrackRay, b: &TrackRay) -> Option<(f32, f32, f32)> {
     let w = a.origin_m - b.origin_m;
@@ -194,12 +213,24 @@ fn point_ray(p: Vec3, r: &TrackRay) -> f32 {
 pub struct RayTracker {
     tracks: Vec<Track>,
     next_id: u32,
+    single_view: bool,
 }
 
 impl RayTracker {
     /// An empty tracker.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The tracker of the ablation without the ray belief: a detection is placed at its
+    /// own depth point (single view, no triangulation), joins the track within [`GATE_M`]
+    /// of that point, and a track is committable from its first ray with a depth return.
+    /// Rays without a depth point are dropped.
+    pub fn single_view() -> Self {
+        Self {
+            single_view: true,
+            ..Self::default()
+        }
     }
 
     /// The tracks, in creation order.
@@ -228,9 +259,17 @@ impl RayTracker {
             depth_point_m: ray.depth_point_m.filter(|p| p.is_finite()),
             ..ray
         };
+        if self.single_view && ray.depth_point_m.is_none() {
+            return None;
+        }
         let mut best: Option<(usize, f32)> = None;
         for (i, t) in self.tracks.iter().enumerate() {
-            let d = if let Some(p) = t.estimate_m {
+            let d = if self.single_view {
+                match (t.estimate_m, ray.depth_point_m) {
+                    (Some(p), Some(q)) => p.distance(q),
+                    _ => f32::INFINITY,
+                }
+            } else if let Some(p) = t.estimate_m {
                 point_ray(p, &ray)
             } else {
                 // Against a track of parallel or single rays: the closest approach to its
@@ -266,14 +305,19 @@ impl RayTracker {
             None => {
                 let id = self.next_id;
                 self.next_id += 1;
-                self.tracks.push(Track {
+                let mut track = Track {
                     id,
                     rays: vec![ray],
                     estimate_m: None,
                     sigma_m: f32::INFINITY,
                     baseline_m: 0.0,
                     last_seen_s: ray.t_s,
-                });
+                    single_view: self.single_view,
+                };
+                if self.single_view {
+                    track.retriangulate();
+                }
+                self.tracks.push(track);
                 id
             }
         };
@@ -318,5 +362,30 @@ mod tests {
         assert_eq!(near(estimate, 0.5), 1);
         assert_eq!(near(estimate + Vec2::new(2.0, 0.0), 1.9), 0);
         assert_eq!(near(estimate + Vec2::new(2.0, 0.0), 2.1), 1);
+    }
+
+    /// The ablation without the ray belief: one ray with a depth point is a committable
+    /// track at that point (the paper's tracker needs two poses 5 m apart); a far ray's
+    /// wrong depth is taken as it is.
+    #[test]
+    fn a_single_view_tracker_commits_on_one_depth_point() {
+        let origin = Vec3::new(0.0, 0.0, 20.0);
+        let seen_at = Vec3::new(30.0, 0.0, 0.5);
+        let mut paper = RayTracker::new();
+        paper.add(ray_at(origin, seen_at, 0.0));
+        assert!(!paper.tracks()[0].committable());
+        let mut single = RayTracker::single_view();
+        single.add(ray_at(origin, seen_at, 0.0));
+        let track = &single.tracks()[0];
+        assert!(track.committable());
+        assert_eq!(track.position_m(), Some(seen_at));
+        // A second sighting 10 m off is another track; rays with no depth are dropped.
+        single.add(ray_at(origin, seen_at + Vec3::new(0.0, 10.0, 0.0), 1.0));
+        assert_eq!(single.tracks().len(), 2);
+        let no_depth = TrackRay {
+            depth_point_m: None,
+            ..ray_at(origin, seen_at, 2.0)
+        };
+        assert!(single.add(no_depth).is_none());
     }
 }

@@ -48,6 +48,31 @@ pub struct LawInputs {
     pub overhead_m: Option<f32>,
     /// Whether the overhead is a canopy (60 deg camera decline, lift above it).
     pub canopy: bool,
+    /// Which cruise altitude the law commands: the paper's balanced a* (Eq. alt), or the
+    /// degenerate a = R_max of the scale-altitude ablation.
+    #[serde(skip_serializing_if = "AltitudeRule::is_balanced")]
+    pub altitude_rule: AltitudeRule,
+}
+
+/// The cruise altitude the law commands before the flight band and the lowest safe
+/// altitude clamp it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AltitudeRule {
+    /// a* = R_max cos(phi / 2): the detectable disk balanced against the footprint.
+    #[default]
+    Balanced,
+    /// a = R_max, the "obvious" choice the paper calls degenerate (d = 0): the ablation
+    /// without scale-aware altitude. Still clamped to the [6, 25] m flight band and never
+    /// below the lowest safe altitude (a UAV does not fly into the crowns for an ablation).
+    AtRangeLimit,
+}
+
+impl AltitudeRule {
+    /// Whether this is the paper's rule.
+    pub fn is_balanced(&self) -> bool {
+        *self == AltitudeRule::Balanced
+    }
 }
 
 /// The scale law's outputs for one mission.
@@ -101,6 +126,10 @@ impl ScaleLaw {
         let r_max = r_max_m(intrinsics, visible_height_m);
         let half_fov = 0.5 * intrinsics.vertical_fov_rad();
         let balanced = r_max * half_fov.cos();
+        let wanted = match inputs.altitude_rule {
+            AltitudeRule::Balanced => balanced,
+            AltitudeRule::AtRangeLimit => r_max,
+        };
 
         let clearance = inputs.overhead_m.map(|h| h + paper::OVERHEAD_CLEARANCE_M);
         let lowest_safe = clearance.map_or(paper::ALTITUDE_MIN_M, |c| c.max(paper::ALTITUDE_MIN_M));
@@ -108,7 +137,7 @@ impl ScaleLaw {
         // a* in the flight band, never below the lowest safe altitude: over a canopy that
         // is the lift the paper asks for (canopy + 4 m); where the target is not resolvable
         // from there the blind bit says so, and the UAV still does not fly into the crowns.
-        let altitude = balanced
+        let altitude = wanted
             .clamp(paper::ALTITUDE_MIN_M, paper::ALTITUDE_MAX_M)
             .max(lowest_safe);
         let detectable_at_lowest = detectable_radius_m(r_max, lowest_safe);
@@ -144,6 +173,7 @@ impl ScaleLaw {
                 visible_fraction: brief.visible_fraction,
                 overhead_m: brief.overhead_m(),
                 canopy: brief.canopy(),
+                altitude_rule: AltitudeRule::Balanced,
             },
             intrinsics,
         )
@@ -183,6 +213,18 @@ impl ScaleLaw {
         }
     }
 
+    /// The same law commanding the cruise altitude by `rule` (the scale-altitude
+    /// ablation's a = R_max); re-derivations after it keep the rule.
+    pub fn with_altitude_rule(&self, rule: AltitudeRule, intrinsics: &Intrinsics) -> Self {
+        Self::derive(
+            LawInputs {
+                altitude_rule: rule,
+                ..self.inputs
+            },
+            intrinsics,
+        )
+    }
+
     /// The same law with a measured overhead (for example the canopy top the UAV's depth
     /// camera measured in flight) in place of the brief's table value.
     pub fn with_measured_overhead(&self, overhead_m: f32, intrinsics: &Intrinsics) -> Self {
@@ -207,6 +249,7 @@ mod tests {
                 visible_fraction: nu,
                 overhead_m: None,
                 canopy: false,
+                altitude_rule: AltitudeRule::Balanced,
             },
             &Intrinsics::PAPER,
         )
@@ -247,6 +290,7 @@ mod tests {
                 visible_fraction: 0.55,
                 overhead_m: Some(4.0),
                 canopy: false,
+                altitude_rule: AltitudeRule::Balanced,
             },
             &Intrinsics::PAPER,
         );
@@ -262,6 +306,7 @@ mod tests {
                 visible_fraction: 1.0,
                 overhead_m: Some(24.0),
                 canopy: true,
+                altitude_rule: AltitudeRule::Balanced,
             },
             &Intrinsics::PAPER,
         );
@@ -287,6 +332,7 @@ mod tests {
                     visible_fraction: nu,
                     overhead_m: overhead,
                     canopy,
+                    altitude_rule: AltitudeRule::Balanced,
                 },
                 &Intrinsics::PAPER,
             );

@@ -124,6 +124,16 @@ pub fn arrival_gate(
     }
 }
 
+/// The gate of the ablation without it ([`Ablation::NoCommitGate`](crate::agent::Ablation)):
+/// condition (i) alone, a commitment on arrival whatever the evidence.
+pub fn ablated_gate(dist_m: f32, radius_m: f32) -> GateDecision {
+    if dist_m > radius_m {
+        GateDecision::Outside
+    } else {
+        GateDecision::Pass
+    }
+}
+
 /// Condition (iv), for mission completion: the partner, last heard at `partner_m`, is
 /// within its arrival radius `radius_m` of the held site. The hold then declares
 /// [MISSION COMPLETE]. (The dwell of the success criterion is the scorer's, not the team's.)
@@ -139,6 +149,8 @@ pub fn verify_point(site_m: Vec2) -> Vec3 {
 
 /// The log's words for a passed gate.
 pub const PASSED: &str = "within radius, close support from two poses, verifier did not reject";
+/// The log's words for the ablated gate's pass.
+pub const PASSED_ABLATED: &str = "within radius (commit gate ablated)";
 
 #[cfg(test)]
 mod tests {

@@ -18,7 +18,7 @@ use crate::agent::tuning::{
     HOLD_FACE_PERIOD_S, HOLD_FACE_TURN_RAD, HOLD_FRESH_S, HOLD_NUDGE_M, HOLD_PARKED_M,
     HOLD_REESTIMATE_M,
 };
-use crate::agent::AgentEvent;
+use crate::agent::{Ablation, AgentEvent};
 use crate::paper;
 use crate::protocol::Tag;
 use crate::scale_law::ScaleLaw;
@@ -124,7 +124,9 @@ impl Hold {
         if me.in_view(point) && !self.verdicts.declarable() {
             cx.said.verify_at = Some(point);
         }
-        if partner_close && self.verdicts.declarable() && !self.complete_sent {
+        // Without the commit gate (an ablation) the declaration is unverified too.
+        let declarable = self.verdicts.declarable() || me.setup.ablated(Ablation::NoCommitGate);
+        if partner_close && declarable && !self.complete_sent {
             self.complete_sent = true;
             cx.said.send(me.say(
                 Tag::MissionComplete,

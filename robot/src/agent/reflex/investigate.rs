@@ -18,7 +18,7 @@ use crate::agent::tuning::{
     UAV_ORBIT_PERIOD_S, UAV_ORBIT_RADIUS_M, UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD,
     UGV_ORBIT_PERIOD_S, UGV_ORBIT_RADIUS_M, UGV_ORBIT_STEP_RAD, UGV_TRIAGE_ORBIT_RADIUS_M,
 };
-use crate::agent::AgentEvent;
+use crate::agent::{Ablation, AgentEvent};
 use crate::belief::RayTracker;
 use crate::paper;
 use crate::perception::Verdict;
@@ -76,7 +76,7 @@ impl HelpLog {
     pub fn may_ask(&self, me: &Me<'_>, law: &ScaleLaw, site: Vec2) -> bool {
         me.is_ugv()
             && law.blind
-            && me.heroic()
+            && me.air_role_switch()
             && !self
                 .asked
                 .iter()
@@ -208,12 +208,23 @@ impl Investigation {
         let (site, since) = (self.site_m, self.started_s);
         let rays = &cx.belief.rays;
         let evidence = || CloseEvidence::read(rays, site, range, since, GATE_POSE_SEPARATION_M);
-        match arrival_gate(dist, radius, evidence, self.verdicts) {
+        let ablated = cx.me.setup.ablated(Ablation::NoCommitGate);
+        let decision = if ablated {
+            gate::ablated_gate(dist, radius)
+        } else {
+            arrival_gate(dist, radius, evidence, self.verdicts)
+        };
+        match decision {
             GateDecision::Pass => {
+                let reason = if ablated {
+                    gate::PASSED_ABLATED
+                } else {
+                    gate::PASSED
+                };
                 cx.said.event(AgentEvent::Gate {
                     site_m: site,
                     passed: true,
-                    reason: gate::PASSED.into(),
+                    reason: reason.into(),
                 });
                 Some(start_hold(site, &cx.me, cx.said, Some(self.verdicts)))
             }

@@ -1,0 +1,325 @@
+//! `heroic eval`: the paper's paired evaluation (Sec. "Evaluation Protocol"): tiers x
+//! seeds x methods and HEROIC's ablations, episodes in parallel into `DIR/episodes.jsonl`
+//! (resumed where an interrupted run stopped), then the tables, statistics and plots;
+//! `heroic eval merge` joins the directories of a sharded sweep. The work is
+//! [`heroic_engine::eval::campaign`]'s; this file parses, reports progress and prints.
+
+use std::collections::BTreeSet;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use heroic_engine::agent::{Ablation, Method};
+use heroic_engine::eval::campaign::{
+    self, parse_seeds, run_plan, Condition, EpisodeKey, EpisodeRecord, EpisodeStore, Plan,
+    Provenance, Shard,
+};
+use heroic_engine::mission::Mode;
+use heroic_engine::render::Gpu;
+use heroic_engine::scene::Tier;
+
+/// Arguments of `heroic eval`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct EvalArgs {
+    /// `merge`: join sharded sweeps.
+    #[command(subcommand)]
+    pub merge: Option<EvalWhat>,
+    /// Tiers, comma separated, or "all" (the six) or "paper" (standard, forest, disaster).
+    #[arg(long, default_value = "paper")]
+    pub tiers: String,
+    /// Methods, comma separated, or "all".
+    #[arg(long, default_value = "all")]
+    pub methods: String,
+    /// HEROIC's ablations, comma separated, "all" or "none".
+    #[arg(long, default_value = "none")]
+    pub ablations: String,
+    /// Seeds of every tier, half-open "a..b" (0..300 is 300 seeds), or one seed.
+    #[arg(long, default_value = "0..10")]
+    pub seeds: String,
+    /// Full mode: rendered frames and the rendered-frame detector (one episode at a time).
+    #[arg(long)]
+    pub full: bool,
+    /// Worker threads for lite episodes (default: every core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// This machine's share of the sweep, "k/N" (k from 0 to N-1).
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// The output directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// `heroic eval merge`.
+#[derive(Debug, Subcommand)]
+pub enum EvalWhat {
+    /// Join the directories of a sharded sweep into one, with its tables.
+    Merge(MergeArgs),
+}
+
+/// Arguments of `heroic eval merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' directories.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// The merged directory.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Parses a comma-separated list, "all" giving `all`.
+fn list<T: Copy>(
+    text: &str,
+    all: &[T],
+    parse: impl Fn(&str) -> Result<T, String>,
+) -> Result<Vec<T>> {
+    if text.trim() == "all" {
+        return Ok(all.to_vec());
+    }
+    text.split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| parse(s.trim()).map_err(anyhow::Error::msg))
+        .collect()
+}
+
+/// The plan the arguments name.
+fn plan(args: &EvalArgs) -> Result<Plan> {
+    let tiers = match args.tiers.trim() {
+        "paper" => heroic_engine::eval::PAPER_TIERS.to_vec(),
+        t => list(t, &Tier::ALL, |s| {
+            s.parse::<Tier>().map_err(|e| e.to_string())
+        })?,
+    };
+    let methods = list(&args.methods, &Method::ALL, |s| s.parse::<Method>())?;
+    let ablations = match args.ablations.trim() {
+        "none" => Vec::new(),
+        a => list(a, &Ablation::ALL, |s| s.parse::<Ablation>())?,
+    };
+    if tiers.is_empty() || methods.is_empty() && ablations.is_empty() {
+        bail!("nothing to run: give at least one tier and one method or ablation");
+    }
+    let mut conditions: Vec<Condition> = methods.into_iter().map(Condition::method).collect();
+    if !ablations.is_empty() && !conditions.contains(&Condition::method(Method::Heroic)) {
+        // The ablation block is paired against HEROIC: run it too.
+        conditions.insert(0, Condition::method(Method::Heroic));
+    }
+    conditions.extend(ablations.into_iter().map(Condition::ablated));
+    Ok(Plan {
+        tiers,
+        seeds: parse_seeds(&args.seeds)?,
+        conditions,
+        mode: if args.full { Mode::Full } else { Mode::Lite },
+        shard: match &args.shard {
+            Some(s) => Shard::parse(s)?,
+            None => Shard::ALL,
+        },
+    })
+}
+
+/// The plan in one line, for the provenance.
+fn describe(plan: &Plan) -> String {
+    let tiers: Vec<&str> = plan.tiers.iter().map(|t| t.name()).collect();
+    let conditions: Vec<String> = plan.conditions.iter().map(Condition::label).collect();
+    format!(
+        "tiers {}; seeds {}..{}; conditions {}; {} mode; shard {}/{}",
+        tiers.join(","),
+        plan.seeds.start,
+        plan.seeds.end,
+        conditions.join(","),
+        if plan.mode == Mode::Full {
+            "full"
+        } else {
+            "lite"
+        },
+        plan.shard.index,
+        plan.shard.count
+    )
+}
+
+/// Runs `heroic eval`.
+pub fn run(args: &EvalArgs) -> Result<()> {
+    if let Some(EvalWhat::Merge(m)) = &args.merge {
+        return merge(m);
+    }
+    let Some(out) = &args.out else {
+        bail!("give --out DIR (where the episodes and tables go)");
+    };
+    let plan = plan(args)?;
+    let (store, done) = EpisodeStore::open(out)?;
+    let episodes = plan.episodes();
+    let pending: BTreeSet<EpisodeKey> = episodes
+        .iter()
+        .filter(|k| !done.get(k).is_some_and(|r| r.acted))
+        .copied()
+        .collect();
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let provenance = campaign::record_provenance(out, Provenance::here(command, describe(&plan)))?;
+    eprintln!(
+        "{} episodes in the plan, {} already in {}, {} to run",
+        episodes.len(),
+        episodes.len() - pending.len(),
+        store.path().display(),
+        pending.len()
+    );
+    let gpu = if args.full {
+        Some(Gpu::headless().context("full mode needs a GPU (or Mesa lavapipe)")?)
+    } else {
+        None
+    };
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let progress = Progress::new(pending.len());
+    let clock = Instant::now();
+    let sink = |record: EpisodeRecord| {
+        store.append(&record)?;
+        progress.tick();
+        Ok(())
+    };
+    run_plan(&plan, &pending, jobs, gpu.as_ref(), &sink)?;
+    progress.finish();
+    let wall_s = clock.elapsed().as_secs_f64();
+    let records: Vec<EpisodeRecord> = campaign::read_records(store.path())?
+        .into_values()
+        .filter(|r| episodes.contains(&r.key()))
+        .collect();
+    let summary = campaign::write_outputs(
+        out,
+        &records,
+        &plan.tiers,
+        &plan.conditions,
+        &provenance,
+        args.full,
+    )?;
+    println!(
+        "{}",
+        campaign::output::tables_markdown(&summary, &provenance, args.full)
+    );
+    println!(
+        "ran {} episodes in {wall_s:.1} s on {jobs} thread(s); wrote {}",
+        pending.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// Runs `heroic eval merge`: every record of the shards (an episode in two shards must
+/// agree, else the merge fails naming it), written with the tables into `--out`.
+fn merge(args: &MergeArgs) -> Result<()> {
+    let mut all = std::collections::BTreeMap::<EpisodeKey, EpisodeRecord>::new();
+    let mut provenance = Vec::new();
+    for dir in &args.dirs {
+        let path = dir.join(campaign::EPISODES_FILE);
+        if !path.exists() {
+            bail!(
+                "{}: no {} (not an eval directory)",
+                dir.display(),
+                campaign::EPISODES_FILE
+            );
+        }
+        for (key, record) in campaign::read_records(&path)? {
+            if let Some(old) = all.get(&key) {
+                if old.log_hash != record.log_hash || old.success != record.success {
+                    bail!(
+                        "{}: episode {key:?} differs from another shard's",
+                        dir.display()
+                    );
+                }
+            }
+            all.insert(key, record);
+        }
+        if let Ok(text) = std::fs::read_to_string(dir.join("provenance.json")) {
+            let p: Vec<Provenance> = serde_json::from_str(&text)
+                .with_context(|| format!("{}: provenance.json", dir.display()))?;
+            provenance.extend(p);
+        }
+    }
+    let (store, _) = EpisodeStore::open(&args.out)?;
+    if store.path().metadata().is_ok_and(|m| m.len() > 0) {
+        bail!(
+            "{}: already holds episodes; merge into an empty directory",
+            args.out.display()
+        );
+    }
+    for record in all.values() {
+        store.append(record)?;
+    }
+    let records: Vec<EpisodeRecord> = all.into_values().collect();
+    let mut tiers: Vec<Tier> = records.iter().map(|r| r.tier).collect();
+    tiers.sort();
+    tiers.dedup();
+    let mut conditions: Vec<Condition> = records.iter().map(|r| r.key().condition).collect();
+    conditions.sort_by_key(|c| (c.ablation.is_some(), *c));
+    conditions.dedup();
+    let full = records.iter().any(|r| r.mode == "full");
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let config = format!("merge of {} shard(s)", args.dirs.len());
+    provenance.push(Provenance::here(command, config));
+    let provenance = {
+        let mut merged = Vec::new();
+        for p in provenance {
+            merged = campaign::record_provenance(&args.out, p)?;
+        }
+        merged
+    };
+    let summary =
+        campaign::write_outputs(&args.out, &records, &tiers, &conditions, &provenance, full)?;
+    println!(
+        "{}",
+        campaign::output::tables_markdown(&summary, &provenance, full)
+    );
+    println!(
+        "merged {} episodes into {}",
+        summary.episodes,
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Progress on a terminal: a bar line with the rate and ETA on stderr (quiet otherwise).
+struct Progress {
+    total: usize,
+    done: AtomicUsize,
+    started: Instant,
+    terminal: bool,
+}
+
+impl Progress {
+    fn new(total: usize) -> Self {
+        Self {
+            total,
+            done: AtomicUsize::new(0),
+            started: Instant::now(),
+            terminal: std::io::stderr().is_terminal(),
+        }
+    }
+
+    fn tick(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        if !self.terminal {
+            return;
+        }
+        let secs = self.started.elapsed().as_secs_f64().max(1e-9);
+        let rate = done as f64 / secs;
+        let eta = (self.total - done.min(self.total)) as f64 / rate.max(1e-9);
+        let width = 30;
+        let filled = width * done / self.total.max(1);
+        eprint!(
+            "\r[{}{}] {done}/{} episodes, {rate:.1}/s, ETA {eta:.0} s   ",
+            "#".repeat(filled),
+            "-".repeat(width - filled),
+            self.total
+        );
+    }
+
+    fn finish(&self) {
+        if self.terminal && self.total > 0 {
+            eprintln!();
+        }
+    }
+}

@@ -3,6 +3,7 @@
 
 mod agreement;
 mod console;
+mod eval;
 mod mission;
 mod perception;
 mod render;
@@ -31,6 +32,8 @@ pub enum BenchWhat {
     Mission(mission::MissionBench),
     /// HEROIC's success in lite and in full mode on the same seeds, per tier.
     Agreement(agreement::AgreementBench),
+    /// Wall time of the paper's Lite table and its ablation block as `heroic eval` runs them.
+    Eval(eval::EvalBench),
     /// The console's frame times at 1280x800 against an empty eframe window (needs a
     /// display: run it under `xvfb-run -s "-screen 0 1280x800x24"` on a machine without one).
     Console(console::ConsoleBench),
@@ -43,6 +46,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Perception(p) => perception::run(p),
         BenchWhat::Mission(m) => mission::run(m),
         BenchWhat::Agreement(a) => agreement::run(a),
+        BenchWhat::Eval(e) => eval::run(e),
         BenchWhat::Console(c) => console::run(c),
     }
 }

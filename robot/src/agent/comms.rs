@@ -31,11 +31,12 @@ pub(crate) enum Heard {
     Guide(Vec<Vec2>),
 }
 
-/// What `m` asks of `me`, if anything: operator text always; from the partner, its
-/// tagged messages with a point; nothing from anyone else.
+/// What `m` asks of `me`, if anything: operator text for HEROIC's planner (the baselines
+/// have no turn loop to read it); from the partner, its tagged messages with a point;
+/// nothing from anyone else.
 pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
     if m.sender == Sender::Operator {
-        return Some(Heard::Operator(m.clone()));
+        return me.heroic().then(|| Heard::Operator(m.clone()));
     }
     if m.sender != me.partner() {
         return None;

@@ -6,7 +6,8 @@
 //!
 //! 1. the observation into the [`Belief`];
 //! 2. delivered messages ([`comms`]) to the state that owns them;
-//! 3. a planner turn ([`turns`]), unless the reflex holds a motion target;
+//! 3. a planner turn ([`turns`]), unless the reflex holds a motion target (HEROIC only:
+//!    the baselines have no turn loop);
 //! 4. the reflex ([`reflex`]): sweep, investigate (the arrival [`reflex::gate`]) or hold
 //!    (the [`reflex::veto`]es);
 //! 5. the UAV searcher's [LEAD]s ([`leads`]) and the blind UAV's roles ([`blind`]);
@@ -96,7 +97,12 @@ impl Agent {
 
     /// An agent with a given planner.
     pub fn with_planner(setup: AgentSetup, planner: Box<dyn Planner>) -> Self {
-        let cue_prior = planner.cue_prior(&setup.brief);
+        // The cue prior is HEROIC's alone (paper, Sec. "Comparison Methods").
+        let cue_prior = if setup.method == Method::Heroic {
+            planner.cue_prior(&setup.brief)
+        } else {
+            Vec::new()
+        };
         let role = setup.initial_role();
         let mut belief = Belief::new(setup.disk_centre_m, setup.disk_radius_m);
         // A searcher UAV stays one (only the blind roles change, between themselves) and
@@ -151,11 +157,15 @@ impl Agent {
                 parts.deliver(heard, me.t_s, belief);
             }
         }
-        let locked = parts.reflex.busy();
-        let context = belief.context.objects();
-        parts
-            .turns
-            .take(&me, locked, context, &mut parts.redirect, &mut said);
+        // The baselines have no turn loop (paper, Sec. "Comparison Methods": "the
+        // published methods have none").
+        if me.heroic() {
+            let locked = parts.reflex.busy();
+            let context = belief.context.objects();
+            parts
+                .turns
+                .take(&me, locked, context, &mut parts.redirect, &mut said);
+        }
         let intent = parts.reflex_step(&me, tick.verdict, belief, &mut said);
         let target_m = parts.team_roles(&me, role, intent, belief, &mut said);
         if let Some(beat) = parts.heartbeat.beat(&me, parts.reflex.state_name()) {

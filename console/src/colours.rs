@@ -55,6 +55,8 @@ pub fn tag(t: Option<Tag>) -> Color32 {
         Some(Tag::Help) => Color32::from_rgb(255, 150, 40),
         Some(Tag::Guide) => Color32::from_rgb(120, 170, 255),
         Some(Tag::MissionComplete) => Color32::from_rgb(60, 255, 160),
+        Some(Tag::Claim) => Color32::from_rgb(170, 150, 120),
+        Some(Tag::Graph) => Color32::from_rgb(150, 200, 180),
     }
 }
 

@@ -41,7 +41,9 @@ impl std::fmt::Display for Sender {
     }
 }
 
-/// The eight tags of the paper's protocol.
+/// The eight tags of the paper's protocol, and the two the baselines add ([CLAIM] for
+/// frontier exploration, [GRAPH] for SemGraph-LLM's shared object graph; HEROIC never
+/// sends either and ignores them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Tag {
@@ -61,11 +63,15 @@ pub enum Tag {
     Guide,
     /// The mission is done.
     MissionComplete,
+    /// The frontier the sender is making for (frontier-based baselines only).
+    Claim,
+    /// Object-graph nodes: `node <label> at (x, y); ...` (SemGraph-LLM only).
+    Graph,
 }
 
 impl Tag {
     /// Every tag.
-    pub const ALL: [Tag; 8] = [
+    pub const ALL: [Tag; 10] = [
         Tag::Position,
         Tag::Lead,
         Tag::Converge,
@@ -74,6 +80,8 @@ impl Tag {
         Tag::Help,
         Tag::Guide,
         Tag::MissionComplete,
+        Tag::Claim,
+        Tag::Graph,
     ];
 
     /// The tag as written, without brackets.
@@ -87,6 +95,8 @@ impl Tag {
             Tag::Help => "HELP",
             Tag::Guide => "GUIDE",
             Tag::MissionComplete => "MISSION COMPLETE",
+            Tag::Claim => "CLAIM",
+            Tag::Graph => "GRAPH",
         }
     }
 
@@ -94,8 +104,21 @@ impl Tag {
     pub fn needs_point(self) -> bool {
         matches!(
             self,
-            Tag::Position | Tag::Lead | Tag::Converge | Tag::NotFound | Tag::Unreached | Tag::Help
+            Tag::Position
+                | Tag::Lead
+                | Tag::Converge
+                | Tag::NotFound
+                | Tag::Unreached
+                | Tag::Help
+                | Tag::Claim
+                | Tag::Graph
         )
+    }
+
+    /// Whether every coordinate of the text is kept, in order ([`Message::waypoints_m`]):
+    /// a [GUIDE]'s waypoints, a [GRAPH]'s nodes.
+    pub fn keeps_every_point(self) -> bool {
+        matches!(self, Tag::Guide | Tag::Graph)
     }
 }
 
@@ -110,7 +133,7 @@ pub struct Message {
     pub body: String,
     /// The first coordinate, if any.
     pub point_m: Option<Vec2>,
-    /// For [GUIDE]: every coordinate, in order.
+    /// For [GUIDE] and [GRAPH]: every coordinate, in order.
     pub waypoints_m: Vec<Vec2>,
     /// Send time, seconds (set from the envelope).
     pub sent_at_s: f32,
@@ -150,7 +173,8 @@ pub enum ParseError {
     BadCoordinate(String),
 }
 
-/// The text form of a message: `[TAG] (x, y) body` (GUIDE: `[GUIDE] (x, y) -> ... body`).
+/// The text form of a message: `[TAG] (x, y) body` (GUIDE: `[GUIDE] (x, y) -> ... body`;
+/// GRAPH: `[GRAPH] body`, its coordinates in the body, [`graph_body`]).
 pub fn format(message: &Message) -> String {
     let mut s = String::new();
     if let Some(tag) = message.tag {
@@ -162,6 +186,8 @@ pub fn format(message: &Message) -> String {
         let pts: Vec<String> = message.waypoints_m.iter().map(|p| coord(*p)).collect();
         s.push_str(&pts.join(" -> "));
         s.push(' ');
+    } else if message.tag == Some(Tag::Graph) {
+        // The nodes' coordinates are in the body.
     } else if let Some(p) = message.point_m {
         s.push_str(&coord(p));
         s.push(' ');
@@ -200,7 +226,7 @@ pub fn parse(sender: Sender, text: &str) -> Result<Message, ParseError> {
         tag,
         body: rest.trim().to_string(),
         point_m: coords.first().copied(),
-        waypoints_m: if tag == Some(Tag::Guide) {
+        waypoints_m: if tag.is_some_and(Tag::keeps_every_point) {
             coords
         } else {
             Vec::new()
@@ -208,6 +234,50 @@ pub fn parse(sender: Sender, text: &str) -> Result<Message, ParseError> {
         sent_at_s: 0.0,
         seq: 0,
     })
+}
+
+/// One node of SemGraph-LLM's shared object graph: what the detector called an object and
+/// where it was seen (world x and y, metres).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GraphNode {
+    /// The detector's label.
+    pub label: String,
+    /// Where it was seen.
+    pub position_m: Vec2,
+}
+
+/// A [GRAPH] body for `nodes`: `node <label> at (x, y); node ...`. Characters that would
+/// break the form (`;`, parentheses) are dropped from labels.
+pub fn graph_body(nodes: &[GraphNode]) -> String {
+    let parts: Vec<String> = nodes
+        .iter()
+        .map(|n| {
+            let label: String = n
+                .label
+                .chars()
+                .filter(|c| !matches!(c, ';' | '(' | ')'))
+                .collect();
+            format!("node {} at {}", label.trim(), coord(n.position_m))
+        })
+        .collect();
+    parts.join("; ")
+}
+
+/// The nodes of a [GRAPH] body: every `node <label> at (x, y)` part (separated by `;`)
+/// whose label is not empty and whose coordinate parses; other parts are skipped.
+pub fn graph_nodes(body: &str) -> Vec<GraphNode> {
+    body.split(';')
+        .filter_map(|part| {
+            let rest = part.trim().strip_prefix("node")?;
+            let (label, at) = rest.rsplit_once(" at ")?;
+            let label = label.trim();
+            let position_m = *coordinates(at).ok()?.first()?;
+            (!label.is_empty()).then(|| GraphNode {
+                label: label.to_string(),
+                position_m,
+            })
+        })
+        .collect()
 }
 
 /// A leading `[TAG]`, if the text opens with a known one.
@@ -274,12 +344,80 @@ mod tests {
                 ];
                 m.point_m = Some(Vec2::new(1.0, 2.0));
             }
+            if tag == Tag::Graph {
+                let node = GraphNode {
+                    label: "rubble".into(),
+                    position_m: Vec2::new(12.0, -30.5),
+                };
+                m.body = graph_body(&[node]);
+                m.waypoints_m = vec![Vec2::new(12.0, -30.5)];
+            }
             let text = format(&m);
             let back = parse(Sender::Uav, &text).unwrap();
             assert_eq!(back.tag, Some(tag), "{text}");
             assert_eq!(back.point_m, m.point_m, "{text}");
             assert_eq!(back.waypoints_m, m.waypoints_m, "{text}");
         }
+    }
+
+    #[test]
+    fn claim_and_graph_round_trip() {
+        let claim = Message::new(
+            Sender::Ugv,
+            Tag::Claim,
+            Some(Vec2::new(-4.0, 17.5)),
+            "exploring frontier at (-4.0, 17.5)",
+        );
+        let text = format(&claim);
+        assert_eq!(text, "[CLAIM] (-4.0, 17.5) exploring frontier at (-4.0, 17.5)");
+        let back = parse(Sender::Ugv, &text).unwrap();
+        assert_eq!(back.tag, Some(Tag::Claim));
+        assert_eq!(back.point_m, Some(Vec2::new(-4.0, 17.5)));
+
+        let nodes = vec![
+            GraphNode {
+                label: "collapsed house".into(),
+                position_m: Vec2::new(3.0, -6.5),
+            },
+            GraphNode {
+                label: "car (red)".into(),
+                position_m: Vec2::new(-20.0, 1.0),
+            },
+        ];
+        let graph = Message::new(
+            Sender::Uav,
+            Tag::Graph,
+            Some(Vec2::new(3.0, -6.5)),
+            graph_body(&nodes),
+        );
+        let text = format(&graph);
+        assert_eq!(
+            text,
+            "[GRAPH] node collapsed house at (3.0, -6.5); node car red at (-20.0, 1.0)"
+        );
+        let back = parse(Sender::Uav, &text).unwrap();
+        assert_eq!(back.tag, Some(Tag::Graph));
+        assert_eq!(back.point_m, Some(Vec2::new(3.0, -6.5)));
+        assert_eq!(
+            back.waypoints_m,
+            vec![Vec2::new(3.0, -6.5), Vec2::new(-20.0, 1.0)]
+        );
+        let parsed = graph_nodes(&back.body);
+        assert_eq!(parsed.len(), 2);
+        assert_eq!(parsed[0], nodes[0]);
+        assert_eq!(parsed[1].label, "car red");
+        // Broken parts are skipped, not fatal; a graph with no coordinate is no message.
+        let odd = graph_nodes("node  at (1, 2); node rock at (x, y); hello; node log at (5, 6)");
+        assert_eq!(odd.len(), 1);
+        assert_eq!(odd[0].label, "log");
+        assert!(matches!(
+            parse(Sender::Uav, "[GRAPH] node rock"),
+            Err(ParseError::MissingPoint("GRAPH"))
+        ));
+        assert!(matches!(
+            parse(Sender::Uav, "[CLAIM] frontier"),
+            Err(ParseError::MissingPoint("CLAIM"))
+        ));
     }
 
     #[test]

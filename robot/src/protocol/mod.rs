@@ -1,5 +1,5 @@
 //! The language protocol (paper, Sec. "Language Protocol"): plain-language messages that
-//! open with one of eight tags. The reflex reads only the tag and the coordinates; the body
+//! open with one of eight tags (and the baselines' two, [CLAIM] and [GRAPH]). The reflex reads only the tag and the coordinates; the body
 //! is free text for the planner and the operator.
 //!
 //! Messages travel as authenticated [`Envelope`]s (HMAC-SHA256 with a per-sender key
@@ -13,7 +13,10 @@ mod message;
 
 pub use auth::{Keyring, Signer};
 pub use channel::{Channel, ChannelConfig};
-pub use message::{format, parse, Message, ParseError, Sender, Tag, MAX_BODY_BYTES};
+pub use message::{
+    format, graph_body, graph_nodes, parse, GraphNode, Message, ParseError, Sender, Tag,
+    MAX_BODY_BYTES,
+};
 
 use glam::Vec2;
 use serde::{Deserialize, Serialize};

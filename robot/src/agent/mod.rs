@@ -21,6 +21,7 @@ mod blind;
 mod canopy;
 mod comms;
 pub mod cue_prior;
+pub mod explore;
 pub mod io;
 mod leads;
 mod me;

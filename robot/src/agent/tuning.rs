@@ -219,3 +219,41 @@ pub const TRAPPED_WAIT_S: f32 = 60.0;
 
 /// Planner turn period, simulated seconds.
 pub const TURN_PERIOD_S: f32 = 5.0;
+
+// --- The baselines' idle choosers ------------------------------------------------------------
+
+/// Frontier detection reads the observed grid in square blocks this wide, metres: a lite
+/// depth image's 12 x 9 samples land 3-5 m apart on the ground under a UAV at 25-30 m, so
+/// the observed cells are a speckle that 4 m blocks join into one explored region.
+pub const FRONTIER_BLOCK_M: f32 = 4.0;
+/// An unexplored block with at least this many explored of its eight neighbours counts as
+/// explored: a hole between depth samples is not a frontier (a convex region's outer rim
+/// has at most five explored neighbours, so no true rim block is filled).
+pub const FRONTIER_HOLE_FILL_NEIGHBOURS: usize = 6;
+/// Frontier clusters smaller than this many blocks are dropped (Yamauchi's minimum
+/// frontier size: a speck of unexplored ground is not worth a trip).
+pub const FRONTIER_MIN_CLUSTER_BLOCKS: usize = 2;
+/// A frontier's information gain counts the unexplored ground within the robot's sensing
+/// radius of it, but no farther than this, metres (the UAV's d(a) reaches across a
+/// standard disk, where every frontier would gain the same).
+pub const FRONTIER_GAIN_RADIUS_MAX_M: f32 = 30.0;
+/// Weight of the information gain (the unexplored share of the gain disk, 0-1), unitless.
+pub const FRONTIER_GAIN_WEIGHT: f32 = 1.0;
+/// Travel cost lambda, per metre: a frontier 100 m farther must promise a whole gain disk
+/// more unexplored ground.
+pub const FRONTIER_TRAVEL_COST_PER_M: f32 = 0.01;
+/// The teammate-claim penalty at the partner's claimed frontier, fading to nothing at
+/// [`FRONTIER_CLAIM_RADIUS_M`], unitless: half a gain disk, so the robots split up unless
+/// the claimed region is much the better.
+pub const FRONTIER_CLAIM_PENALTY: f32 = 0.5;
+/// See [`FRONTIER_CLAIM_PENALTY`], metres: a UGV's sensing diameter.
+pub const FRONTIER_CLAIM_RADIUS_M: f32 = 20.0;
+/// A partner's [CLAIM] is heeded this long after it was heard, seconds (a claim is sent
+/// each time the partner picks a new frontier).
+pub const FRONTIER_CLAIM_TTL_S: f32 = 60.0;
+/// A frontier goal is chosen again after this long even while it is still a frontier,
+/// seconds: what the robot saw on the way may have opened a better one.
+pub const FRONTIER_REPLAN_S: f32 = 10.0;
+/// Frontiers within this of a frontier goal given up (never neared, parked short, or
+/// reached while it stayed a frontier) are not chosen again, metres.
+pub const FRONTIER_GIVEN_UP_M: f32 = 6.0;

@@ -149,6 +149,14 @@ impl LogOddsGrid {
         &self.observed
     }
 
+    /// Marks cell `k` observed (tests build explored grids by hand).
+    #[cfg(test)]
+    pub(crate) fn set_observed(&mut self, k: usize) {
+        if let Some(o) = self.observed.get_mut(k) {
+            *o = true;
+        }
+    }
+
     /// Cell updates applied so far (negative evidence and ridges).
     pub fn updates(&self) -> u64 {
         self.updates

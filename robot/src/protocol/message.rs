@@ -369,7 +369,10 @@ mod tests {
             "exploring frontier at (-4.0, 17.5)",
         );
         let text = format(&claim);
-        assert_eq!(text, "[CLAIM] (-4.0, 17.5) exploring frontier at (-4.0, 17.5)");
+        assert_eq!(
+            text,
+            "[CLAIM] (-4.0, 17.5) exploring frontier at (-4.0, 17.5)"
+        );
         let back = parse(Sender::Ugv, &text).unwrap();
         assert_eq!(back.tag, Some(Tag::Claim));
         assert_eq!(back.point_m, Some(Vec2::new(-4.0, 17.5)));

@@ -44,8 +44,14 @@ pub struct CueTable {
 impl CueTable {
     /// The table shipped in `assets/cue_prior.toml`.
     pub fn builtin() -> Result<Self> {
-        let table: Self = toml::from_str(BUILTIN_TOML).map_err(|e| InputError::Parse {
-            path: Path::new("assets/cue_prior.toml").to_path_buf(),
+        Self::parse(BUILTIN_TOML, "assets/cue_prior.toml")
+    }
+
+    /// A table of the same form (labels and positive weights per goal class) from the
+    /// TOML `text` of the file `path` (named in errors); VLFM's affinity table is one.
+    pub fn parse(text: &str, path: &str) -> Result<Self> {
+        let table: Self = toml::from_str(text).map_err(|e| InputError::Parse {
+            path: Path::new(path).to_path_buf(),
             message: e.message().to_string(),
         })?;
         if let Some(c) = table
@@ -55,7 +61,7 @@ impl CueTable {
             .find(|c| !(c.weight.is_finite() && c.weight > 0.0))
         {
             return Err(InputError::invalid(
-                "assets/cue_prior.toml",
+                path,
                 format!("weight of {:?}", c.label),
                 c.weight,
                 "must be a positive number",

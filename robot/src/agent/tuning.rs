@@ -257,3 +257,16 @@ pub const FRONTIER_REPLAN_S: f32 = 10.0;
 /// Frontiers within this of a frontier goal given up (never neared, parked short, or
 /// reached while it stayed a frontier) are not chosen again, metres.
 pub const FRONTIER_GIVEN_UP_M: f32 = 6.0;
+/// VLFM's value map: goal-class detection mass (the posterior lifted above the prior by
+/// goal rays, summed over the cells) and context objects count within this of a frontier,
+/// metres.
+pub const VLFM_VALUE_RADIUS_M: f32 = 12.0;
+/// Detection mass at which the value map's detection term saturates (about ten cells at
+/// the ridge cap), cells.
+pub const VLFM_MASS_FULL: f32 = 3.0;
+/// Weight of the saturated detection term, unitless: twice a gain disk, so goal evidence
+/// outranks unexplored ground.
+pub const VLFM_DETECTION_WEIGHT: f32 = 2.0;
+/// Weight of the affinity term (the best affine context object near the frontier, its
+/// affinity 0-1 fading with distance), unitless; see [`VLFM_DETECTION_WEIGHT`].
+pub const VLFM_AFFINITY_WEIGHT: f32 = 2.0;

@@ -40,7 +40,7 @@ use glam::Vec2;
 
 pub use io::{Act, AgentEvent, Command, RobotState, Tick};
 pub use motion::route;
-pub use planner::{Planner, PlannerContext, ScriptedPlanner, Tool};
+pub use planner::{rank_by_word_overlap, Planner, PlannerContext, ScriptedPlanner, Tool};
 pub use setup::{AgentSetup, Method, Role};
 pub use status::AgentStatus;
 pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};

@@ -12,7 +12,7 @@ use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::belief::ContextObject;
-use crate::protocol::{Message, Sender};
+use crate::protocol::{GraphNode, Message, Sender};
 use crate::scale_law::MissionBrief;
 
 /// The paper's tool set.
@@ -78,6 +78,45 @@ pub trait Planner: Send {
     /// Context-class weights read from the brief once (the cue prior of aerial triage and
     /// the salience prior of the ground sweep).
     fn cue_prior(&self, brief: &MissionBrief) -> Vec<(String, f32)>;
+
+    /// SemGraph-LLM's query (paper, Sec. "Comparison Methods": the UGV "asks the same
+    /// local LLM to rank the graph's nodes against the mission text"): the indices of the
+    /// `nodes` worth visiting for the `mission`, best first; nodes left out are not
+    /// visited. `goal_class` is the goal noun the scale law parsed from the mission. The
+    /// default is [`rank_by_word_overlap`].
+    fn rank_nodes(&mut self, mission: &str, goal_class: &str, nodes: &[GraphNode]) -> Vec<usize> {
+        rank_by_word_overlap(mission, goal_class, nodes)
+    }
+}
+
+/// The offline stand-in for SemGraph-LLM's ranking: nodes of the goal class first, then
+/// nodes by how many words of their label (three letters or more) the mission text holds,
+/// in the order heard among equals; nodes sharing no word with the mission are left out.
+/// It reads only the mission text and the labels: no cue prior, no scene knowledge.
+pub fn rank_by_word_overlap(mission: &str, goal_class: &str, nodes: &[GraphNode]) -> Vec<usize> {
+    let words = |text: &str| -> Vec<String> {
+        text.split(|c: char| !c.is_alphanumeric())
+            .filter(|w| w.chars().count() >= 3)
+            .map(str::to_lowercase)
+            .collect()
+    };
+    let mission_words = words(mission);
+    let goal = goal_class.trim().to_lowercase();
+    let mut scored: Vec<(usize, bool, usize)> = nodes
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let label = n.label.trim().to_lowercase();
+            let overlap = words(&label)
+                .iter()
+                .filter(|w| mission_words.contains(w))
+                .count();
+            (i, label == goal, overlap)
+        })
+        .filter(|(_, is_goal, overlap)| *is_goal || *overlap > 0)
+        .collect();
+    scored.sort_by(|a, b| b.1.cmp(&a.1).then(b.2.cmp(&a.2)).then(a.0.cmp(&b.0)));
+    scored.into_iter().map(|(i, _, _)| i).collect()
 }
 
 /// The deterministic, offline default planner.
@@ -182,6 +221,33 @@ impl Planner for ScriptedPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_scripted_ranking_puts_the_goal_class_first_then_word_overlap() {
+        let node = |label: &str| GraphNode {
+            label: label.into(),
+            position_m: Vec2::ZERO,
+        };
+        let nodes = [
+            node("rock"),
+            node("house"),
+            node("collapsed house"),
+            node("car"),
+            node("person"),
+            node("rubble"),
+        ];
+        let mission = "Find the person trapped in the collapsed house.";
+        let mut planner = ScriptedPlanner::default();
+        assert_eq!(planner.rank_nodes(mission, "person", &nodes), vec![4, 2, 1]);
+        // Without the goal class in the graph, the best-matching label leads.
+        assert_eq!(
+            planner.rank_nodes(mission, "person", &nodes[..4]),
+            vec![2, 1]
+        );
+        assert!(planner
+            .rank_nodes("Find the hut.", "hut", &nodes)
+            .is_empty());
+    }
 
     #[test]
     fn operator_words_become_places() {

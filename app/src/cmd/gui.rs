@@ -40,7 +40,7 @@ pub struct GuiArgs {
     /// Generator seed.
     #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "7")]
     pub seed: u64,
-    /// Method: heroic, lawnmower, random.
+    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph.
     #[arg(long, value_parser = parse_method, default_value = "heroic")]
     pub method: Method,
     /// Sim seconds per wall second, 1 to 50.

@@ -24,7 +24,7 @@ pub struct RunArgs {
     /// Lite mode: the analytic detector, no rendering.
     #[arg(long)]
     pub lite: bool,
-    /// Method: heroic, lawnmower, random.
+    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph.
     #[arg(long, value_parser = parse_method, default_value = "heroic")]
     pub method: Method,
     /// Print one JSON object (outcome, event-log hash, events) instead of the transcript.

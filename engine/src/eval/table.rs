@@ -108,13 +108,13 @@ impl Cell {
 }
 
 impl LiteTable {
-    /// The paper's workload: [`PAPER_TIERS`] x every method, `seeds` per cell.
+    /// The digest workload: [`PAPER_TIERS`] x HEROIC, lawnmower, random, `seeds` per cell.
     pub fn paper(seeds: u64, hash_logs: bool) -> Self {
         Self {
             tiers: PAPER_TIERS.to_vec(),
             seeds,
             first_seed: 0,
-            methods: Method::ALL.to_vec(),
+            methods: vec![Method::Heroic, Method::Lawnmower, Method::Random],
             hash_logs,
         }
     }

@@ -20,6 +20,13 @@ use crate::belief::{Belief, ContextObject};
 use crate::paper;
 use crate::protocol::Tag;
 
+/// The point [`paper::ESCORT_STANDOFF_M`] from the UGV at `partner_m`, on the side of it
+/// where the UAV at `at_m` is: where an escorting (or SemGraph-LLM's shadowing) UAV goes.
+pub(crate) fn standoff_point(at_m: Vec2, partner_m: Vec2) -> Vec2 {
+    let away = (at_m - partner_m).normalize_or(Vec2::X);
+    partner_m + away * paper::ESCORT_STANDOFF_M
+}
+
 /// What the blind UAV reads at a tick besides itself.
 pub(crate) struct BlindInputs<'a> {
     /// Its belief (context objects, blacklist, height map).
@@ -85,13 +92,7 @@ impl BlindUav {
         if self.role != Role::Escort {
             return None;
         }
-        Some(match partner_m {
-            Some(p) => {
-                let away = (at_m - p).normalize_or(Vec2::X);
-                p + away * paper::ESCORT_STANDOFF_M
-            }
-            None => at_m,
-        })
+        Some(partner_m.map_or(at_m, |p| standoff_point(at_m, p)))
     }
 
     /// One tick while the reflex is idle: the route guide if asked, else triage and the

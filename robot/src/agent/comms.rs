@@ -7,8 +7,9 @@ use glam::Vec2;
 
 use super::leads::{Candidate, Source};
 use super::me::Me;
+use crate::agent::Method;
 use crate::paper;
-use crate::protocol::{Message, Sender, Tag};
+use crate::protocol::{graph_nodes, GraphNode, Message, Sender, Tag};
 use crate::scale_law::ScaleLaw;
 
 /// What one delivered message asks of this robot.
@@ -29,6 +30,10 @@ pub(crate) enum Heard {
     Help(Vec2),
     /// A [GUIDE]: the UAV's waypoints for the UGV.
     Guide(Vec<Vec2>),
+    /// A partner's [CLAIM]: the frontier it makes for (frontier-based baselines only).
+    Claim(Vec2),
+    /// The UAV's [GRAPH] nodes (SemGraph-LLM's UGV only).
+    Graph(Vec<GraphNode>),
 }
 
 /// What `m` asks of `me`, if anything: operator text for HEROIC's planner (the baselines
@@ -60,6 +65,11 @@ pub(crate) fn hear(m: &Message, me: &Me<'_>, law: &ScaleLaw) -> Option<Heard> {
         Some(Tag::Help) if me.is_uav() => Some(Heard::Help(p)),
         Some(Tag::Guide) if me.is_ugv() && !m.waypoints_m.is_empty() => {
             Some(Heard::Guide(m.waypoints_m.clone()))
+        }
+        // HEROIC never acts on the baselines' tags.
+        Some(Tag::Claim) if me.setup.method.explores_frontiers() => Some(Heard::Claim(p)),
+        Some(Tag::Graph) if me.setup.method == Method::SemGraph && me.is_ugv() => {
+            Some(Heard::Graph(graph_nodes(&m.body)))
         }
         _ => None,
     }

@@ -48,6 +48,7 @@ pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
 use self::blind::{BlindInputs, BlindUav};
 use self::canopy::CanopyGauge;
 use self::comms::{Heard, Heartbeat};
+use self::explore::semgraph::GraphBroadcast;
 use self::io::Said;
 use self::leads::LeadQueue;
 use self::me::Me;
@@ -81,6 +82,8 @@ struct Parts {
     /// The partner's last [POSITION].
     partner_m: Option<Vec2>,
     heartbeat: Heartbeat,
+    /// SemGraph-LLM's UAV: the object-graph nodes it has broadcast.
+    graph: GraphBroadcast,
     /// The operator's redirect target, while one is in force.
     redirect: Option<Vec2>,
     /// The blind UAV's roles (only a UAV that starts blind has them).
@@ -119,6 +122,7 @@ impl Agent {
             leads: LeadQueue::default(),
             partner_m: None,
             heartbeat: Heartbeat::default(),
+            graph: GraphBroadcast::default(),
             redirect: None,
             blind: (role == Role::Triage).then(BlindUav::default),
             canopy: (setup.is_uav() && setup.law.inputs.canopy).then(CanopyGauge::default),
@@ -155,7 +159,7 @@ impl Agent {
         }
         for m in tick.messages {
             if let Some(heard) = comms::hear(m, &me, &parts.law) {
-                parts.deliver(heard, me.t_s, belief);
+                parts.deliver(heard, &me, belief);
             }
         }
         // The baselines have no turn loop (paper, Sec. "Comparison Methods": "the
@@ -199,7 +203,8 @@ impl Parts {
     }
 
     /// Routes one delivered message to the state that owns it.
-    fn deliver(&mut self, heard: Heard, t_s: f32, belief: &mut Belief) {
+    fn deliver(&mut self, heard: Heard, me: &Me<'_>, belief: &mut Belief) {
+        let t_s = me.t_s;
         match heard {
             Heard::Operator(m) => self.turns.hear_operator(m),
             Heard::PartnerAt(p) => self.partner_m = Some(p),
@@ -224,6 +229,16 @@ impl Parts {
                 }
             }
             Heard::Guide(waypoints) => self.pilot.guide(waypoints),
+            Heard::Claim(p) => self.sweeper.frontier.hear_claim(p, t_s),
+            Heard::Graph(nodes) => {
+                // SemGraph-LLM: the grown graph is ranked against the mission text again.
+                let tour = &mut self.sweeper.tour;
+                if tour.add(nodes) {
+                    let brief = &me.setup.brief;
+                    let order = (self.turns).rank_nodes(&brief.text, me.goal_noun(), tour.nodes());
+                    tour.set_order(order);
+                }
+            }
         }
     }
 
@@ -275,6 +290,9 @@ impl Parts {
         let mut target_m = intent.target_m.unwrap_or(me.at_m);
         if me.is_uav() && role == Role::Searcher {
             self.leads.broadcast(me, belief, said);
+        }
+        if me.is_uav() && me.setup.method == Method::SemGraph {
+            self.graph.step(me, belief, said);
         }
         if let Some(b) = self.blind.as_mut().filter(|_| !self.reflex.busy()) {
             let inputs = BlindInputs {

@@ -10,28 +10,104 @@ use crate::protocol::Sender;
 use crate::scale_law::{MissionBrief, ScaleLaw};
 
 /// Which method runs the idle agent's waypoint choice (paper, Sec. "Comparison Methods").
+///
+/// Every baseline runs inside the same stack with only the idle chooser swapped: it keeps
+/// the detector, verifier, ray belief, lead investigation, arrival gate, committed hold and
+/// the [CONVERGE]/[NOT FOUND] protocol, and gets no turn loop, role switch, aerial triage,
+/// cue prior or salience ordering. Its bolt-on convergence rule is
+/// [`Method::bolt_on_convergence`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
+    // The discriminants are fixed: the mission mixes `method as u8` into each episode's
+    // seed, so a new method takes the next number and the others' episodes stay as they
+    // were. Table order is `Method::ALL`'s.
     /// The full framework.
-    Heroic,
+    Heroic = 0,
     /// A fixed boustrophedon at spacing s (the UAV's in reverse order).
-    Lawnmower,
+    Lawnmower = 1,
     /// Area-uniform random goals.
-    Random,
+    Random = 2,
+    /// VLFM (Yokoyama et al. 2024): the frontiers of [`Method::Frontier`] ranked by a value
+    /// map, goal-class detection mass near each frontier plus a class-affinity table over
+    /// the detected context objects (`assets/vlfm_affinity.toml`, a disclosed and
+    /// deliberately generous proxy for the image-text similarity).
+    Vlfm = 3,
+    /// Frontier exploration (Yamauchi 1997): each robot's own explored grid, frontiers
+    /// thinned, utility = information gain - travel cost - teammate-claim penalty; the
+    /// robots tell each other the frontier they chose ([CLAIM]).
+    Frontier = 4,
+    /// SemGraph-LLM (Cladera et al. 2025): fixed roles. The UAV flies one coverage survey
+    /// at spacing s, broadcasting the objects it detects as a shared object graph
+    /// ([GRAPH]), then shadows the UGV; the UGV has the planner rank the graph's nodes
+    /// against the mission text, visits them in order, then explores frontiers.
+    #[serde(rename = "semgraph")]
+    SemGraph = 5,
 }
 
+/// The bolt-on convergence rule every baseline shares (paper, Sec. "Comparison Methods":
+/// "The co-arrival criterion required a bolt-on convergence rule for every baseline").
+const BOLT_ON_CONVERGENCE: &str = "after its own arrival-gate pass a robot holds the site and \
+sends [CONVERGE]; the partner drops its waypoint chooser and drives to the site, and the \
+holder declares once the partner is on station. Co-arrival needs both robots within their \
+arrival radii at once, and the published method has no rendezvous of its own.";
+
 impl Method {
-    /// Every method.
-    pub const ALL: [Method; 3] = [Method::Heroic, Method::Lawnmower, Method::Random];
+    /// Every method, in the paper's table order (the CLI's `--method`, the console's
+    /// method picker).
+    pub const ALL: [Method; 6] = [
+        Method::Heroic,
+        Method::Vlfm,
+        Method::Frontier,
+        Method::Lawnmower,
+        Method::Random,
+        Method::SemGraph,
+    ];
+
+    /// The methods of the paper's Lite table (SemGraph-LLM is only in the full-stack
+    /// table).
+    pub const PAPER_LITE: [Method; 5] = [
+        Method::Heroic,
+        Method::Vlfm,
+        Method::Frontier,
+        Method::Lawnmower,
+        Method::Random,
+    ];
 
     /// The name on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Method::Heroic => "heroic",
+            Method::Vlfm => "vlfm",
+            Method::Frontier => "frontier",
             Method::Lawnmower => "lawnmower",
             Method::Random => "random",
+            Method::SemGraph => "semgraph",
         }
+    }
+
+    /// The name in the paper's tables.
+    pub fn paper_name(self) -> &'static str {
+        match self {
+            Method::Heroic => "HEROIC",
+            Method::Vlfm => "VLFM",
+            Method::Frontier => "Frontier",
+            Method::Lawnmower => "Lawnmower",
+            Method::Random => "Random walk",
+            Method::SemGraph => "SemGraph-LLM",
+        }
+    }
+
+    /// Whether the method's idle robots explore frontiers (and so send and heed
+    /// [CLAIM]s): frontier and VLFM, and SemGraph-LLM's UGV once its graph is visited.
+    pub fn explores_frontiers(self) -> bool {
+        matches!(self, Method::Frontier | Method::Vlfm | Method::SemGraph)
+    }
+
+    /// The baseline's bolt-on convergence rule, disclosed (none for HEROIC, whose
+    /// co-arrival is its own: roles, escort and the committed hold).
+    pub fn bolt_on_convergence(self) -> Option<&'static str> {
+        (self != Method::Heroic).then_some(BOLT_ON_CONVERGENCE)
     }
 }
 

@@ -307,3 +307,121 @@ fn the_ground_sweep_is_spaced_at_s() {
     let sweeper = reflex::sweep::Sweeper::new(&setup, Role::Ground);
     assert_eq!(sweeper.point_count(), points.len());
 }
+
+/// `method`'s agent on a 40 m disk round the origin, for `brief`.
+fn agent_of(method: Method, robot: Sender, brief: &str) -> Agent {
+    Agent::new(AgentSetup {
+        method,
+        ..setup(robot, brief)
+    })
+}
+
+/// Marks the belief's cells within `half_m` of the origin (a square) observed.
+fn observe_square(a: &mut Agent, half_m: f32) {
+    let g = &mut a.belief.grid;
+    for k in 0..g.side() * g.side() {
+        if g.inside()[k] && g.cell_centre(k).abs().max_element() < half_m {
+            g.set_observed(k);
+        }
+    }
+}
+
+fn sent(act: &Act, tag: Tag) -> bool {
+    act.outbox.iter().any(|m| m.tag == Some(tag))
+}
+
+/// SemGraph-LLM's UGV ranks the UAV's graph against the mission (the goal class first,
+/// then the container the brief names; a rock it leaves out), visits the nodes in that
+/// order, then explores its own frontiers, claiming them.
+#[test]
+fn semgraph_visits_the_ranked_graph_nodes_then_explores_frontiers() {
+    use crate::protocol::{graph_body, GraphNode};
+    let brief = "Find the person trapped in the collapsed house.";
+    let mut ugv = agent_of(Method::SemGraph, Sender::Ugv, brief);
+    observe_square(&mut ugv, 8.0);
+    let node = |label: &str, x: f32, y: f32| GraphNode {
+        label: label.into(),
+        position_m: Vec2::new(x, y),
+    };
+    let nodes = [
+        node("rock", 20.0, 20.0),
+        node("collapsed house", -20.0, 10.0),
+        node("person", 15.0, -20.0),
+    ];
+    let graph = Message::new(
+        Sender::Uav,
+        Tag::Graph,
+        Some(nodes[0].position_m),
+        graph_body(&nodes),
+    );
+    tick_at(&mut ugv, 0.0, Vec3::ZERO, &[graph]);
+    assert_eq!(ugv.goal_m(), Some(Vec2::new(15.0, -20.0)));
+    tick_at(&mut ugv, 1.0, Vec3::new(15.0, -19.0, 0.0), &[]);
+    assert_eq!(ugv.goal_m(), Some(Vec2::new(-20.0, 10.0)));
+    let act = tick_at(&mut ugv, 2.0, Vec3::new(-19.0, 10.0, 0.0), &[]);
+    let frontier = ugv.goal_m().unwrap();
+    assert!(frontier.abs().max_element() < 10.0, "{frontier}");
+    assert!(frontier.distance(Vec2::new(20.0, 20.0)) > 10.0);
+    assert!(sent(&act, Tag::Claim));
+}
+
+/// HEROIC neither sends the baselines' tags nor acts on them: with a partner's [CLAIM]
+/// and [GRAPH] heard, both robots do exactly what they do without.
+#[test]
+fn heroic_neither_sends_nor_heeds_claim_or_graph() {
+    use crate::protocol::{graph_body, GraphNode};
+    for (robot, brief) in [
+        (Sender::Ugv, "Find the church."),
+        (Sender::Uav, "Find the church."),
+        (
+            Sender::Ugv,
+            "Find the person trapped in the collapsed house.",
+        ),
+    ] {
+        let partner = if robot == Sender::Uav {
+            Sender::Ugv
+        } else {
+            Sender::Uav
+        };
+        let mut quiet = agent(robot, brief);
+        let mut told = agent(robot, brief);
+        observe_square(&mut quiet, 8.0);
+        observe_square(&mut told, 8.0);
+        let near = Vec2::new(-6.0, 4.0);
+        let node = GraphNode {
+            label: "church".into(),
+            position_m: near,
+        };
+        let heard = [
+            Message::new(partner, Tag::Claim, Some(near), "exploring frontier"),
+            Message::new(partner, Tag::Graph, Some(near), graph_body(&[node])),
+        ];
+        for t in 0..40 {
+            let p = Vec3::new(t as f32 * 0.5, 0.0, 0.0);
+            let a = tick_at(&mut quiet, t as f32, p, &[]);
+            let b = tick_at(&mut told, t as f32, p, if t == 1 { &heard } else { &[] });
+            assert_eq!(a.command, b.command, "{robot} at {t}");
+            assert_eq!(a.outbox, b.outbox, "{robot} at {t}");
+            assert!(!sent(&b, Tag::Claim) && !sent(&b, Tag::Graph));
+        }
+    }
+}
+
+/// A frontier UGV heeds its partner's [CLAIM]: told the partner makes for the frontier it
+/// would have chosen, it makes for another.
+#[test]
+fn a_frontier_robot_leaves_the_claimed_frontier_to_its_partner() {
+    let brief = "Find the church.";
+    let at = Vec3::new(-2.0, 0.0, 0.0);
+    let mut free = agent_of(Method::Frontier, Sender::Ugv, brief);
+    observe_square(&mut free, 8.0);
+    let act = tick_at(&mut free, 0.0, at, &[]);
+    let first = free.goal_m().unwrap();
+    assert!(sent(&act, Tag::Claim));
+    let mut told = agent_of(Method::Frontier, Sender::Ugv, brief);
+    observe_square(&mut told, 8.0);
+    let claim = Message::new(Sender::Uav, Tag::Claim, Some(first), "exploring frontier");
+    tick_at(&mut told, 0.0, at, &[claim]);
+    let second = told.goal_m().unwrap();
+    assert!(second.distance(first) > 8.0, "{first} then {second}");
+}

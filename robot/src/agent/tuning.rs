@@ -270,3 +270,16 @@ pub const VLFM_DETECTION_WEIGHT: f32 = 2.0;
 /// Weight of the affinity term (the best affine context object near the frontier, its
 /// affinity 0-1 fading with distance), unitless; see [`VLFM_DETECTION_WEIGHT`].
 pub const VLFM_AFFINITY_WEIGHT: f32 = 2.0;
+/// SemGraph-LLM's UAV broadcasts new graph nodes every this long, seconds.
+pub const GRAPH_PERIOD_S: f32 = 4.0;
+/// ... at most this many to a [GRAPH] message.
+pub const GRAPH_NODES_PER_MESSAGE: usize = 4;
+/// ... context objects the detector reported at least this often (one box is often a
+/// phantom).
+pub const GRAPH_MIN_SIGHTINGS: u32 = 2;
+/// A graph node within this of one already in the graph, with the same label, is the same
+/// node, metres (the context tracker's own merge distance).
+pub const GRAPH_SAME_NODE_M: f32 = 5.0;
+/// The UGV has visited a graph node once within this of it, metres (the route ends 4.5 m
+/// short of a goal inside a structure; the parked-short rule skips the rest).
+pub const GRAPH_NODE_VISITED_M: f32 = 4.0;

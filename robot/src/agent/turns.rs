@@ -11,7 +11,7 @@ use super::tuning::TURN_PERIOD_S;
 use super::{AgentEvent, Planner, PlannerContext, Tool};
 use crate::belief::ContextObject;
 use crate::paper;
-use crate::protocol::Message;
+use crate::protocol::{GraphNode, Message};
 
 /// The planner and its turns.
 pub(crate) struct TurnLoop {
@@ -48,6 +48,17 @@ impl TurnLoop {
     /// Operator messages waiting for the next turn.
     pub fn operator_pending(&self) -> usize {
         self.pending_operator.len()
+    }
+
+    /// SemGraph-LLM's query to the planner (outside the turn loop, which the baselines do
+    /// not get): the object graph's `nodes` ranked against the `mission` text.
+    pub fn rank_nodes(
+        &mut self,
+        mission: &str,
+        goal_class: &str,
+        nodes: &[GraphNode],
+    ) -> Vec<usize> {
+        self.planner.rank_nodes(mission, goal_class, nodes)
     }
 
     /// Operator text for the next turn.

@@ -27,7 +27,8 @@ pub struct MissionBench {
     /// Simulated seconds of the full-mode mission per tier (0 skips full mode).
     #[arg(long, default_value = "120")]
     pub full_s: f32,
-    /// Also run the paper's Lite table workload (its three tiers x every method).
+    /// Also run the Lite table's digest workload (its three tiers x HEROIC, lawnmower,
+    /// random).
     #[arg(long)]
     pub table: bool,
     /// Run only the Lite table workload (no per-tier section, no GPU).
@@ -143,7 +144,9 @@ fn tier_row(args: &MissionBench, tier: Tier, gpu: Option<&Gpu>, workers: usize) 
 }
 
 /// Runs and prints the paper's Lite table workload: its three shared tiers (all six with
-/// `--all-tiers`) x every method, `--lite-seeds` paired episodes per cell, and the time 300
+/// `--all-tiers`) x HEROIC, lawnmower and random ([`LiteTable::paper`]: the digest
+/// workload, kept as it was when the other baselines came), `--lite-seeds` paired episodes
+/// per cell, and the time 300
 /// per cell (4,500 in all) would take at that rate ([`LiteTable`]). With `--digest`, also
 /// one hash of every episode's event log.
 fn lite_table(args: &MissionBench, workers: usize) -> Result<()> {

@@ -214,6 +214,7 @@ impl Reflex {
             cue_prior: idle.cue_prior,
             escort_m: idle.escort_m,
             parked_short: cx.parked_short,
+            partner_m: cx.partner_m,
         };
         let target = idle
             .sweeper

@@ -2,12 +2,17 @@
 //! Policy" and "Comparison Methods"). The operator's redirect first, then the blind UAV's
 //! escort point, then the method's chooser: the HEROIC UGV's value-ordered sweep points,
 //! the boustrophedon lanes (the UAV's, and the lawnmower baseline's) with the nu-lowering
-//! rule after an empty lap, or the random baseline's goals. A point the robot gets no
-//! closer to for [`SWEEP_PATIENCE_S`] is given up.
+//! rule after an empty lap, the random baseline's goals, the frontier baselines'
+//! frontiers ([`crate::agent::explore`]; the lanes where a robot has no frontier), or
+//! SemGraph-LLM's survey and shadow (UAV) and graph tour then frontiers (UGV). A point the
+//! robot gets no closer to for [`SWEEP_PATIENCE_S`] is given up.
 
 use glam::Vec2;
 
 use super::sweep_points;
+use crate::agent::blind::standoff_point;
+use crate::agent::explore::semgraph::GraphTour;
+use crate::agent::explore::FrontierChooser;
 use crate::agent::io::Said;
 use crate::agent::me::Me;
 use crate::agent::tuning::{
@@ -39,6 +44,8 @@ pub(crate) struct SweepInputs<'a> {
     pub escort_m: Option<Vec2>,
     /// The UGV's last route ended short of its goal.
     pub parked_short: bool,
+    /// The partner's last [POSITION] (SemGraph-LLM's UAV shadows the UGV).
+    pub partner_m: Option<Vec2>,
 }
 
 /// The sweep's state.
@@ -59,6 +66,10 @@ pub(crate) struct Sweeper {
     progress: Option<SweepProgress>,
     /// The random baseline's stream.
     rng: Rng,
+    /// The frontier baselines' chooser.
+    pub frontier: FrontierChooser,
+    /// SemGraph-LLM's graph tour (the UGV's).
+    pub tour: GraphTour,
 }
 
 impl Sweeper {
@@ -85,6 +96,8 @@ impl Sweeper {
             goal: None,
             progress: None,
             rng: Rng::new(setup.seed, &format!("agent/{}", setup.robot.name())),
+            frontier: FrontierChooser::new(setup),
+            tour: GraphTour::default(),
         }
     }
 
@@ -143,8 +156,62 @@ impl Sweeper {
             Method::Heroic if !me.is_uav() => {
                 self.value_ordered_goal(me, stale || parked_short, inputs, law, said)
             }
-            _ => self.lawn_goal(me, stale || parked_short, law, said),
+            Method::Frontier | Method::Vlfm => {
+                self.frontier_goal(me, stale || parked_short, inputs, law, said)
+            }
+            Method::SemGraph => self.semgraph_goal(me, stale || parked_short, inputs, law, said),
+            Method::Heroic | Method::Lawnmower => {
+                self.lawn_goal(me, stale || parked_short, law, said)
+            }
         }
+    }
+
+    /// The frontier baselines' goal: the chosen frontier, else (nothing observed yet, as
+    /// for a UAV too high to see the ground within its sensing radius, or everything) the
+    /// boustrophedon lanes at s. `skip` gives the current goal up.
+    fn frontier_goal(
+        &mut self,
+        me: &Me<'_>,
+        skip: bool,
+        inputs: &SweepInputs<'_>,
+        law: &mut ScaleLaw,
+        said: &mut Said,
+    ) -> Vec2 {
+        match self.frontier.next(me, law, inputs.belief, skip, said) {
+            Some(p) => {
+                self.goal = Some(p);
+                p
+            }
+            None => self.lawn_goal(me, skip, law, said),
+        }
+    }
+
+    /// SemGraph-LLM's fixed roles: the UAV flies its one coverage survey (the lanes at s),
+    /// then shadows the UGV at the escort standoff; the UGV visits the graph's nodes in the
+    /// planner's order, then explores frontiers. `skip` gives the current goal up.
+    fn semgraph_goal(
+        &mut self,
+        me: &Me<'_>,
+        skip: bool,
+        inputs: &SweepInputs<'_>,
+        law: &mut ScaleLaw,
+        said: &mut Said,
+    ) -> Vec2 {
+        if me.is_uav() {
+            if self.survey_done() {
+                self.goal = None;
+                return inputs
+                    .partner_m
+                    .map_or(me.at_m, |p| standoff_point(me.at_m, p));
+            }
+            return self.lawn_goal(me, skip, law, said);
+        }
+        let skip_node = skip && self.goal.is_some() && self.goal == self.tour.current_m();
+        if let Some(p) = self.tour.next(me.at_m, skip_node) {
+            self.goal = Some(p);
+            return p;
+        }
+        self.frontier_goal(me, skip && !skip_node, inputs, law, said)
     }
 
     /// Whether the current sweep goal has outlasted [`SWEEP_PATIENCE_S`] without the robot

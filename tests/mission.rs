@@ -296,3 +296,50 @@ fn the_teams_claim_is_scored_from_the_log() {
         "no [MISSION COMPLETE] on these seeds: pick others"
     );
 }
+
+/// The tags each method's robots sent in a lite mission of `budget_s` on `tier`, seed 3,
+/// and whether the mission ran to its outcome.
+fn tags_sent(
+    tier: Tier,
+    method: Method,
+    budget_s: f32,
+) -> (Vec<heroic_engine::protocol::Tag>, bool) {
+    let config = MissionConfig {
+        method,
+        budget_s,
+        ..MissionConfig::default()
+    };
+    let mut m = Mission::new(Scene::generate(tier, 3).unwrap(), config, Mode::Lite, None).unwrap();
+    let (_, events) = m.run().unwrap();
+    let tags = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Message { tag: Some(t), .. } => Some(*t),
+            _ => None,
+        })
+        .collect();
+    (tags, m.done() && m.outcome().is_some())
+}
+
+/// The new baselines run to an outcome on the three Lite tiers; the frontier methods
+/// [CLAIM] their frontiers, SemGraph-LLM's UAV sends its object graph, and HEROIC sends
+/// neither tag (nor do the methods that have no use for it).
+#[test]
+fn the_baselines_run_to_an_outcome_and_only_they_send_claim_and_graph() {
+    use heroic_engine::protocol::Tag;
+    for tier in [Tier::Standard, Tier::Forest, Tier::Disaster] {
+        for method in Method::ALL {
+            let (tags, done) = tags_sent(tier, method, 120.0);
+            assert!(done, "{tier} {method}: no outcome");
+            let claims = tags.contains(&Tag::Claim);
+            let graph = tags.contains(&Tag::Graph);
+            match method {
+                Method::Heroic | Method::Lawnmower | Method::Random => {
+                    assert!(!claims && !graph, "{tier} {method}: {tags:?}");
+                }
+                Method::Frontier | Method::Vlfm => assert!(claims && !graph, "{tier} {method}"),
+                Method::SemGraph => assert!(graph, "{tier} {method}"),
+            }
+        }
+    }
+}

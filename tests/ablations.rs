@@ -27,7 +27,10 @@ fn run(tier: Tier, seed: u64, method: Method, ablations: Ablations) -> (Mission,
 fn an_inert_ablation_changes_no_event() {
     for seed in [0, 3] {
         let (m, full) = run(Tier::Standard, seed, Method::Heroic, Ablations::NONE);
-        assert!(!m.agents()[0].law().blind, "seed {seed}: pick a seeing brief");
+        assert!(
+            !m.agents()[0].law().blind,
+            "seed {seed}: pick a seeing brief"
+        );
         let no_switch = Ablations::one(Ablation::NoAirRoleSwitch);
         let (_, ablated) = run(Tier::Standard, seed, Method::Heroic, no_switch);
         assert_eq!(log_hash(&full), log_hash(&ablated), "seed {seed}");
@@ -60,11 +63,12 @@ fn without_the_commit_gate_arrival_alone_commits() {
         .iter()
         .filter_map(|e| match e {
             Event::Agent {
-                decision: AgentEvent::Gate {
-                    passed: true,
-                    reason,
-                    ..
-                },
+                decision:
+                    AgentEvent::Gate {
+                        passed: true,
+                        reason,
+                        ..
+                    },
                 ..
             } => Some(reason.as_str()),
             _ => None,
@@ -87,10 +91,16 @@ fn without_scale_altitude_the_uav_flies_at_the_range_limit() {
     let at_r_max = Ablations::one(Ablation::NoScaleAltitude);
     let ablated = Mission::on_site(site, config(at_r_max), Mode::Lite, None).unwrap();
     let (a, b) = (paper.agents()[0].law(), ablated.agents()[0].law());
-    assert_eq!(b.altitude_m, b.r_max_m.clamp(6.0, 25.0).max(b.lowest_safe_altitude_m));
+    assert_eq!(
+        b.altitude_m,
+        b.r_max_m.clamp(6.0, 25.0).max(b.lowest_safe_altitude_m)
+    );
     assert!(b.altitude_m >= a.altitude_m);
     let climbed_m = ablated.uav().position_m.z - paper.uav().position_m.z;
-    assert!((climbed_m - (b.altitude_m - a.altitude_m)).abs() < 1e-3, "{climbed_m}");
+    assert!(
+        (climbed_m - (b.altitude_m - a.altitude_m)).abs() < 1e-3,
+        "{climbed_m}"
+    );
 }
 
 /// Ablations are HEROIC's: a baseline with one is refused, with a message naming why.

@@ -287,7 +287,10 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
     assert!(va["outcome"]["success"].is_boolean());
     assert_eq!(va["outcome"]["format_version"], 3);
     let cause = &va["outcome"]["failure_cause"];
-    assert!(cause.is_null() == va["outcome"]["success"].as_bool().unwrap(), "{cause}");
+    assert!(
+        cause.is_null() == va["outcome"]["success"].as_bool().unwrap(),
+        "{cause}"
+    );
     for flag in ["declared", "identified"] {
         assert!(
             va["outcome"][flag].is_boolean(),

@@ -254,7 +254,8 @@ fn merge(args: &MergeArgs) -> Result<()> {
     tiers.sort();
     tiers.dedup();
     let mut conditions: Vec<Condition> = records.iter().map(|r| r.key().condition).collect();
-    conditions.sort_by_key(|c| (c.ablation.is_some(), *c));
+    let table_order = |m: Method| Method::ALL.iter().position(|x| *x == m);
+    conditions.sort_by_key(|c| (c.ablation.is_some(), table_order(c.method), c.ablation));
     conditions.dedup();
     let full = records.iter().any(|r| r.mode == "full");
     let command = std::env::args().collect::<Vec<_>>().join(" ");

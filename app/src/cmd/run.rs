@@ -28,7 +28,7 @@ pub struct RunArgs {
     /// Lite mode: the analytic detector, no rendering.
     #[arg(long)]
     pub lite: bool,
-    /// Method: heroic, lawnmower, random.
+    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph.
     #[arg(long, value_parser = parse_method, default_value = "heroic")]
     pub method: Method,
     /// A HEROIC ablation (may repeat): no_commit_gate, no_ray_belief, no_scale_altitude,

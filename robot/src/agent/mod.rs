@@ -6,7 +6,8 @@
 //!
 //! 1. the observation into the [`Belief`];
 //! 2. delivered messages ([`comms`]) to the state that owns them;
-//! 3. a planner turn ([`turns`]), unless the reflex holds a motion target;
+//! 3. a planner turn ([`turns`]), unless the reflex holds a motion target (HEROIC only:
+//!    the baselines have no turn loop);
 //! 4. the reflex ([`reflex`]): sweep, investigate (the arrival [`reflex::gate`]) or hold
 //!    (the [`reflex::veto`]es);
 //! 5. the UAV searcher's [LEAD]s ([`leads`]) and the blind UAV's roles ([`blind`]);
@@ -20,6 +21,7 @@ mod blind;
 mod canopy;
 mod comms;
 pub mod cue_prior;
+pub mod explore;
 pub mod io;
 mod leads;
 mod me;
@@ -38,7 +40,7 @@ use glam::Vec2;
 
 pub use io::{Act, AgentEvent, Command, RobotState, Tick};
 pub use motion::route;
-pub use planner::{Planner, PlannerContext, ScriptedPlanner, Tool};
+pub use planner::{rank_by_word_overlap, Planner, PlannerContext, ScriptedPlanner, Tool};
 pub use setup::{Ablation, Ablations, AgentSetup, Method, Role};
 pub use status::AgentStatus;
 pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
@@ -46,6 +48,7 @@ pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
 use self::blind::{BlindInputs, BlindUav};
 use self::canopy::CanopyGauge;
 use self::comms::{Heard, Heartbeat};
+use self::explore::semgraph::GraphBroadcast;
 use self::io::Said;
 use self::leads::LeadQueue;
 use self::me::Me;
@@ -79,6 +82,8 @@ struct Parts {
     /// The partner's last [POSITION].
     partner_m: Option<Vec2>,
     heartbeat: Heartbeat,
+    /// SemGraph-LLM's UAV: the object-graph nodes it has broadcast.
+    graph: GraphBroadcast,
     /// The operator's redirect target, while one is in force.
     redirect: Option<Vec2>,
     /// The blind UAV's roles (only a UAV that starts blind has them).
@@ -96,7 +101,12 @@ impl Agent {
 
     /// An agent with a given planner.
     pub fn with_planner(setup: AgentSetup, planner: Box<dyn Planner>) -> Self {
-        let cue_prior = planner.cue_prior(&setup.brief);
+        // The cue prior is HEROIC's alone (paper, Sec. "Comparison Methods").
+        let cue_prior = if setup.method == Method::Heroic {
+            planner.cue_prior(&setup.brief)
+        } else {
+            Vec::new()
+        };
         let role = setup.initial_role();
         let mut belief = Belief::new(setup.disk_centre_m, setup.disk_radius_m);
         // A searcher UAV stays one (only the blind roles change, between themselves) and
@@ -115,6 +125,7 @@ impl Agent {
             leads: LeadQueue::default(),
             partner_m: None,
             heartbeat: Heartbeat::default(),
+            graph: GraphBroadcast::default(),
             redirect: None,
             blind: (role == Role::Triage).then(BlindUav::default),
             canopy: (setup.is_uav() && setup.law.inputs.canopy).then(CanopyGauge::default),
@@ -151,14 +162,18 @@ impl Agent {
         }
         for m in tick.messages {
             if let Some(heard) = comms::hear(m, &me, &parts.law) {
-                parts.deliver(heard, me.t_s, belief);
+                parts.deliver(heard, &me, belief);
             }
         }
-        let locked = parts.reflex.busy();
-        let context = belief.context.objects();
-        parts
-            .turns
-            .take(&me, locked, context, &mut parts.redirect, &mut said);
+        // The baselines have no turn loop (paper, Sec. "Comparison Methods": "the
+        // published methods have none").
+        if me.heroic() {
+            let locked = parts.reflex.busy();
+            let context = belief.context.objects();
+            parts
+                .turns
+                .take(&me, locked, context, &mut parts.redirect, &mut said);
+        }
         let intent = parts.reflex_step(&me, tick.verdict, belief, &mut said);
         let target_m = parts.team_roles(&me, role, intent, belief, &mut said);
         if let Some(beat) = parts.heartbeat.beat(&me, parts.reflex.state_name()) {
@@ -191,7 +206,8 @@ impl Parts {
     }
 
     /// Routes one delivered message to the state that owns it.
-    fn deliver(&mut self, heard: Heard, t_s: f32, belief: &mut Belief) {
+    fn deliver(&mut self, heard: Heard, me: &Me<'_>, belief: &mut Belief) {
+        let t_s = me.t_s;
         match heard {
             Heard::Operator(m) => self.turns.hear_operator(m),
             Heard::PartnerAt(p) => self.partner_m = Some(p),
@@ -216,6 +232,16 @@ impl Parts {
                 }
             }
             Heard::Guide(waypoints) => self.pilot.guide(waypoints),
+            Heard::Claim(p) => self.sweeper.frontier.hear_claim(p, t_s),
+            Heard::Graph(nodes) => {
+                // SemGraph-LLM: the grown graph is ranked against the mission text again.
+                let tour = &mut self.sweeper.tour;
+                if tour.add(nodes) {
+                    let brief = &me.setup.brief;
+                    let order = (self.turns).rank_nodes(&brief.text, me.goal_noun(), tour.nodes());
+                    tour.set_order(order);
+                }
+            }
         }
     }
 
@@ -267,6 +293,9 @@ impl Parts {
         let mut target_m = intent.target_m.unwrap_or(me.at_m);
         if me.is_uav() && role == Role::Searcher {
             self.leads.broadcast(me, belief, said);
+        }
+        if me.is_uav() && me.setup.method == Method::SemGraph {
+            self.graph.step(me, belief, said);
         }
         if let Some(b) = self.blind.as_mut().filter(|_| !self.reflex.busy()) {
             let inputs = BlindInputs {

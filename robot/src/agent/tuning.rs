@@ -219,3 +219,67 @@ pub const TRAPPED_WAIT_S: f32 = 60.0;
 
 /// Planner turn period, simulated seconds.
 pub const TURN_PERIOD_S: f32 = 5.0;
+
+// --- The baselines' idle choosers ------------------------------------------------------------
+
+/// Frontier detection reads the observed grid in square blocks this wide, metres: a lite
+/// depth image's 12 x 9 samples land 3-5 m apart on the ground under a UAV at 25-30 m, so
+/// the observed cells are a speckle that 4 m blocks join into one explored region.
+pub const FRONTIER_BLOCK_M: f32 = 4.0;
+/// An unexplored block with at least this many explored of its eight neighbours counts as
+/// explored: a hole between depth samples is not a frontier (a convex region's outer rim
+/// has at most five explored neighbours, so no true rim block is filled).
+pub const FRONTIER_HOLE_FILL_NEIGHBOURS: usize = 6;
+/// Frontier clusters smaller than this many blocks are dropped (Yamauchi's minimum
+/// frontier size: a speck of unexplored ground is not worth a trip).
+pub const FRONTIER_MIN_CLUSTER_BLOCKS: usize = 2;
+/// A frontier's information gain counts the unexplored ground within the robot's sensing
+/// radius of it, but no farther than this, metres (the UAV's d(a) reaches across a
+/// standard disk, where every frontier would gain the same).
+pub const FRONTIER_GAIN_RADIUS_MAX_M: f32 = 30.0;
+/// Weight of the information gain (the unexplored share of the gain disk, 0-1), unitless.
+pub const FRONTIER_GAIN_WEIGHT: f32 = 1.0;
+/// Travel cost lambda, per metre: a frontier 100 m farther must promise a whole gain disk
+/// more unexplored ground.
+pub const FRONTIER_TRAVEL_COST_PER_M: f32 = 0.01;
+/// The teammate-claim penalty at the partner's claimed frontier, fading to nothing at
+/// [`FRONTIER_CLAIM_RADIUS_M`], unitless: half a gain disk, so the robots split up unless
+/// the claimed region is much the better.
+pub const FRONTIER_CLAIM_PENALTY: f32 = 0.5;
+/// See [`FRONTIER_CLAIM_PENALTY`], metres: a UGV's sensing diameter.
+pub const FRONTIER_CLAIM_RADIUS_M: f32 = 20.0;
+/// A partner's [CLAIM] is heeded this long after it was heard, seconds (a claim is sent
+/// each time the partner picks a new frontier).
+pub const FRONTIER_CLAIM_TTL_S: f32 = 60.0;
+/// A frontier goal is chosen again after this long even while it is still a frontier,
+/// seconds: what the robot saw on the way may have opened a better one.
+pub const FRONTIER_REPLAN_S: f32 = 10.0;
+/// Frontiers within this of a frontier goal given up (never neared, parked short, or
+/// reached while it stayed a frontier) are not chosen again, metres.
+pub const FRONTIER_GIVEN_UP_M: f32 = 6.0;
+/// VLFM's value map: goal-class detection mass (the posterior lifted above the prior by
+/// goal rays, summed over the cells) and context objects count within this of a frontier,
+/// metres.
+pub const VLFM_VALUE_RADIUS_M: f32 = 12.0;
+/// Detection mass at which the value map's detection term saturates (about ten cells at
+/// the ridge cap), cells.
+pub const VLFM_MASS_FULL: f32 = 3.0;
+/// Weight of the saturated detection term, unitless: twice a gain disk, so goal evidence
+/// outranks unexplored ground.
+pub const VLFM_DETECTION_WEIGHT: f32 = 2.0;
+/// Weight of the affinity term (the best affine context object near the frontier, its
+/// affinity 0-1 fading with distance), unitless; see [`VLFM_DETECTION_WEIGHT`].
+pub const VLFM_AFFINITY_WEIGHT: f32 = 2.0;
+/// SemGraph-LLM's UAV broadcasts new graph nodes every this long, seconds.
+pub const GRAPH_PERIOD_S: f32 = 4.0;
+/// ... at most this many to a [GRAPH] message.
+pub const GRAPH_NODES_PER_MESSAGE: usize = 4;
+/// ... context objects the detector reported at least this often (one box is often a
+/// phantom).
+pub const GRAPH_MIN_SIGHTINGS: u32 = 2;
+/// A graph node within this of one already in the graph, with the same label, is the same
+/// node, metres (the context tracker's own merge distance).
+pub const GRAPH_SAME_NODE_M: f32 = 5.0;
+/// The UGV has visited a graph node once within this of it, metres (the route ends 4.5 m
+/// short of a goal inside a structure; the parked-short rule skips the rest).
+pub const GRAPH_NODE_VISITED_M: f32 = 4.0;

@@ -39,7 +39,10 @@ fn time(conditions: Vec<Condition>, seeds: u64, threads: usize) -> Result<(f64, 
     let records = Mutex::new(Vec::<EpisodeRecord>::new());
     let clock = Instant::now();
     run_plan(&plan, &pending, threads, None, &|r| {
-        records.lock().unwrap_or_else(PoisonError::into_inner).push(r);
+        records
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .push(r);
         Ok(())
     })?;
     let records = records.into_inner().unwrap_or_else(PoisonError::into_inner);
@@ -55,10 +58,16 @@ pub fn run(args: &EvalBench) -> Result<()> {
     if threads == 0 || args.seeds == 0 {
         bail!("--threads and --seeds must be at least 1");
     }
-    let methods: Vec<Condition> = Method::PAPER_LITE.into_iter().map(Condition::method).collect();
+    let methods: Vec<Condition> = Method::PAPER_LITE
+        .into_iter()
+        .map(Condition::method)
+        .collect();
     let ablations: Vec<Condition> = Ablation::ALL.into_iter().map(Condition::ablated).collect();
     println!("the paper's Lite workloads, {} seeds a tier, on {threads} thread(s) (goal: 60 s each at 300 seeds on 2 cores)", args.seeds);
-    println!("{:<44} | {:>8} | {:>8} | {:>8} | digest", "workload", "episodes", "wall s", "eps/s");
+    println!(
+        "{:<44} | {:>8} | {:>8} | {:>8} | digest",
+        "workload", "episodes", "wall s", "eps/s"
+    );
     for (name, conditions) in [
         ("methods: 3 tiers x 5 methods", methods),
         ("ablation block: 3 tiers x 4 ablations", ablations),

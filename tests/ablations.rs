@@ -78,28 +78,50 @@ fn without_the_commit_gate_arrival_alone_commits() {
     assert!(reasons.iter().all(|r| r.contains("ablated")), "{reasons:?}");
 }
 
-/// Without scale-aware altitude the UAV flies at R_max, clamped to the flight band.
+/// Without scale-aware altitude the UAV flies at R_max, clamped to the flight band: higher
+/// than a* wherever R_max is below the band's top (a person, a bench: R_max 13.8 m), the
+/// same where both clamp to 25 m (a church's R_max is 122 m).
 #[test]
 fn without_scale_altitude_the_uav_flies_at_the_range_limit() {
-    let scene = Scene::generate(Tier::Standard, 2).unwrap();
     let config = |ablations| MissionConfig {
         ablations,
         ..MissionConfig::default()
     };
-    let site = Site::new(scene).unwrap();
-    let paper = Mission::on_site(site.clone(), config(Ablations::NONE), Mode::Lite, None).unwrap();
     let at_r_max = Ablations::one(Ablation::NoScaleAltitude);
-    let ablated = Mission::on_site(site, config(at_r_max), Mode::Lite, None).unwrap();
-    let (a, b) = (paper.agents()[0].law(), ablated.agents()[0].law());
-    assert_eq!(
-        b.altitude_m,
-        b.r_max_m.clamp(6.0, 25.0).max(b.lowest_safe_altitude_m)
-    );
-    assert!(b.altitude_m >= a.altitude_m);
-    let climbed_m = ablated.uav().position_m.z - paper.uav().position_m.z;
+    let mut small_targets = 0;
+    for seed in 0..12 {
+        let site = Site::new(Scene::generate(Tier::Standard, seed).unwrap()).unwrap();
+        let paper =
+            Mission::on_site(site.clone(), config(Ablations::NONE), Mode::Lite, None).unwrap();
+        let ablated = Mission::on_site(site, config(at_r_max), Mode::Lite, None).unwrap();
+        let (a, b) = (paper.agents()[0].law(), ablated.agents()[0].law());
+        assert_eq!(
+            b.altitude_m,
+            b.r_max_m.clamp(6.0, 25.0).max(b.lowest_safe_altitude_m)
+        );
+        let climbed_m = ablated.uav().position_m.z - paper.uav().position_m.z;
+        assert!(
+            (climbed_m - (b.altitude_m - a.altitude_m)).abs() < 1e-3,
+            "{climbed_m}"
+        );
+        if a.r_max_m < 25.0 {
+            small_targets += 1;
+            assert!(
+                b.altitude_m > a.altitude_m + 1.0,
+                "seed {seed}: {} vs {}",
+                b.altitude_m,
+                a.altitude_m
+            );
+        } else {
+            assert_eq!(
+                b.altitude_m, a.altitude_m,
+                "seed {seed}: both clamp to the band"
+            );
+        }
+    }
     assert!(
-        (climbed_m - (b.altitude_m - a.altitude_m)).abs() < 1e-3,
-        "{climbed_m}"
+        small_targets > 0,
+        "no person or bench on these seeds: pick others"
     );
 }
 

@@ -136,3 +136,48 @@ fn bad_sweeps_fail_with_one_line() {
         assert!(err.contains(word), "{args:?}: {err}");
     }
 }
+
+/// A resumed directory must hold one sweep: full-mode episodes are not added to lite ones,
+/// and shards that disagree on an episode do not merge.
+#[test]
+fn a_sweep_stays_one_sweep() {
+    let lite = fresh("one-sweep");
+    let small = |dir: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "eval",
+            "--tiers",
+            "forest",
+            "--seeds",
+            "0..1",
+            "--methods",
+            "random",
+        ];
+        args.extend(["--out", dir.to_str().unwrap()]);
+        args.extend(extra);
+        heroic(&args)
+    };
+    let o = small(&lite, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = small(&lite, &["--full"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("lite mode"), "{}", stderr(&o));
+
+    // A copy of the shard whose one episode claims another event log.
+    let forged = fresh("one-sweep-forged");
+    let text = std::fs::read_to_string(lite.join("episodes.jsonl")).unwrap();
+    let line = text.lines().next().unwrap();
+    let mut record: serde_json::Value = serde_json::from_str(line).unwrap();
+    record["log_hash"] = "0123456789abcdef".into();
+    std::fs::write(forged.join("episodes.jsonl"), format!("{record}\n")).unwrap();
+    let merged = fresh("one-sweep-merged");
+    let o = heroic(&[
+        "eval",
+        "merge",
+        lite.to_str().unwrap(),
+        forged.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("differs"), "{}", stderr(&o));
+}

@@ -72,6 +72,45 @@ pub struct MergeArgs {
     pub out: PathBuf,
 }
 
+/// The commit this binary was built from (app/build.rs).
+const COMMIT: &str = env!("HEROIC_GIT_COMMIT");
+
+/// Conditions in table order: the methods in [`Method::ALL`]'s order, then HEROIC's
+/// ablations in the paper's (the same order for one run and for merged shards).
+fn table_order(conditions: &mut [Condition]) {
+    let method = |m: Method| Method::ALL.iter().position(|x| *x == m);
+    conditions.sort_by_key(|c| (c.ablation.is_some(), method(c.method), c.ablation));
+}
+
+/// Refuses to add to `dir` episodes of another mode or another build than those already
+/// in it (a resumed sweep must be one sweep).
+fn check_resumable(dir: &std::path::Path, done: &[&EpisodeRecord], mode: &str) -> Result<()> {
+    if let Some(r) = done.iter().find(|r| r.mode != mode) {
+        bail!(
+            "{}: holds {} mode episodes ({} seed {} ...); this run is {mode} mode: use another --out",
+            dir.display(),
+            r.mode,
+            r.tier,
+            r.seed
+        );
+    }
+    let runs = std::fs::read_to_string(dir.join("provenance.json")).unwrap_or_default();
+    let runs: Vec<Provenance> = serde_json::from_str(&runs).unwrap_or_default();
+    if let Some(p) = runs
+        .iter()
+        .find(|p| p.commit != COMMIT && p.commit != "unknown" && COMMIT != "unknown")
+    {
+        if !done.is_empty() {
+            bail!(
+                "{}: its episodes were run at commit {}, this build is {COMMIT}: use another --out",
+                dir.display(),
+                p.commit
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Parses a comma-separated list, "all" giving `all`.
 fn list<T: Copy>(
     text: &str,
@@ -109,6 +148,8 @@ fn plan(args: &EvalArgs) -> Result<Plan> {
         conditions.insert(0, Condition::method(Method::Heroic));
     }
     conditions.extend(ablations.into_iter().map(Condition::ablated));
+    table_order(&mut conditions);
+    conditions.dedup();
     Ok(Plan {
         tiers,
         seeds: parse_seeds(&args.seeds)?,
@@ -151,6 +192,8 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     };
     let plan = plan(args)?;
     let (store, done) = EpisodeStore::open(out)?;
+    let mode = if args.full { "full" } else { "lite" };
+    check_resumable(out, &done.values().collect::<Vec<_>>(), mode)?;
     let episodes = plan.episodes();
     let pending: BTreeSet<EpisodeKey> = episodes
         .iter()
@@ -158,7 +201,8 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         .copied()
         .collect();
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    let provenance = campaign::record_provenance(out, Provenance::here(command, describe(&plan)))?;
+    let here = Provenance::here(COMMIT, command, describe(&plan));
+    let provenance = campaign::record_provenance(out, here)?;
     eprintln!(
         "{} episodes in the plan, {} already in {}, {} to run",
         episodes.len(),
@@ -254,13 +298,28 @@ fn merge(args: &MergeArgs) -> Result<()> {
     tiers.sort();
     tiers.dedup();
     let mut conditions: Vec<Condition> = records.iter().map(|r| r.key().condition).collect();
-    let table_order = |m: Method| Method::ALL.iter().position(|x| *x == m);
-    conditions.sort_by_key(|c| (c.ablation.is_some(), table_order(c.method), c.ablation));
+    table_order(&mut conditions);
     conditions.dedup();
     let full = records.iter().any(|r| r.mode == "full");
+    if full && records.iter().any(|r| r.mode != "full") {
+        bail!("the shards mix lite and full mode episodes: merge each mode on its own");
+    }
+    let mut commits: Vec<&str> = provenance
+        .iter()
+        .map(|p| p.commit.as_str())
+        .filter(|c| *c != "unknown")
+        .collect();
+    commits.sort();
+    commits.dedup();
+    if commits.len() > 1 {
+        bail!(
+            "the shards were run by different builds ({}): merge runs of one commit",
+            commits.join(", ")
+        );
+    }
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let config = format!("merge of {} shard(s)", args.dirs.len());
-    provenance.push(Provenance::here(command, config));
+    provenance.push(Provenance::here(COMMIT, command, config));
     let provenance = {
         let mut merged = Vec::new();
         for p in provenance {

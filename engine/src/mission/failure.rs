@@ -1,7 +1,8 @@
 //! Why a mission failed, read against the truth (evaluation code; the robots never see
 //! it): a [`Diagnosis`] kept through the mission, and the one [`FailureCause`] it gives
 //! for a mission that ended without co-arrival. The causes are ordered as a mission
-//! progresses, and the furthest stage reached is the cause: never saw the goal, saw it but
+//! progresses, and the furthest stage reached is the cause: never localised the goal (no
+//! track near it: not seen, or seen only from afar and placed elsewhere), localised it but
 //! never committed, committed only to phantoms, identified it but the UGV could not reach
 //! it, or reached and identified it but the team never held the radii for the dwell.
 
@@ -19,14 +20,15 @@ use crate::scene::Scene;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FailureCause {
-    /// No robot's ray tracker ever held a track naming a true target.
-    NeverSawGoal,
+    /// No robot's ray tracker ever held a track naming a true target: never seen, or seen
+    /// only where its track was placed elsewhere (a far sighting's wrong depth).
+    NeverLocalised,
     /// A track named a target, but no arrival gate passed anywhere.
-    SawNeverCommitted,
+    LocalisedNeverCommitted,
     /// Gates passed, none at a true target.
     CommittedToPhantom,
-    /// A gate passed at a true target, but the UGV never came within its arrival radius
-    /// of one (walled in, stalled, or the pass was the UAV's from the air).
+    /// A gate passed at a true target, but the UGV did not come within its arrival radius
+    /// of one after that (walled in, stalled, or the pass was the UAV's from the air).
     CouldNotReach,
     /// Identified and reached, but both robots never held the radii for the dwell: out of
     /// time in a hold, or a hold vetoed.
@@ -36,8 +38,8 @@ pub enum FailureCause {
 impl FailureCause {
     /// Every cause, in the order a mission gets further.
     pub const ALL: [FailureCause; 5] = [
-        FailureCause::NeverSawGoal,
-        FailureCause::SawNeverCommitted,
+        FailureCause::NeverLocalised,
+        FailureCause::LocalisedNeverCommitted,
         FailureCause::CommittedToPhantom,
         FailureCause::CouldNotReach,
         FailureCause::NoCoArrival,
@@ -46,8 +48,8 @@ impl FailureCause {
     /// Its name in records and tables.
     pub fn name(self) -> &'static str {
         match self {
-            FailureCause::NeverSawGoal => "never_saw_goal",
-            FailureCause::SawNeverCommitted => "saw_never_committed",
+            FailureCause::NeverLocalised => "never_localised",
+            FailureCause::LocalisedNeverCommitted => "localised_never_committed",
             FailureCause::CommittedToPhantom => "committed_to_phantom",
             FailureCause::CouldNotReach => "could_not_reach",
             FailureCause::NoCoArrival => "no_co_arrival",
@@ -64,7 +66,7 @@ pub(crate) struct Diagnosis {
     committed: bool,
     /// A gate passed at a true target.
     identified: bool,
-    /// The UGV came within its arrival radius of a true target.
+    /// The UGV came within its arrival radius of a true target once one was identified.
     ugv_reached: bool,
 }
 
@@ -101,9 +103,9 @@ impl Diagnosis {
         });
     }
 
-    /// Notes the UGV's position after a step.
+    /// Notes the UGV's position after a step (from the first identification on).
     pub(crate) fn observe_ugv(&mut self, scene: &Scene, ugv_xy_m: Vec2) {
-        if !self.ugv_reached {
+        if self.identified && !self.ugv_reached {
             self.ugv_reached = scene
                 .targets()
                 .any(|t| t.position_xy().distance(ugv_xy_m) <= paper::ARRIVAL_RADIUS_UGV_M);
@@ -121,9 +123,9 @@ impl Diagnosis {
         } else if self.committed {
             FailureCause::CommittedToPhantom
         } else if self.saw_goal {
-            FailureCause::SawNeverCommitted
+            FailureCause::LocalisedNeverCommitted
         } else {
-            FailureCause::NeverSawGoal
+            FailureCause::NeverLocalised
         }
     }
 }
@@ -136,9 +138,9 @@ mod tests {
     #[test]
     fn the_furthest_stage_names_the_cause() {
         let mut d = Diagnosis::default();
-        assert_eq!(d.cause(), FailureCause::NeverSawGoal);
+        assert_eq!(d.cause(), FailureCause::NeverLocalised);
         d.saw_goal = true;
-        assert_eq!(d.cause(), FailureCause::SawNeverCommitted);
+        assert_eq!(d.cause(), FailureCause::LocalisedNeverCommitted);
         d.committed = true;
         assert_eq!(d.cause(), FailureCause::CommittedToPhantom);
         d.identified = true;

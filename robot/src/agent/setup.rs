@@ -141,7 +141,7 @@ pub enum Ablation {
     /// declares [MISSION COMPLETE] once its partner is on station (iv), unverified.
     NoCommitGate,
     /// Without the ray belief: every goal detection's single-view depth point is a lead,
-    /// no triangulation across poses.
+    /// no triangulation across poses and no ridge along the bearing.
     NoRayBelief,
     /// Without scale-aware altitude: the degenerate a = R_max (clamped to the flight band).
     NoScaleAltitude,

@@ -130,8 +130,12 @@ impl Belief {
                 if det.bbox.height_px() < paper::PX_MIN {
                     out.below_px_min += 1;
                 }
-                self.grid
-                    .ridge(bearing.origin_m, bearing.direction, det.confidence);
+                // The ridge is the ray belief's pull along a bearing; the ablation without
+                // the ray belief keeps only the single-view depth points.
+                if !self.rays.is_single_view() {
+                    self.grid
+                        .ridge(bearing.origin_m, bearing.direction, det.confidence);
+                }
                 let centre = |p: Vec3| {
                     p + bearing.direction.truncate().normalize_or_zero().extend(0.0)
                         * self.goal_half_depth_m

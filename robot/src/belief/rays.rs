@@ -48,7 +48,7 @@ pub struct Track {
     /// Last time a ray joined, seconds.
     pub last_seen_s: f32,
     /// A track of the ablation without the ray belief ([`RayTracker::single_view`]): its
-    /// estimate is its rays' mean depth point, committable from one view.
+    /// estimate is its latest ray's own depth point, committable from one view.
     pub single_view: bool,
 }
 
@@ -110,7 +110,7 @@ impl Track {
 
     fn retriangulate(&mut self) {
         let (estimate, sigma) = if self.single_view {
-            (mean_depth_point(&self.rays), 0.0)
+            (self.rays.last().and_then(|r| r.depth_point_m), 0.0)
         } else {
             triangulate(&self.rays)
         };
@@ -178,15 +178,6 @@ pub fn triangulate(rays: &[TrackRay]) -> (Option<Vec3>, f32) {
     )
 }
 
-/// The mean of the rays' depth points, if any has one.
-fn mean_depth_point(rays: &[TrackRay]) -> Option<Vec3> {
-    let (sum, n) = rays
-        .iter()
-        .filter_map(|r| r.depth_point_m)
-        .fold((Vec3::ZERO, 0usize), |(sum, n), p| (sum + p, n + 1));
-    (n > 0).then(|| sum / n as f32)
-}
-
 /// Closest-approach distance of two rays, and the distances along each, metres.
 fn ray_ray(a: &TrackRay, b: &TrackRay) -> Option<(f32, f32, f32)> {
     let w = a.origin_m - b.origin_m;
@@ -224,13 +215,19 @@ impl RayTracker {
 
     /// The tracker of the ablation without the ray belief: a detection is placed at its
     /// own depth point (single view, no triangulation), joins the track within [`GATE_M`]
-    /// of that point, and a track is committable from its first ray with a depth return.
-    /// Rays without a depth point are dropped.
+    /// of that point (which then stands at the newest sighting's point), and a track is
+    /// committable from its first ray with a depth return. Rays without a depth point are
+    /// dropped.
     pub fn single_view() -> Self {
         Self {
             single_view: true,
             ..Self::default()
         }
+    }
+
+    /// Whether this is the ablation's single-view tracker.
+    pub fn is_single_view(&self) -> bool {
+        self.single_view
     }
 
     /// The tracks, in creation order.

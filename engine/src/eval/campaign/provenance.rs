@@ -7,8 +7,7 @@ use serde::{Deserialize, Serialize};
 /// One run's provenance.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Provenance {
-    /// The source commit (`git rev-parse HEAD` where the binary ran, or "unknown"), with
-    /// "-dirty" for uncommitted changes.
+    /// The source commit the binary was built from (or "unknown").
     pub commit: String,
     /// The command line.
     pub command: String,
@@ -23,14 +22,15 @@ pub struct Provenance {
 }
 
 impl Provenance {
-    /// The provenance of a run of `config` now, on this machine, from `command`.
-    pub fn here(command: String, config: String) -> Self {
+    /// The provenance of a run of `config` now, on this machine, from `command`, by a
+    /// binary built from `commit`.
+    pub fn here(commit: &str, command: String, config: String) -> Self {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let host = std::fs::read_to_string("/etc/hostname")
             .map(|h| h.trim().to_string())
             .unwrap_or_else(|_| "unknown-host".into());
         Self {
-            commit: commit(),
+            commit: commit.to_string(),
             command,
             config,
             machine: format!(
@@ -43,30 +43,5 @@ impl Provenance {
                 .map_or(0, |d| d.as_secs()),
             version: env!("CARGO_PKG_VERSION").to_string(),
         }
-    }
-}
-
-/// The git commit of the working directory, "-dirty" if it has changes; "unknown" where
-/// git or a repository is missing.
-fn commit() -> String {
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    match git(&["rev-parse", "HEAD"]) {
-        Some(head) => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{head}-dirty")
-            } else {
-                head
-            }
-        }
-        None => "unknown".into(),
     }
 }

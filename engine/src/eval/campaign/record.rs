@@ -93,6 +93,9 @@ pub struct EpisodeRecord {
     pub acted: bool,
     /// One thread's wall seconds on the episode (not part of any digest).
     pub wall_s: f64,
+    /// Why the episode could not run (then `acted` is false and it is never scored).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 impl EpisodeRecord {
@@ -119,6 +122,29 @@ impl EpisodeRecord {
             log_hash: format!("{log_hash:016x}"),
             acted,
             wall_s: 0.0,
+            error: None,
+        }
+    }
+
+    /// The record of `key`, which could not run for `error`: not acted, never scored.
+    pub fn not_run(key: EpisodeKey, mode: Mode, error: &str) -> Self {
+        let unended = Outcome {
+            format_version: crate::mission::OUTCOME_FORMAT_VERSION,
+            success: false,
+            t_star_s: None,
+            ended_s: 0.0,
+            uav_distance_m: f32::NAN,
+            ugv_distance_m: f32::NAN,
+            victims_found: Vec::new(),
+            declared: false,
+            false_declarations: 0,
+            mission_complete_messages: 0,
+            identified: false,
+            failure_cause: None,
+        };
+        Self {
+            error: Some(error.to_string()),
+            ..Self::new(key, mode, &unended, 0, false)
         }
     }
 

@@ -4,7 +4,6 @@
 
 use std::fmt::Write;
 
-use crate::agent::Method;
 use crate::mission::FailureCause;
 
 use super::paper::PaperResults;
@@ -75,7 +74,7 @@ pub fn lite_table(summary: &Summary) -> String {
     }
     let _ = write!(
         out,
-        "\n*Ablations*: Δ success (pp) vs HEROIC, episodes lost:gained, exact McNemar p\n\n| ablation |"
+        "\n*Ablations*: Δ success (pp) vs HEROIC on the same seeds, episodes lost:gained, exact McNemar p\n\n| ablation |"
     );
     for t in &summary.tiers {
         let _ = write!(out, " {t} Δ | lost:gained | p |");
@@ -85,20 +84,22 @@ pub fn lite_table(summary: &Summary) -> String {
         let _ = write!(out, "---:|---:|---:|");
     }
     out.push('\n');
-    let heroic = Condition::method(Method::Heroic);
     for c in &ablations {
         let _ = write!(out, "| {} |", c.label());
         for t in &summary.tiers {
-            let (Some(cell), Some(h)) = (summary.cell(*t, c), summary.cell(*t, &heroic)) else {
+            let Some(cell) = summary.cell(*t, c) else {
+                out.push_str(" -- | -- | -- |");
+                continue;
+            };
+            let (Some(delta), Some(lost), Some(gained)) =
+                (cell.paired_delta_pp, cell.lost, cell.gained)
+            else {
                 out.push_str(" -- | -- | -- |");
                 continue;
             };
             let _ = write!(
                 out,
-                " {:+.1} | {}:{} | {} |",
-                100.0 * (cell.success_rate - h.success_rate),
-                cell.lost.unwrap_or(0),
-                cell.gained.unwrap_or(0),
+                " {delta:+.1} | {lost}:{gained} | {} |",
                 p(cell.p_mcnemar)
             );
         }

@@ -11,7 +11,7 @@ use std::sync::{Mutex, PoisonError};
 
 use crate::error::{InputError, Result};
 
-use super::record::{EpisodeKey, EpisodeRecord};
+use super::record::{EpisodeKey, EpisodeRecord, EPISODE_FORMAT_VERSION};
 
 /// The file name of the episode log inside an evaluation directory.
 pub const EPISODES_FILE: &str = "episodes.jsonl";
@@ -37,6 +37,17 @@ pub fn read_records(path: &Path) -> Result<BTreeMap<EpisodeKey, EpisodeRecord>> 
             continue;
         }
         match serde_json::from_str::<EpisodeRecord>(line) {
+            Ok(r) if r.format_version != EPISODE_FORMAT_VERSION => {
+                return Err(InputError::Parse {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "line {}: episode format {}, this build reads {EPISODE_FORMAT_VERSION}",
+                        i + 1,
+                        r.format_version
+                    ),
+                }
+                .into())
+            }
             Ok(r) => {
                 records.insert(r.key(), r);
             }
@@ -73,17 +84,18 @@ impl EpisodeStore {
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
         let path = dir.join(EPISODES_FILE);
         let records = read_records(&path)?;
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            if !text.is_empty() && !text.ends_with('\n') {
-                let keep = text.rfind('\n').map_or(0, |i| i + 1);
-                std::fs::write(&path, &text[..keep]).map_err(|e| io(&path, e))?;
-            }
-        }
         let file = OpenOptions::new()
             .create(true)
             .append(true)
             .open(&path)
             .map_err(|e| io(&path, e))?;
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if !text.is_empty() && !text.ends_with('\n') {
+                // Cut the interrupted line off in place (appends then start a fresh line).
+                let keep = text.rfind('\n').map_or(0, |i| i + 1);
+                file.set_len(keep as u64).map_err(|e| io(&path, e))?;
+            }
+        }
         let store = Self {
             path,
             file: Mutex::new(file),

@@ -40,8 +40,11 @@ pub struct CellSummary {
     pub success_ci95: Option<(f64, f64)>,
     /// Median time-to-find, failures censored at the budget, seconds.
     pub median_s: Option<f64>,
-    /// HEROIC's median minus this one's, seconds (none for HEROIC itself).
+    /// HEROIC's median minus this one's over the seeds both ran, seconds (none for HEROIC
+    /// itself, or without HEROIC episodes on these seeds).
     pub delta_t_s: Option<f64>,
+    /// This success rate minus HEROIC's over the seeds both ran, percentage points.
+    pub paired_delta_pp: Option<f64>,
     /// Seeds HEROIC solved and this did not (none for HEROIC).
     pub lost: Option<u64>,
     /// Seeds this solved and HEROIC did not.
@@ -178,6 +181,7 @@ fn cell(
         success_ci95: stats::wilson_95(successes, n),
         median_s,
         delta_t_s: None,
+        paired_delta_pp: None,
         lost: None,
         gained: None,
         p_mcnemar: None,
@@ -199,6 +203,10 @@ fn cell(
         .iter()
         .filter_map(|(seed, r)| heroic.get(seed).map(|h| (*h, *r)))
         .collect();
+    if pairs.is_empty() {
+        // No HEROIC episode on these seeds: nothing to pair against.
+        return out;
+    }
     let lost = pairs
         .iter()
         .filter(|(h, r)| h.success && !r.success)
@@ -210,17 +218,15 @@ fn cell(
     let paired_n = pairs.len() as u64;
     let a = pairs.iter().filter(|(h, _)| h.success).count() as u64;
     let b = pairs.iter().filter(|(_, r)| r.success).count() as u64;
-    let heroic_times: Vec<Option<f64>> = pairs
-        .iter()
-        .map(|(h, _)| h.time_to_find_s.filter(|_| h.success).map(f64::from))
-        .collect();
+    let found = |r: &EpisodeRecord| r.time_to_find_s.filter(|_| r.success).map(f64::from);
+    let heroic_times: Vec<Option<f64>> = pairs.iter().map(|(h, _)| found(h)).collect();
+    let my_times: Vec<Option<f64>> = pairs.iter().map(|(_, r)| found(r)).collect();
     let diffs: Vec<f64> = pairs
         .iter()
         .map(|(h, r)| censored_s(h) - censored_s(r))
         .collect();
-    out.delta_t_s = stats::censored_median(&heroic_times, budget)
-        .zip(median_s)
-        .map(|(h, m)| h - m);
+    out.delta_t_s = stats::delta_t_s(&heroic_times, &my_times, budget);
+    out.paired_delta_pp = Some(100.0 * (b as f64 - a as f64) / paired_n as f64);
     out.lost = Some(lost);
     out.gained = Some(gained);
     out.p_mcnemar = Some(stats::mcnemar_exact(lost, gained));

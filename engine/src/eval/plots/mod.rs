@@ -38,8 +38,9 @@ pub const PLOT_HEIGHT_PX: u32 = 540;
 const FONT: &str = "sans-serif";
 /// Width of the legend strip at the right of every plot, pixels.
 const LEGEND_WIDTH_PX: u32 = 190;
-/// Okabe-Ito colours (distinguishable with colour-blindness), one per method or cause.
-const PALETTE: [RGBColor; 8] = [
+/// Okabe-Ito colours (distinguishable with colour-blindness), then grey and purple, one
+/// per method or cause (six methods and four ablations need ten).
+const PALETTE: [RGBColor; 10] = [
     RGBColor(0, 114, 178),
     RGBColor(230, 159, 0),
     RGBColor(0, 158, 115),
@@ -48,6 +49,8 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(204, 121, 167),
     RGBColor(240, 228, 66),
     RGBColor(0, 0, 0),
+    RGBColor(140, 140, 140),
+    RGBColor(110, 60, 160),
 ];
 
 /// The drawing area a plot draws on.
@@ -55,7 +58,7 @@ type Area<'a> = DrawingArea<PlotBackend<'a>, Shift>;
 /// What drawing returns: plotters' errors, boxed, to be worded once in [`render`].
 type Drawn = std::result::Result<(), Box<dyn Error>>;
 
-/// The colour of series `index` (the palette repeats past eight).
+/// The colour of series `index` (the palette repeats past ten).
 fn colour(index: usize) -> RGBColor {
     PALETTE.get(index % PALETTE.len()).copied().unwrap_or(BLACK)
 }

@@ -166,9 +166,11 @@ impl Investigation {
         if first_confirmation && me.is_uav() && self.source == Source::Own {
             self.tell_confirmed(cx);
         }
-        // Parked short on the way in: come in from another side. (Where a blind UAV can
-        // guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.)
-        if cx.parked_short && (self.source == Source::Converge || !law.blind) {
+        // Parked short on the way in: come in from another side. (Where a blind HEROIC UAV
+        // can guide, a stall asks it for a route instead; a [CONVERGE] is always worth it.
+        // Baselines and the role-switch ablation have no guide, so they turn.)
+        let guide_may_come = law.blind && me.air_role_switch();
+        if cx.parked_short && (self.source == Source::Converge || !guide_may_come) {
             self.approach_turn_rad += APPROACH_TURN_STEP_RAD;
         }
         // A partner's verified arrival is trusted: go and hold, within a time limit.

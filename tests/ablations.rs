@@ -139,3 +139,55 @@ fn a_baseline_with_an_ablation_is_refused() {
     };
     assert!(e.to_string().contains("heroic only"), "{e}");
 }
+
+/// The baselines get no turn loop (paper, Sec. "Comparison Methods"): the planner never
+/// runs for them, so an operator's redirect that moves HEROIC's UGV leaves a baseline's
+/// where its own chooser sends it.
+#[test]
+fn a_baseline_has_no_turn_loop() {
+    let redirected = |method: Method| {
+        let site = Site::new(Scene::generate(Tier::Farm, 2).unwrap()).unwrap();
+        let config = MissionConfig {
+            method,
+            ..MissionConfig::default()
+        };
+        let mut m = Mission::on_site(site, config, Mode::Lite, None).unwrap();
+        let mut events = Vec::new();
+        for _ in 0..30 {
+            m.step(&mut events).unwrap();
+        }
+        m.send_operator("search the north-east corner first", &mut events);
+        for _ in 0..30 {
+            m.step(&mut events).unwrap();
+        }
+        let planner_calls = events
+            .iter()
+            .filter(|e| {
+                matches!(
+                    e,
+                    Event::Agent {
+                        decision: AgentEvent::PlannerTool { .. },
+                        ..
+                    }
+                )
+            })
+            .count();
+        let goal = m.agents()[1].goal_m();
+        (
+            planner_calls,
+            goal.is_some_and(|g| g.x > 10.0 && g.y > 10.0),
+        )
+    };
+    let (heroic_calls, heroic_went) = redirected(Method::Heroic);
+    assert!(heroic_calls > 0 && heroic_went);
+    for method in [
+        Method::Lawnmower,
+        Method::Frontier,
+        Method::Vlfm,
+        Method::SemGraph,
+    ] {
+        let (calls, went) = redirected(method);
+        assert_eq!(calls, 0, "{method}");
+        assert!(!went, "{method} followed the operator's words");
+    }
+}

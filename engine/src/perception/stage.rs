@@ -52,6 +52,9 @@ pub struct FullSensing {
     detectors: [RenderedDetector; 2],
     verifiers: [CalibratedVerifier; 2],
     noise: DepthNoise,
+    /// The depth noise's stream key (each frame's noise is keyed by it and the frame's
+    /// number, so two scenes never share a noise field).
+    noise_key: u64,
     frames: u64,
     last: Vec<Frame>,
 }
@@ -148,6 +151,7 @@ impl FullSensing {
             detectors: [det("detector/uav"), det("detector/ugv")],
             verifiers: [ver("verifier/uav"), ver("verifier/ugv")],
             noise: DepthNoise::default(),
+            noise_key: rng("depth noise").next_u64(),
             frames: 0,
             last: Vec::new(),
         })
@@ -164,7 +168,7 @@ impl FullSensing {
         for (i, frame) in rendered.iter().enumerate() {
             self.frames += 1;
             let detections = self.detectors[i].detect(frame, goal);
-            let depth = sense(frame, &self.noise, self.frames);
+            let depth = sense(frame, &self.noise, self.noise_key ^ self.frames);
             let verdict = verify[i].map(|p| self.verifiers[i].verify(frame, p, goal));
             out.push(Sensed {
                 detections,

@@ -73,6 +73,9 @@ struct Tile {
     /// A floor set by [`HeightMap::mark_blocked`] (infinite otherwise): the cell's own
     /// ground.
     floor_m: [f32; TILE * TILE],
+    /// The cell's own low bound ([`Tile::low_bound`]), kept as the estimate and floor
+    /// change: the local grounds around it read it.
+    bound_m: [f32; TILE * TILE],
     /// The local ground: the lowest upper bound (or floor) in the 5x5 neighbourhood.
     ground_m: [f32; TILE * TILE],
 }
@@ -85,8 +88,16 @@ impl Tile {
             candidate_m: [0.0; TILE * TILE],
             candidate_var_m2: [f32::INFINITY; TILE * TILE],
             floor_m: [f32::INFINITY; TILE * TILE],
+            bound_m: [f32::INFINITY; TILE * TILE],
             ground_m: [f32::INFINITY; TILE * TILE],
         })
+    }
+
+    /// Recomputes cell `at`'s kept bound from its estimate and floor; returns the
+    /// (old, new) bound.
+    fn update_bound(&mut self, at: usize) -> (f32, f32) {
+        let new = self.low_bound(at);
+        (std::mem::replace(&mut self.bound_m[at], new), new)
     }
 
     /// The cell's upper bound on its surface, or its floor, whichever is lower.
@@ -181,8 +192,6 @@ pub struct HeightMap {
     last: Option<(DepthImage, f32, u32)>,
     /// A frame's returns, (cell, height, variance), reused from frame to frame.
     returns: Vec<(u32, f32, f32)>,
-    /// Cells whose local ground a frame may have changed, reused from frame to frame.
-    dirty: Vec<u32>,
 }
 
 mod frame;
@@ -204,7 +213,6 @@ impl HeightMap {
             tiles: vec![None; tiles_across * tiles_across],
             last: None,
             returns: Vec::new(),
-            dirty: Vec::new(),
         }
     }
 
@@ -322,9 +330,8 @@ impl HeightMap {
         }
         tile.var_m2[c.at] = MIN_SIGMA_M * MIN_SIGMA_M;
         tile.floor_m[c.at] = tile.floor_m[c.at].min(base);
-        self.dirty.clear();
-        self.dirty.push((j * self.side + i) as u32);
-        self.refresh_ground();
+        let (old, new) = tile.update_bound(c.at);
+        self.update_ground_around(i, j, old, new);
     }
 }
 

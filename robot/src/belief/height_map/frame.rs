@@ -46,15 +46,10 @@ impl HeightMap {
         }
         // Stable: a cell's returns keep the image's order.
         returns.sort_by_key(|r| r.0);
-        self.dirty.clear();
         for group in returns.chunk_by(|a, b| a.0 == b.0) {
-            let cell = group[0].0;
-            if self.fuse_cell(cell, merge_frame(group)) {
-                self.dirty.push(cell);
-            }
+            self.fuse_cell(group[0].0, merge_frame(group));
         }
         self.returns = returns;
-        self.refresh_ground();
     }
 
     /// A cell's key (j * side + i) for the point `p`, if inside the map.
@@ -63,12 +58,13 @@ impl HeightMap {
         u32::try_from(j * self.side + i).ok()
     }
 
-    /// Fuses a measurement into cell `key`; returns whether its estimate changed.
-    fn fuse_cell(&mut self, key: u32, m: Estimate) -> bool {
+    /// Fuses a measurement into cell `key` and, where its estimate changed, keeps its bound
+    /// and the local ground around it up to date.
+    fn fuse_cell(&mut self, key: u32, m: Estimate) {
         let (i, j) = (key as usize % self.side, key as usize / self.side);
-        let Some(c) = self.at(i, j) else { return false };
+        let Some(c) = self.at(i, j) else { return };
         let Some(tile) = self.tile_mut(c) else {
-            return false;
+            return;
         };
         let mut e = Estimate {
             height_m: tile.height_m[c.at],
@@ -83,40 +79,40 @@ impl HeightMap {
         tile.var_m2[c.at] = e.var_m2;
         tile.candidate_m[c.at] = candidate.height_m;
         tile.candidate_var_m2[c.at] = candidate.var_m2;
-        changed
+        if changed {
+            let (old, new) = tile.update_bound(c.at);
+            self.update_ground_around(i, j, old, new);
+        }
     }
 
-    /// Recomputes the local ground of every cell within two of a cell in `self.dirty`.
-    pub(super) fn refresh_ground(&mut self) {
-        let side = self.side;
-        let mut dirty = std::mem::take(&mut self.dirty);
-        let changed = dirty.len();
-        for k in 0..changed {
-            let (i, j) = (dirty[k] as usize % side, dirty[k] as usize / side);
-            for y in j.saturating_sub(2)..=(j + 2).min(side - 1) {
-                for x in i.saturating_sub(2)..=(i + 2).min(side - 1) {
-                    dirty.push((y * side + x) as u32);
+    /// Keeps the local ground of every cell within two of (i, j) the lowest bound of its
+    /// 5x5 after the bound of cell (i, j) went from `old` to `new`: a cell whose ground
+    /// the new bound undercuts takes it, a cell whose ground was the old bound is
+    /// recomputed, the rest keep theirs. A minimum does not depend on the order it is
+    /// taken in, so each ground is exactly what a recomputation of its 25 cells gives.
+    pub(super) fn update_ground_around(&mut self, i: usize, j: usize, old: f32, new: f32) {
+        let last = self.side - 1;
+        for y in j.saturating_sub(2)..=(j + 2).min(last) {
+            for x in i.saturating_sub(2)..=(i + 2).min(last) {
+                let Some(c) = self.at(x, y) else { continue };
+                let ground = self.tile(c).map_or(f32::INFINITY, |t| t.ground_m[c.at]);
+                let lowered = if new <= ground {
+                    new
+                } else if old <= ground {
+                    // Cell (i, j) held this ground (a bound that is not a number never
+                    // does: the minimum passes it over).
+                    self.lowest_bound_around(x, y)
+                } else {
+                    continue;
+                };
+                if let Some(tile) = self.tile_mut(c) {
+                    tile.ground_m[c.at] = lowered;
                 }
             }
         }
-        dirty.drain(..changed);
-        dirty.sort_unstable();
-        dirty.dedup();
-        for &key in &dirty {
-            let (i, j) = (key as usize % side, key as usize / side);
-            let ground = self.lowest_bound_around(i, j);
-            if let Some(tile) = self.at(i, j).and_then(|c| {
-                let at = c.at;
-                self.tile_mut(c).map(|t| (t, at))
-            }) {
-                tile.0.ground_m[tile.1] = ground;
-            }
-        }
-        dirty.clear();
-        self.dirty = dirty;
     }
 
-    /// The lowest upper bound (or floor) of the cells within two of (i, j).
+    /// The lowest bound (upper bound or floor) of the cells within two of (i, j).
     fn lowest_bound_around(&self, i: usize, j: usize) -> f32 {
         let last = self.side - 1;
         let (ti, tj) = (i % TILE, j % TILE);
@@ -126,16 +122,19 @@ impl HeightMap {
             let Some(tile) = self.at(i, j).and_then(|c| self.tile(c)) else {
                 return f32::INFINITY;
             };
-            return (tj - 2..=tj + 2)
-                .flat_map(|y| (ti - 2..=ti + 2).map(move |x| y * TILE + x))
-                .map(|at| tile.low_bound(at))
-                .fold(f32::INFINITY, f32::min);
+            let mut low = f32::INFINITY;
+            for y in tj - 2..=tj + 2 {
+                for &bound in &tile.bound_m[y * TILE + ti - 2..=y * TILE + ti + 2] {
+                    low = low.min(bound);
+                }
+            }
+            return low;
         }
         let mut low = f32::INFINITY;
         for y in j.saturating_sub(2)..=(j + 2).min(last) {
             for x in i.saturating_sub(2)..=(i + 2).min(last) {
                 if let Some((tile, c)) = self.at(x, y).and_then(|c| Some((self.tile(c)?, c))) {
-                    low = low.min(tile.low_bound(c.at));
+                    low = low.min(tile.bound_m[c.at]);
                 }
             }
         }
@@ -148,17 +147,13 @@ impl HeightMap {
     pub(super) fn add_point(&mut self, p: Vec2, z_m: f32) {
         let Some(key) = self.key(p) else { return };
         let var = super::MIN_SIGMA_M * super::MIN_SIGMA_M;
-        self.dirty.clear();
-        if self.fuse_cell(
+        self.fuse_cell(
             key,
             Estimate {
                 height_m: z_m,
                 var_m2: var,
             },
-        ) {
-            self.dirty.push(key);
-        }
-        self.refresh_ground();
+        );
     }
 }
 

@@ -139,17 +139,7 @@ impl ExploredMap {
     }
 
     fn neighbours8(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
-        const EIGHT: [(i64, i64); 8] = [
-            (1, 0),
-            (-1, 0),
-            (0, 1),
-            (0, -1),
-            (1, 1),
-            (1, -1),
-            (-1, 1),
-            (-1, -1),
-        ];
-        self.offsets(b, &EIGHT)
+        self.offsets(b, &crate::agent::motion::route::NEIGHBOURS)
     }
 
     fn offsets<'a>(&'a self, b: usize, d: &'a [(i64, i64)]) -> impl Iterator<Item = usize> + 'a {

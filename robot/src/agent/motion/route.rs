@@ -205,7 +205,7 @@ impl<'m> Window<'m> {
 }
 
 /// The eight neighbours of a cell, straight ones first.
-const NEIGHBOURS: [(i64, i64); 8] = [
+pub(crate) const NEIGHBOURS: [(i64, i64); 8] = [
     (1, 0),
     (-1, 0),
     (0, 1),

@@ -59,7 +59,7 @@ pub fn write_plots(dir: &Path, records: &[EpisodeRecord], summary: &Summary) -> 
                 records
                     .iter()
                     .filter(|r| r.tier == *tier && r.key().condition == *c && r.acted)
-                    .map(|r| r.time_to_find_s.filter(|_| r.success).map(f64::from))
+                    .map(EpisodeRecord::found_s)
                     .collect()
             })
             .collect();

@@ -20,16 +20,12 @@ pub struct PaperResults {
     pub full_stack_success: BTreeMap<String, BTreeMap<String, f64>>,
 }
 
-/// The paper's label of a method.
+/// The paper's label of a method: its key in assets/paper_results.json (the paper's
+/// Lite table calls the random walk "Random", so this is not [`Method::paper_name`]).
 pub fn paper_label(method: Method) -> &'static str {
-    match method.name() {
-        "heroic" => "HEROIC",
-        "vlfm" => "VLFM",
-        "frontier" => "Frontier",
-        "lawnmower" => "Lawnmower",
-        "random" => "Random",
-        "semgraph" => "SemGraph-LLM",
-        _ => "?",
+    match method {
+        Method::Random => "Random",
+        other => other.paper_name(),
     }
 }
 

@@ -148,6 +148,12 @@ impl EpisodeRecord {
         }
     }
 
+    /// The time-to-find in seconds for a success, `None` for a failure (the statistics
+    /// censor it at the budget).
+    pub fn found_s(&self) -> Option<f64> {
+        self.time_to_find_s.filter(|_| self.success).map(f64::from)
+    }
+
     /// Which episode this is.
     pub fn key(&self) -> EpisodeKey {
         EpisodeKey {

@@ -86,9 +86,7 @@ pub struct Summary {
 
 /// A record's time for the statistics: T*, or the budget for a failure.
 fn censored_s(r: &EpisodeRecord) -> f64 {
-    r.time_to_find_s
-        .filter(|_| r.success)
-        .map_or(f64::from(paper::MISSION_BUDGET_S), f64::from)
+    r.found_s().unwrap_or(f64::from(paper::MISSION_BUDGET_S))
 }
 
 impl Summary {
@@ -157,10 +155,7 @@ fn cell(
 ) -> CellSummary {
     let n = mine.len() as u64;
     let successes = mine.values().filter(|r| r.success).count() as u64;
-    let times: Vec<Option<f64>> = mine
-        .values()
-        .map(|r| r.time_to_find_s.filter(|_| r.success).map(f64::from))
-        .collect();
+    let times: Vec<Option<f64>> = mine.values().map(|r| r.found_s()).collect();
     let budget = f64::from(paper::MISSION_BUDGET_S);
     let median_s = stats::censored_median(&times, budget);
     let mut failure_causes = BTreeMap::new();
@@ -218,9 +213,8 @@ fn cell(
     let paired_n = pairs.len() as u64;
     let a = pairs.iter().filter(|(h, _)| h.success).count() as u64;
     let b = pairs.iter().filter(|(_, r)| r.success).count() as u64;
-    let found = |r: &EpisodeRecord| r.time_to_find_s.filter(|_| r.success).map(f64::from);
-    let heroic_times: Vec<Option<f64>> = pairs.iter().map(|(h, _)| found(h)).collect();
-    let my_times: Vec<Option<f64>> = pairs.iter().map(|(_, r)| found(r)).collect();
+    let heroic_times: Vec<Option<f64>> = pairs.iter().map(|(h, _)| h.found_s()).collect();
+    let my_times: Vec<Option<f64>> = pairs.iter().map(|(_, r)| r.found_s()).collect();
     let diffs: Vec<f64> = pairs
         .iter()
         .map(|(h, r)| censored_s(h) - censored_s(r))

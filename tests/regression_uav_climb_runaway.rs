@@ -19,6 +19,7 @@ fn tick(agent: &mut Agent, t: f32, stalled: bool) -> f32 {
         },
         observation: None,
         messages: &[],
+        partner_heard: false,
         stalled,
         verdict: None,
     });

@@ -104,7 +104,7 @@ impl ConsoleApp {
     /// A console on `spec`. With a device (the window's own, shared), the mission runs in
     /// full mode and the 3D view renders; without one, lite mode and overlays only.
     pub fn new(spec: MissionSpec, gpu: Option<Gpu>, options: SimOptions) -> Self {
-        let sim = Sim::spawn(spec, gpu.clone(), options);
+        let sim = Sim::spawn(spec, gpu.clone(), options.clone());
         Self {
             sim,
             state: ConsoleState::new(options.playing, options.speed),

@@ -8,6 +8,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use heroic_engine::mission::{Mission, MissionConfig, Mode};
+use heroic_engine::protocol::ChannelConfig;
 use heroic_engine::render::Gpu;
 use heroic_engine::scene::Scene;
 
@@ -36,12 +37,14 @@ enum Envelope {
 }
 
 /// How the simulation starts.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct SimOptions {
     /// Start with the clock running.
     pub playing: bool,
     /// Sim seconds per wall second.
     pub speed: f32,
+    /// The channel every mission runs on (its faults, if any).
+    pub channel: ChannelConfig,
 }
 
 impl Default for SimOptions {
@@ -49,6 +52,7 @@ impl Default for SimOptions {
         Self {
             playing: true,
             speed: 10.0,
+            channel: ChannelConfig::default(),
         }
     }
 }
@@ -163,6 +167,7 @@ const STEP_SLICE: Duration = Duration::from_millis(25);
 
 struct Worker {
     gpu: Option<Gpu>,
+    channel: ChannelConfig,
     shared: Arc<Shared>,
     playing: bool,
     speed: f32,
@@ -191,6 +196,7 @@ impl Worker {
             .unwrap_or_else(Instant::now);
         Self {
             gpu,
+            channel: options.channel.clone(),
             shared,
             playing: options.playing,
             speed: options.speed.clamp(0.1, 100.0),
@@ -274,6 +280,7 @@ impl Worker {
         let built = Scene::generate(spec.tier, spec.seed).and_then(|scene| {
             let config = MissionConfig {
                 method: spec.method,
+                channel: self.channel.clone(),
                 ..MissionConfig::default()
             };
             Mission::new(scene, config, mode, self.gpu.as_ref())

@@ -31,6 +31,7 @@ fn console(spec: MissionSpec) -> Harness<'static, ConsoleApp> {
         SimOptions {
             playing: false,
             speed: 10.0,
+            ..SimOptions::default()
         },
     );
     let mut harness = Harness::builder()
@@ -279,6 +280,7 @@ fn the_console_mission_is_the_headless_mission() {
         SimOptions {
             playing: false,
             speed: 10.0,
+            ..SimOptions::default()
         },
     );
     app.command(SimCommand::Step(60.0));

@@ -52,6 +52,9 @@ pub struct EvalArgs {
     /// The output directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Channel faults, the same for every episode.
+    #[command(flatten)]
+    pub faults: super::faults::FaultArgs,
 }
 
 /// `heroic eval merge`.
@@ -84,7 +87,12 @@ fn table_order(conditions: &mut [Condition]) {
 
 /// Refuses to add to `dir` episodes of another mode or another build than those already
 /// in it (a resumed sweep must be one sweep).
-fn check_resumable(dir: &std::path::Path, done: &[&EpisodeRecord], mode: &str) -> Result<()> {
+fn check_resumable(
+    dir: &std::path::Path,
+    done: &[&EpisodeRecord],
+    mode: &str,
+    config: &str,
+) -> Result<()> {
     if let Some(r) = done.iter().find(|r| r.mode != mode) {
         bail!(
             "{}: holds {} mode episodes ({} seed {} ...); this run is {mode} mode: use another --out",
@@ -96,6 +104,24 @@ fn check_resumable(dir: &std::path::Path, done: &[&EpisodeRecord], mode: &str) -
     }
     let runs = std::fs::read_to_string(dir.join("provenance.json")).unwrap_or_default();
     let runs: Vec<Provenance> = serde_json::from_str(&runs).unwrap_or_default();
+    let channel_of = |config: &str| {
+        config
+            .split_once("; channel ")
+            .map_or("default".to_string(), |(_, c)| c.to_string())
+    };
+    if let Some(p) = runs
+        .iter()
+        .find(|p| channel_of(&p.config) != channel_of(config))
+    {
+        if !done.is_empty() {
+            bail!(
+                "{}: its episodes ran on channel \"{}\", this run's is \"{}\": use another --out",
+                dir.display(),
+                channel_of(&p.config),
+                channel_of(config)
+            );
+        }
+    }
     if let Some(p) = runs
         .iter()
         .find(|p| p.commit != COMMIT && p.commit != "unknown" && COMMIT != "unknown")
@@ -159,6 +185,7 @@ fn plan(args: &EvalArgs) -> Result<Plan> {
             Some(s) => Shard::parse(s)?,
             None => Shard::ALL,
         },
+        channel: args.faults.channel()?,
     })
 }
 
@@ -179,7 +206,25 @@ fn describe(plan: &Plan) -> String {
         },
         plan.shard.index,
         plan.shard.count
-    )
+    ) + &format!("; channel {}", channel_label(&plan.channel))
+}
+
+/// The channel in one phrase: "default", or its faults.
+pub fn channel_label(c: &heroic_engine::protocol::ChannelConfig) -> String {
+    if !c.is_impaired() {
+        return "default".into();
+    }
+    let mut parts = vec![
+        format!("drop {}", c.drop_prob),
+        format!("delay {} s", c.latency_s),
+        format!("jitter {} s", c.jitter_s),
+        format!("duplicate {}", c.duplicate_prob),
+        format!("reorder {}", c.reorder_prob),
+    ];
+    for o in &c.outages {
+        parts.push(format!("outage {}:{}-{}", o.robot.name(), o.from_s, o.to_s));
+    }
+    parts.join(", ")
 }
 
 /// Runs `heroic eval`.
@@ -193,7 +238,8 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     let plan = plan(args)?;
     let (store, done) = EpisodeStore::open(out)?;
     let mode = if args.full { "full" } else { "lite" };
-    check_resumable(out, &done.values().collect::<Vec<_>>(), mode)?;
+    let config = describe(&plan);
+    check_resumable(out, &done.values().collect::<Vec<_>>(), mode, &config)?;
     let episodes = plan.episodes();
     let pending: BTreeSet<EpisodeKey> = episodes
         .iter()
@@ -201,7 +247,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         .copied()
         .collect();
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    let here = Provenance::here(COMMIT, command, describe(&plan));
+    let here = Provenance::here(COMMIT, command, config);
     let provenance = campaign::record_provenance(out, here)?;
     eprintln!(
         "{} episodes in the plan, {} already in {}, {} to run",

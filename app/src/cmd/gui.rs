@@ -64,6 +64,9 @@ pub struct GuiArgs {
     /// Print the final frame-time summary as one JSON line.
     #[arg(long, hide = true)]
     pub summary_json: bool,
+    /// Channel faults.
+    #[command(flatten)]
+    pub faults: super::faults::FaultArgs,
 }
 
 impl Default for GuiArgs {
@@ -79,6 +82,7 @@ impl Default for GuiArgs {
             frame_log: false,
             empty: false,
             summary_json: false,
+            faults: Default::default(),
         }
     }
 }
@@ -94,6 +98,7 @@ pub fn run(args: &GuiArgs) -> Result<()> {
         sim: SimOptions {
             playing: !args.paused,
             speed: args.speed,
+            channel: args.faults.channel()?,
         },
         exit_after_s: args.exit_after,
         screenshot: args.screenshot.clone(),

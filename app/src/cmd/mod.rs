@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod calibrate;
 pub mod eval;
+pub mod faults;
 pub mod gui;
 pub mod law;
 pub mod preview;

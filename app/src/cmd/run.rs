@@ -9,6 +9,7 @@ use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Outcome};
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
 
+use super::faults::FaultArgs;
 use super::SceneSource;
 
 fn parse_method(s: &str) -> Result<Method, String> {
@@ -44,6 +45,9 @@ pub struct RunArgs {
     /// An operator message to send at a given time: "T:TEXT" (may repeat).
     #[arg(long = "say", value_name = "T:TEXT")]
     pub say: Vec<String>,
+    /// Channel faults.
+    #[command(flatten)]
+    pub faults: FaultArgs,
 }
 
 /// Runs `heroic run`.
@@ -57,6 +61,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             .ablations
             .iter()
             .fold(Ablations::NONE, |set, a| set.with(*a)),
+        channel: args.faults.channel()?,
         ..MissionConfig::default()
     };
     let tier = scene.tier;
@@ -180,5 +185,6 @@ pub fn default_mission() -> Result<()> {
         json: false,
         quiet: false,
         say: Vec::new(),
+        faults: FaultArgs::default(),
     })
 }

@@ -1,11 +1,12 @@
 //! The role and state panel: per robot its role, the scale law (blind bit, R_max,
-//! altitude, spacing), the reflex state, its current target and the planner's activity.
+//! altitude, spacing), the reflex state, its current target, the partner link (up or
+//! silent, and the age of the partner's last message) and the planner's activity.
 
 use egui::RichText;
 use glam::Vec2;
 
 use heroic_engine::agent::status::HoldTimes;
-use heroic_engine::agent::{AgentStatus, Role};
+use heroic_engine::agent::{AgentStatus, LinkStatus, Role};
 
 use crate::colours;
 use crate::panels::PanelCtx;
@@ -26,6 +27,18 @@ pub fn role_text(role: Option<Role>) -> &'static str {
     }
 }
 
+/// The partner link in words: up or silent, and the age of the partner's last message.
+pub fn link_text(link: &LinkStatus, now_s: f32) -> String {
+    let age = link.last_heard_s.map_or("never heard".to_string(), |t| {
+        format!("heard {:.0} s ago", now_s - t)
+    });
+    match (link.silent, link.relaying) {
+        (false, _) => format!("up, {age}"),
+        (true, false) => format!("SILENT, {age}"),
+        (true, true) => format!("SILENT, {age}; relay leg"),
+    }
+}
+
 /// One robot as the rows read it: its status, its view, and the sim time.
 struct Shown<'a> {
     status: &'a AgentStatus,
@@ -37,7 +50,7 @@ struct Shown<'a> {
 type Row = (&'static str, fn(&Shown<'_>) -> String);
 
 /// The panel's rows, top to bottom.
-const ROWS: [Row; 12] = [
+const ROWS: [Row; 13] = [
     ("role", |r| role_text(Some(r.status.role)).to_string()),
     ("blind bit", |r| {
         if r.status.law.blind {
@@ -79,6 +92,7 @@ const ROWS: [Row; 12] = [
             r.now_s - p
         ),
     }),
+    ("partner link", |r| link_text(&r.status.link, r.now_s)),
     ("leads", |r| r.view.leads_m.len().to_string()),
     ("planner turns", |r| r.status.planner_turns.to_string()),
     ("operator msgs", |r| match r.status.operator_pending {
@@ -126,8 +140,11 @@ impl Roles {
                             })
                         });
                         let rich = RichText::new(text).monospace().small();
+                        let silent = view.status.as_ref().is_some_and(|s| s.link.silent);
                         let rich = if name == "role" && role != Some(Role::Ground) {
                             rich.color(colours::UAV).strong()
+                        } else if name == "partner link" && silent {
+                            rich.color(colours::WARNING).strong()
                         } else {
                             rich
                         };

@@ -76,7 +76,7 @@ pub fn agreement(
         ..MissionConfig::default()
     };
     let episode = |seed: u64, mode: Mode| -> Result<bool> {
-        let mut mission = Mission::new(Scene::generate(tier, seed)?, config, mode, gpu)?;
+        let mut mission = Mission::new(Scene::generate(tier, seed)?, config.clone(), mode, gpu)?;
         Ok(mission.run()?.0.success)
     };
     let started = Instant::now();

@@ -27,7 +27,7 @@ pub fn lite_episodes(tier: Tier, method: Method, seeds: u64, workers: usize) -> 
     let seed_list: Vec<u64> = (0..seeds).collect();
     let results = run_queued(&seed_list, workers, |&seed| {
         Scene::generate(tier, seed)
-            .and_then(|scene| Mission::new(scene, config, Mode::Lite, None))
+            .and_then(|scene| Mission::new(scene, config.clone(), Mode::Lite, None))
             .and_then(|mut m| m.run().map(|(o, _)| (o.success, *m.times())))
     });
     let mut episodes = Episodes {

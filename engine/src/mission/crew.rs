@@ -33,6 +33,9 @@ pub(crate) struct RobotSlot<B> {
     inbox: Inbox,
     /// Messages accepted since its last tick.
     delivered: Vec<Message>,
+    /// Whether an envelope the partner signed was refused for its content since the last
+    /// tick (the link is up though nothing was delivered).
+    partner_heard: bool,
     /// The agent's last command, followed each physics step.
     command: Command,
     /// Whether the body stalled since the last tick.
@@ -64,6 +67,7 @@ impl<B: Body> RobotSlot<B> {
             signer: setup.keyring.signer(sender),
             inbox: Inbox::new(sender, setup.keyring.clone(), disk.centre_m, disk.radius_m),
             delivered: Vec::new(),
+            partner_heard: false,
             command,
             stalled: false,
             verify_at: None,
@@ -78,9 +82,18 @@ impl<B: Body> RobotSlot<B> {
 
     /// Takes a delivered envelope into the inbox.
     pub(crate) fn receive(&mut self, envelope: &Envelope) -> Result<(), Rejection> {
-        let message = self.inbox.accept(envelope)?;
-        self.delivered.push(message);
-        Ok(())
+        match self.inbox.accept(envelope) {
+            Ok(message) => {
+                self.delivered.push(message);
+                Ok(())
+            }
+            Err(e) => {
+                // Fresh, authenticated, refused for what it says: still a sign of life.
+                let content = matches!(e, Rejection::Malformed(_) | Rejection::OutsideDisk(..));
+                self.partner_heard |= content && envelope.sender != Sender::Operator;
+                Err(e)
+            }
+        }
     }
 
     /// The reflex tick on what the camera at `pose` sensed: logs it, ticks the agent,
@@ -105,6 +118,7 @@ impl<B: Body> RobotSlot<B> {
             state,
             observation: Some(&observation),
             messages: &messages,
+            partner_heard: std::mem::take(&mut self.partner_heard),
             stalled: std::mem::take(&mut self.stalled),
             verdict,
         });

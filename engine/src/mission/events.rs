@@ -206,6 +206,16 @@ fn decision_words(f: &mut fmt::Formatter<'_>, decision: &AgentEvent) -> fmt::Res
             write!(f, "wedged at {}: retracing to {}", Xy(*from_m), Xy(*to_m))
         }
         AgentEvent::Trapped { at_m } => write!(f, "trapped at {}: standing still", Xy(*at_m)),
+        AgentEvent::LinkLost { last_heard_s } => match last_heard_s {
+            Some(t) => write!(f, "partner silent (last heard at {t:.0} s)"),
+            None => write!(f, "partner silent (never heard)"),
+        },
+        AgentEvent::LinkRestored { silent_s } => {
+            write!(f, "partner heard again after {silent_s:.0} s")
+        }
+        AgentEvent::RelayLeg { to_m } => {
+            write!(f, "relay leg to the partner's last position {}", Xy(*to_m))
+        }
         AgentEvent::SweepPointAbandoned { point_m } => {
             write!(f, "gave up sweep point {}", Xy(*point_m))
         }

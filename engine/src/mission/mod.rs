@@ -47,7 +47,7 @@ use crew::{Crew, CrewSetup, TickCtx};
 use score::Scorer;
 
 /// Mission settings.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MissionConfig {
     /// Physics step, seconds.
     pub dt_s: f32,
@@ -204,7 +204,7 @@ impl Mission {
         };
         let crew = Crew::new(&setup, uav, ugv);
         let operator = keyring.signer(Sender::Operator);
-        let channel = Channel::new(config.channel, Rng::new(seed, "channel"));
+        let channel = Channel::new(config.channel.clone(), Rng::new(seed, "channel"));
         let scorer = Scorer::new(scene);
         Ok(Self {
             site,

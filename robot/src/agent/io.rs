@@ -30,6 +30,10 @@ pub struct Tick<'a> {
     pub observation: Option<&'a Observation>,
     /// Messages delivered since the last tick.
     pub messages: &'a [Message],
+    /// Whether the partner's own signature came on an envelope since the last tick whose
+    /// content the inbox refused (a coordinate off the disk, a malformed text): the link
+    /// is up though no message was delivered.
+    pub partner_heard: bool,
     /// Whether the route stalled since the last tick.
     pub stalled: bool,
     /// The verifier's answer to the last request.
@@ -129,6 +133,22 @@ pub enum AgentEvent {
     SweepPointAbandoned {
         /// The point.
         point_m: Vec2,
+    },
+    /// The partner fell silent: no message from it for
+    /// [`LINK_SILENT_AFTER_S`](super::tuning::LINK_SILENT_AFTER_S).
+    LinkLost {
+        /// When it was last heard, sim seconds (`None`: never).
+        last_heard_s: Option<f32>,
+    },
+    /// The silent partner was heard again.
+    LinkRestored {
+        /// How long it had been unheard, seconds.
+        silent_s: f32,
+    },
+    /// The UAV flies a relay leg toward its silent partner's last known position.
+    RelayLeg {
+        /// The partner's last known position.
+        to_m: Vec2,
     },
 }
 

@@ -26,6 +26,9 @@ pub(crate) struct Me<'a> {
     pub stalled: bool,
     /// The camera this tick's observation came from, and its model.
     pub camera: Option<(CameraPose, Intrinsics)>,
+    /// Whether the partner is silent (the link rule, `agent/link.rs`), as of this tick's
+    /// messages.
+    pub partner_silent: bool,
 }
 
 impl<'a> Me<'a> {
@@ -39,6 +42,7 @@ impl<'a> Me<'a> {
             heading_rad: tick.state.heading_rad,
             stalled: tick.stalled,
             camera: tick.observation.map(|o| (o.pose, o.intrinsics)),
+            partner_silent: false,
         }
     }
 

@@ -24,6 +24,7 @@ pub mod cue_prior;
 pub mod explore;
 pub mod io;
 mod leads;
+mod link;
 mod me;
 pub mod motion;
 pub mod planner;
@@ -39,6 +40,7 @@ mod tests;
 use glam::Vec2;
 
 pub use io::{Act, AgentEvent, Command, RobotState, Tick};
+pub use link::LinkStatus;
 pub use motion::route;
 pub use planner::{rank_by_word_overlap, Planner, PlannerContext, ScriptedPlanner, Tool};
 pub use setup::{Ablation, Ablations, AgentSetup, Method, Role};
@@ -51,6 +53,7 @@ use self::comms::{Heard, Heartbeat};
 use self::explore::semgraph::GraphBroadcast;
 use self::io::Said;
 use self::leads::LeadQueue;
+use self::link::LinkWatch;
 use self::me::Me;
 use self::motion::Pilot;
 use self::reflex::sweep::Sweeper;
@@ -81,6 +84,8 @@ struct Parts {
     leads: LeadQueue,
     /// The partner's last [POSITION].
     partner_m: Option<Vec2>,
+    /// The partner link: last heard, silent, the UAV's relay leg.
+    link: LinkWatch,
     heartbeat: Heartbeat,
     /// SemGraph-LLM's UAV: the object-graph nodes it has broadcast.
     graph: GraphBroadcast,
@@ -124,6 +129,7 @@ impl Agent {
             sweeper: Sweeper::new(&setup, role),
             leads: LeadQueue::default(),
             partner_m: None,
+            link: LinkWatch::default(),
             heartbeat: Heartbeat::default(),
             graph: GraphBroadcast::default(),
             redirect: None,
@@ -152,7 +158,7 @@ impl Agent {
         }
         let sensing_radius_m = self.sensing_radius_m();
         let role = self.role();
-        let me = Me::new(&self.setup, tick);
+        let mut me = Me::new(&self.setup, tick);
         let (belief, parts) = (&mut self.belief, &mut self.parts);
         let mut said = Said::default();
         belief.goal_visible_height_m = parts.law.visible_height_m;
@@ -165,6 +171,10 @@ impl Agent {
                 parts.deliver(heard, &me, belief);
             }
         }
+        parts
+            .link
+            .hear(tick.messages, tick.partner_heard, &me, &mut said);
+        me.partner_silent = parts.link.silent();
         // The baselines have no turn loop (paper, Sec. "Comparison Methods": "the
         // published methods have none").
         if me.heroic() {
@@ -176,6 +186,10 @@ impl Agent {
         }
         let intent = parts.reflex_step(&me, tick.verdict, belief, &mut said);
         let target_m = parts.team_roles(&me, role, intent, belief, &mut said);
+        let busy = parts.reflex.busy();
+        let target_m = (parts.link)
+            .relay_target(&me, parts.partner_m, busy, &mut said)
+            .unwrap_or(target_m);
         if let Some(beat) = parts.heartbeat.beat(&me, parts.reflex.state_name()) {
             said.send(beat);
         }
@@ -398,5 +412,10 @@ impl Agent {
     /// The last tool the planner called.
     pub fn last_tool(&self) -> &str {
         self.parts.turns.last_tool()
+    }
+
+    /// The partner link as this robot sees it.
+    pub fn link(&self) -> LinkStatus {
+        self.parts.link.status()
     }
 }

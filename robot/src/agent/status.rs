@@ -4,7 +4,7 @@
 
 use glam::Vec2;
 
-use super::{Agent, Role};
+use super::{Agent, LinkStatus, Role};
 use crate::protocol::Sender;
 use crate::scale_law::ScaleLaw;
 
@@ -43,6 +43,8 @@ pub struct AgentStatus {
     pub planner_turns: u32,
     /// The last tool the planner called (empty before the first).
     pub last_tool: String,
+    /// The partner link: when the partner was last heard, whether it is silent.
+    pub link: LinkStatus,
 }
 
 impl AgentStatus {
@@ -65,6 +67,7 @@ impl AgentStatus {
             operator_pending: agent.operator_pending(),
             planner_turns: agent.turns(),
             last_tool: agent.last_tool().to_string(),
+            link: agent.link(),
         }
     }
 }

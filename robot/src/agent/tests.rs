@@ -26,7 +26,8 @@ pub(super) fn agent(robot: Sender, brief: &str) -> Agent {
     Agent::new(setup(robot, brief))
 }
 
-fn tick_at(agent: &mut Agent, t: f32, p: Vec3, messages: &[Message]) -> Act {
+/// One tick of `agent` at time `t` and position `p` with `messages` delivered.
+pub(super) fn tick_at(agent: &mut Agent, t: f32, p: Vec3, messages: &[Message]) -> Act {
     agent.tick(&Tick {
         t_s: t,
         state: RobotState {
@@ -35,6 +36,7 @@ fn tick_at(agent: &mut Agent, t: f32, p: Vec3, messages: &[Message]) -> Act {
         },
         observation: None,
         messages,
+        partner_heard: false,
         stalled: false,
         verdict: None,
     })

@@ -2,6 +2,8 @@
 //! paper's constants live in [`crate::paper`]). A new rule's number goes here, with a row in
 //! `docs/NUMBERS.md` (a test checks the two agree).
 
+use crate::paper::HEARTBEAT_PERIOD_S;
+
 // --- Leads -----------------------------------------------------------------------------
 
 /// A site within this of one already inspected counts as inspected, metres.
@@ -214,6 +216,15 @@ pub const TRAIL_LEN: usize = 40;
 pub const TRAPPED_MOVE_M: f32 = 1.0;
 /// A trapped UGV stands still this long before it tries again, seconds.
 pub const TRAPPED_WAIT_S: f32 = 60.0;
+
+// --- The partner link ---------------------------------------------------------------------
+
+/// A partner unheard this long is silent, seconds: two and a half heartbeat periods, so
+/// one lost heartbeat (or two, with latency) is not yet silence.
+pub const LINK_SILENT_AFTER_S: f32 = 2.5 * HEARTBEAT_PERIOD_S;
+/// The UAV's relay leg toward a silent partner's last known position ends this close to
+/// it, metres (planar: the UAV overhead).
+pub const RELAY_REACHED_M: f32 = 8.0;
 
 // --- Turn loop ---------------------------------------------------------------------------------
 

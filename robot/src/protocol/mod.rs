@@ -12,7 +12,7 @@ mod channel;
 mod message;
 
 pub use auth::{Keyring, Signer};
-pub use channel::{Channel, ChannelConfig};
+pub use channel::{Channel, ChannelConfig, Outage, REORDER_HOLD_S};
 pub use message::{
     format, graph_body, graph_nodes, parse, GraphNode, Message, ParseError, Sender, Tag,
     MAX_BODY_BYTES,
@@ -193,11 +193,12 @@ mod tests {
             jitter_s: 1.0,
             drop_prob: 0.2,
             duplicate_prob: 0.2,
+            ..ChannelConfig::default()
         };
         let run = || {
             let keys = Keyring::from_seed(1, "x");
             let mut uav = keys.signer(Sender::Uav);
-            let mut ch = Channel::new(config, Rng::new(3, "channel"));
+            let mut ch = Channel::new(config.clone(), Rng::new(3, "channel"));
             let mut got = Vec::new();
             for k in 0..200 {
                 let t = k as f32 * 0.1;

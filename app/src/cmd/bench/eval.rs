@@ -34,6 +34,7 @@ fn time(conditions: Vec<Condition>, seeds: u64, threads: usize) -> Result<(f64, 
         conditions,
         mode: Mode::Lite,
         shard: Shard::ALL,
+        channel: Default::default(),
     };
     let pending: BTreeSet<_> = plan.episodes().into_iter().collect();
     let records = Mutex::new(Vec::<EpisodeRecord>::new());

@@ -5,6 +5,7 @@ use std::ops::Range;
 
 use crate::error::{InputError, Result};
 use crate::mission::Mode;
+use crate::protocol::ChannelConfig;
 use crate::scene::Tier;
 
 use super::record::{Condition, EpisodeKey};
@@ -72,6 +73,8 @@ pub struct Plan {
     pub mode: Mode,
     /// This machine's share.
     pub shard: Shard,
+    /// The channel every episode runs on (faults, if any, the same for every condition).
+    pub channel: ChannelConfig,
 }
 
 impl Plan {
@@ -128,6 +131,7 @@ mod tests {
             conditions: vec![Condition::method(Method::Heroic)],
             mode: Mode::Lite,
             shard,
+            channel: ChannelConfig::default(),
         };
         let whole = plan(Shard::ALL).sites();
         assert_eq!(whole.len(), 10);

@@ -39,15 +39,17 @@ pub fn acted(events: &[Event]) -> bool {
 fn try_episode(
     site: &std::sync::Arc<Site>,
     key: EpisodeKey,
-    mode: Mode,
+    plan: &Plan,
     gpu: Option<&Gpu>,
 ) -> Result<EpisodeRecord> {
+    let (mode, channel) = (plan.mode, &plan.channel);
     let config = MissionConfig {
         method: key.condition.method,
         ablations: key
             .condition
             .ablation
             .map_or(Default::default(), crate::agent::Ablations::one),
+        channel: channel.clone(),
         ..MissionConfig::default()
     };
     let clock = Instant::now();
@@ -63,12 +65,12 @@ fn try_episode(
 fn episode(
     site: &std::sync::Arc<Site>,
     key: EpisodeKey,
-    mode: Mode,
+    plan: &Plan,
     gpu: Option<&Gpu>,
 ) -> EpisodeRecord {
-    let mut tries = 0;
+    let (mut tries, mode) = (0, plan.mode);
     loop {
-        let record = try_episode(site, key, mode, gpu)
+        let record = try_episode(site, key, plan, gpu)
             .unwrap_or_else(|e| EpisodeRecord::not_run(key, mode, &e.to_string()));
         if record.acted || tries >= RERUNS {
             return record;
@@ -114,7 +116,7 @@ pub fn run_plan(
                     continue;
                 }
                 let record = match &site {
-                    Ok(site) => episode(site, key, plan.mode, gpu),
+                    Ok(site) => episode(site, key, plan, gpu),
                     Err(e) => EpisodeRecord::not_run(key, plan.mode, &e.to_string()),
                 };
                 sink(record)?;
@@ -181,6 +183,7 @@ mod tests {
             ],
             mode: Mode::Lite,
             shard: Shard::ALL,
+            channel: Default::default(),
         };
         let pending: BTreeSet<EpisodeKey> = plan.episodes().into_iter().collect();
         let got = Mutex::new(Vec::new());

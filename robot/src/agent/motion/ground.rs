@@ -198,6 +198,7 @@ mod tests {
             },
             observation: None,
             messages: &[],
+            partner_heard: false,
             stalled,
             verdict: None,
         };

@@ -72,11 +72,13 @@ pub(crate) struct HelpLog {
 }
 
 impl HelpLog {
-    /// Whether this robot may ask a blind UAV partner for a route to `site`.
+    /// Whether this robot may ask a blind UAV partner for a route to `site` (not while the
+    /// partner is silent: no [GUIDE] would come).
     pub fn may_ask(&self, me: &Me<'_>, law: &ScaleLaw, site: Vec2) -> bool {
         me.is_ugv()
             && law.blind
             && me.air_role_switch()
+            && !me.partner_silent
             && !self
                 .asked
                 .iter()

@@ -38,6 +38,10 @@ enum Command {
     /// The paired evaluation: methods and ablations over tiers and seeds, with the
     /// paper's tables and statistics (`eval merge` joins a sharded sweep).
     Eval(cmd::eval::EvalArgs),
+    /// Episodes under a grid of channel faults, each under a panic catcher and a hang
+    /// watchdog, its log audited: success against fault level, and panics, hung and
+    /// incomplete counts.
+    Soak(cmd::soak::SoakArgs),
 }
 
 fn main() -> ExitCode {
@@ -75,6 +79,7 @@ fn main() -> ExitCode {
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::Gui(args)) => cmd::gui::run(&args),
         Some(Command::Eval(args)) => cmd::eval::run(&args),
+        Some(Command::Soak(args)) => cmd::soak::run(&args),
         None => default_job(),
     };
     match result {

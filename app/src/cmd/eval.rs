@@ -5,13 +5,13 @@
 //! [`heroic_engine::eval::campaign`]'s; this file parses, reports progress and prints.
 
 use std::collections::BTreeSet;
-use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
+
+use super::progress::Progress;
 use heroic_engine::agent::{Ablation, Method};
 use heroic_engine::eval::campaign::{
     self, parse_seeds, run_plan, Condition, EpisodeKey, EpisodeRecord, EpisodeStore, Plan,
@@ -385,47 +385,4 @@ fn merge(args: &MergeArgs) -> Result<()> {
         args.out.display()
     );
     Ok(())
-}
-
-/// Progress on a terminal: a bar line with the rate and ETA on stderr (quiet otherwise).
-struct Progress {
-    total: usize,
-    done: AtomicUsize,
-    started: Instant,
-    terminal: bool,
-}
-
-impl Progress {
-    fn new(total: usize) -> Self {
-        Self {
-            total,
-            done: AtomicUsize::new(0),
-            started: Instant::now(),
-            terminal: std::io::stderr().is_terminal(),
-        }
-    }
-
-    fn tick(&self) {
-        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        if !self.terminal {
-            return;
-        }
-        let secs = self.started.elapsed().as_secs_f64().max(1e-9);
-        let rate = done as f64 / secs;
-        let eta = (self.total - done.min(self.total)) as f64 / rate.max(1e-9);
-        let width = 30;
-        let filled = width * done / self.total.max(1);
-        eprint!(
-            "\r[{}{}] {done}/{} episodes, {rate:.1}/s, ETA {eta:.0} s   ",
-            "#".repeat(filled),
-            "-".repeat(width - filled),
-            self.total
-        );
-    }
-
-    fn finish(&self) {
-        if self.terminal && self.total > 0 {
-            eprintln!();
-        }
-    }
 }

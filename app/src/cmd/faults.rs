@@ -10,16 +10,16 @@ use heroic_engine::protocol::{ChannelConfig, Outage, Sender};
 #[derive(Clone, Debug, Default, Args)]
 pub struct FaultArgs {
     /// Probability a delivery is lost: 0.3 or 30%.
-    #[arg(long, value_name = "P", value_parser = parse_probability)]
+    #[arg(long, allow_hyphen_values = true, value_name = "P", value_parser = parse_probability)]
     pub drop: Option<f32>,
     /// Mean message latency, seconds (default 0.3).
-    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    #[arg(long, allow_hyphen_values = true, value_name = "S", value_parser = parse_seconds)]
     pub delay: Option<f32>,
     /// Uniform jitter added to the latency, seconds (default 0.2).
-    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    #[arg(long, allow_hyphen_values = true, value_name = "S", value_parser = parse_seconds)]
     pub jitter: Option<f32>,
     /// Probability a delivery arrives twice: 0.1 or 10%.
-    #[arg(long, value_name = "P", value_parser = parse_probability)]
+    #[arg(long, allow_hyphen_values = true, value_name = "P", value_parser = parse_probability)]
     pub duplicate: Option<f32>,
     /// Hold deliveries back (up to 3 s more) so later ones overtake them; with no value
     /// 30% of deliveries are held.
@@ -27,7 +27,7 @@ pub struct FaultArgs {
           default_missing_value = "0.3")]
     pub reorder: Option<f32>,
     /// A window in which one robot hears nothing: "ugv:120-180" (sim seconds; may repeat).
-    #[arg(long = "outage", value_name = "ROBOT:T0-T1", value_parser = parse_outage)]
+    #[arg(long = "outage", allow_hyphen_values = true, value_name = "ROBOT:T0-T1", value_parser = parse_outage)]
     pub outages: Vec<Outage>,
 }
 

@@ -7,9 +7,11 @@ pub mod faults;
 pub mod gui;
 pub mod law;
 pub mod preview;
+pub mod progress;
 pub mod render;
 pub mod run;
 pub mod scene;
+pub mod soak;
 
 use std::path::PathBuf;
 

@@ -15,6 +15,7 @@ pub mod campaign;
 pub mod episodes;
 pub mod plots;
 mod pool;
+pub mod soak;
 pub mod stats;
 pub mod table;
 

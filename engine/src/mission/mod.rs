@@ -10,6 +10,7 @@
 //! scoring of the team's own claim beside it [`claim`]'s, and how a mission ended
 //! [`outcome`]'s.
 
+mod audit;
 mod claim;
 mod crew;
 mod events;
@@ -24,6 +25,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 pub use crate::perception::Mode;
+pub use audit::{audit, Delivery, Incomplete};
 pub use events::{log_hash, Event, Fnv1a};
 pub use failure::FailureCause;
 pub use outcome::{Outcome, OUTCOME_FORMAT_VERSION};
@@ -112,6 +114,8 @@ pub struct Mission {
     step_index: u64,
     scorer: Scorer,
     times: StageTimes,
+    /// Every envelope the channel handed over, for the completeness [`audit`].
+    deliveries: Vec<Delivery>,
 }
 
 /// Physics wall time is read on one step in this many and scaled up ([`StageTimes`]).
@@ -216,6 +220,7 @@ impl Mission {
             keyring,
             operator,
             step_index: 0,
+            deliveries: Vec::new(),
             scorer,
             times: StageTimes {
                 setup_s: started.elapsed().as_secs_f64(),
@@ -292,6 +297,17 @@ impl Mission {
         &self.times
     }
 
+    /// Every envelope the channel has handed over so far, to either robot or the operator
+    /// (for the completeness [`audit`] of the event log).
+    pub fn deliveries(&self) -> &[Delivery] {
+        &self.deliveries
+    }
+
+    /// Deliveries the channel's faults lost so far (dropped, or due in an outage).
+    pub fn deliveries_lost(&self) -> u64 {
+        self.channel.lost()
+    }
+
     /// Whether the mission has ended.
     pub fn done(&self) -> bool {
         self.scorer.outcome().is_some()
@@ -366,6 +382,7 @@ impl Mission {
 
         // Messages in flight.
         for (to, envelope) in self.channel.deliver(t) {
+            self.deliveries.push(Delivery::of(to, &envelope));
             if let Some(Err(e)) = self.crew.receive(to, &envelope) {
                 events.push(Event::Rejected {
                     t_s: t,

@@ -1,6 +1,7 @@
 //! The evaluation's PNG plots (plotters, bitmap back end only): success rates with their
 //! 95% intervals per tier ([`success_bars`]), survival curves of time-to-find
-//! ([`survival_curves`]) and failure causes per method ([`failure_causes`]). Each takes
+//! ([`survival_curves`]), failure causes per method ([`failure_causes`]) and the soak's
+//! success against a fault's level ([`degradation_curves`]). Each takes
 //! plain numbers, not a mission or a table, and writes one `PLOT_WIDTH_PX` x
 //! `PLOT_HEIGHT_PX` PNG.
 //!
@@ -10,11 +11,13 @@
 
 mod backend;
 mod causes;
+mod degradation;
 mod slots;
 mod success;
 mod survival;
 
 pub use causes::{failure_causes, FailureCauses};
+pub use degradation::{degradation_curves, DegradationCurves};
 pub use success::{success_bars, RateCell, SuccessBars};
 pub use survival::{survival_curves, SurvivalCurves};
 

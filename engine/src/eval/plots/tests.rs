@@ -81,6 +81,33 @@ fn success_bars_writes_png() {
     );
 }
 
+/// Two tiers' curves over four drop levels are drawn; unsorted levels are refused.
+#[test]
+fn degradation_curves_writes_png() {
+    let cell = |k| RateCell::wilson(k, 100).expect("cell");
+    let series = [
+        ("standard", vec![cell(80), cell(78), cell(70), cell(55)]),
+        ("disaster", vec![cell(60), cell(57), cell(45), cell(30)]),
+    ];
+    let chart = DegradationCurves {
+        title: "success against drop",
+        x_desc: "deliveries dropped (%)",
+        xs: &[0.0, 10.0, 30.0, 50.0],
+        series: &series,
+    };
+    let dir = Scratch::new("degradation");
+    let path = dir.join("drop.png");
+    degradation_curves(&path, &chart).expect("drawn");
+    for s in 0..2 {
+        assert!(decoded_count(&path, colour(s)) > 1_000, "series {s}'s line");
+    }
+    let unsorted = DegradationCurves {
+        xs: &[0.0, 30.0, 10.0, 50.0],
+        ..chart
+    };
+    assert!(degradation_curves(&path, &unsorted).is_err());
+}
+
 /// Two methods' curves are drawn; a series without episodes is refused.
 #[test]
 fn survival_curves_writes_png() {

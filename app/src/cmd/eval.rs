@@ -17,7 +17,7 @@ use heroic_engine::eval::campaign::{
     self, parse_seeds, run_plan, Condition, EpisodeKey, EpisodeRecord, EpisodeStore, Plan,
     Provenance, Shard,
 };
-use heroic_engine::mission::Mode;
+use heroic_engine::mission::{MissionFile, Mode};
 use heroic_engine::render::Gpu;
 use heroic_engine::scene::Tier;
 
@@ -28,12 +28,17 @@ pub struct EvalArgs {
     /// `merge`: join sharded sweeps.
     #[command(subcommand)]
     pub merge: Option<EvalWhat>,
-    /// Tiers, comma separated, or "all" (the six) or "paper" (standard, forest, disaster).
-    #[arg(long, default_value = "paper")]
-    pub tiers: String,
-    /// Methods, comma separated, or "all".
-    #[arg(long, default_value = "all")]
-    pub methods: String,
+    /// A mission file (TOML, docs/MISSION.md): its tier, method, ablations, mode and
+    /// faults (the seeds are this command's); flags given as well override it.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+    /// Tiers, comma separated, or "all" (the six) or "paper" (standard, forest, disaster;
+    /// the default, unless a mission file names a tier).
+    #[arg(long)]
+    pub tiers: Option<String>,
+    /// Methods, comma separated, or "all" (the default, unless a mission file names one).
+    #[arg(long)]
+    pub methods: Option<String>,
     /// HEROIC's ablations, comma separated, "all" or "none".
     #[arg(long, default_value = "none")]
     pub ablations: String,
@@ -107,7 +112,9 @@ fn check_resumable(
     let channel_of = |config: &str| {
         config
             .split_once("; channel ")
-            .map_or("default".to_string(), |(_, c)| c.to_string())
+            .map_or("default".to_string(), |(_, c)| {
+                c.split("; ").next().unwrap_or(c).to_string()
+            })
     };
     if let Some(p) = runs
         .iter()
@@ -153,17 +160,27 @@ fn list<T: Copy>(
 }
 
 /// The plan the arguments name.
-fn plan(args: &EvalArgs) -> Result<Plan> {
-    let tiers = match args.tiers.trim() {
-        "paper" => heroic_engine::eval::PAPER_TIERS.to_vec(),
-        t => list(t, &Tier::ALL, |s| {
+fn plan(args: &EvalArgs, file: Option<&MissionFile>) -> Result<Plan> {
+    let tiers = match (
+        args.tiers.as_deref().map(str::trim),
+        file.and_then(|f| f.tier),
+    ) {
+        (None, Some(tier)) => vec![tier],
+        (None | Some("paper"), _) => heroic_engine::eval::PAPER_TIERS.to_vec(),
+        (Some(t), _) => list(t, &Tier::ALL, |s| {
             s.parse::<Tier>().map_err(|e| e.to_string())
         })?,
     };
-    let methods = list(&args.methods, &Method::ALL, |s| s.parse::<Method>())?;
-    let ablations = match args.ablations.trim() {
-        "none" => Vec::new(),
-        a => list(a, &Ablation::ALL, |s| s.parse::<Ablation>())?,
+    let methods = match (&args.methods, file.and_then(|f| f.method)) {
+        (None, Some(method)) => vec![method],
+        (text, _) => list(text.as_deref().unwrap_or("all"), &Method::ALL, |s| {
+            s.parse::<Method>()
+        })?,
+    };
+    let ablations = match (args.ablations.trim(), file) {
+        ("none", Some(f)) => f.ablations.clone(),
+        ("none", None) => Vec::new(),
+        (a, _) => list(a, &Ablation::ALL, |s| s.parse::<Ablation>())?,
     };
     if tiers.is_empty() || methods.is_empty() && ablations.is_empty() {
         bail!("nothing to run: give at least one tier and one method or ablation");
@@ -180,13 +197,29 @@ fn plan(args: &EvalArgs) -> Result<Plan> {
         tiers,
         seeds: parse_seeds(&args.seeds)?,
         conditions,
-        mode: if args.full { Mode::Full } else { Mode::Lite },
+        mode: if full(args, file) {
+            Mode::Full
+        } else {
+            Mode::Lite
+        },
         shard: match &args.shard {
             Some(s) => Shard::parse(s)?,
             None => Shard::ALL,
         },
-        channel: args.faults.channel()?,
+        channel: {
+            let mut channel = heroic_engine::protocol::ChannelConfig::default();
+            if let Some(f) = file {
+                f.faults.apply(&mut channel);
+            }
+            args.faults.apply(&mut channel)?;
+            channel
+        },
     })
+}
+
+/// Full mode: the flag, or the mission file's mode.
+fn full(args: &EvalArgs, file: Option<&MissionFile>) -> bool {
+    args.full || file.and_then(|f| f.mode) == Some(heroic_engine::mission::file::ModeName::Full)
 }
 
 /// The plan in one line, for the provenance.
@@ -235,10 +268,19 @@ pub fn run(args: &EvalArgs) -> Result<()> {
     let Some(out) = &args.out else {
         bail!("give --out DIR (where the episodes and tables go)");
     };
-    let plan = plan(args)?;
+    let file = super::mission_file(args.mission.as_deref())?;
+    let file = file.as_ref();
+    let plan = plan(args, file)?;
     let (store, done) = EpisodeStore::open(out)?;
-    let mode = if args.full { "full" } else { "lite" };
-    let config = describe(&plan);
+    let mode = if plan.mode == Mode::Full {
+        "full"
+    } else {
+        "lite"
+    };
+    let mut config = describe(&plan);
+    if let Some(f) = file {
+        config.push_str(&format!("; mission file {}", f.path.display()));
+    }
     check_resumable(out, &done.values().collect::<Vec<_>>(), mode, &config)?;
     let episodes = plan.episodes();
     let pending: BTreeSet<EpisodeKey> = episodes
@@ -256,7 +298,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         store.path().display(),
         pending.len()
     );
-    let gpu = if args.full {
+    let gpu = if plan.mode == Mode::Full {
         Some(Gpu::headless().context("full mode needs a GPU (or Mesa lavapipe)")?)
     } else {
         None
@@ -284,11 +326,11 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         &plan.tiers,
         &plan.conditions,
         &provenance,
-        args.full,
+        plan.mode == Mode::Full,
     )?;
     println!(
         "{}",
-        campaign::output::tables_markdown(&summary, &provenance, args.full)
+        campaign::output::tables_markdown(&summary, &provenance, plan.mode == Mode::Full)
     );
     println!(
         "ran {} episodes in {wall_s:.1} s on {jobs} thread(s); wrote {}",

@@ -49,13 +49,6 @@ impl FaultArgs {
             .validate()
             .map_err(|e| anyhow::anyhow!("channel faults: {e}"))
     }
-
-    /// The default channel with these faults.
-    pub fn channel(&self) -> Result<ChannelConfig> {
-        let mut channel = ChannelConfig::default();
-        self.apply(&mut channel)?;
-        Ok(channel)
-    }
 }
 
 /// A probability: a fraction in [0, 1] or a percentage ("30%").
@@ -144,7 +137,8 @@ mod tests {
             reorder: Some(0.3),
             ..FaultArgs::default()
         };
-        let c = args.channel().unwrap();
+        let mut c = ChannelConfig::default();
+        args.apply(&mut c).unwrap();
         assert_eq!((c.drop_prob, c.reorder_prob), (0.5, 0.3));
         assert_eq!(c.latency_s, ChannelConfig::default().latency_s);
     }

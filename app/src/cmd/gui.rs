@@ -9,7 +9,9 @@ use heroic_console::{run_window, FrameSummary, MissionSpec, SimOptions, WindowOp
 use heroic_engine::agent::Method;
 use heroic_engine::scene::Tier;
 
-use super::{parse_seed, parse_tier};
+use heroic_engine::protocol::ChannelConfig;
+
+use super::{mission_file, parse_seed, parse_tier};
 
 fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
@@ -34,15 +36,19 @@ fn parse_seconds(s: &str) -> Result<f32, String> {
 /// Arguments of `heroic gui`.
 #[derive(Debug, Args)]
 pub struct GuiArgs {
-    /// Tier: standard, forest, disaster, warehouse, hiker, farm.
-    #[arg(long, value_parser = parse_tier, default_value = "disaster")]
-    pub tier: Tier,
-    /// Generator seed.
-    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "7")]
-    pub seed: u64,
-    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph.
-    #[arg(long, value_parser = parse_method, default_value = "heroic")]
-    pub method: Method,
+    /// A mission file (TOML, docs/MISSION.md): its tier, seed, method and faults; flags
+    /// given as well override it.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+    /// Tier: standard, forest, disaster, warehouse, hiker, farm (default disaster).
+    #[arg(long, value_parser = parse_tier)]
+    pub tier: Option<Tier>,
+    /// Generator seed (default 7).
+    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph (default heroic).
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<Method>,
     /// Sim seconds per wall second, 1 to 50.
     #[arg(long, value_parser = parse_speed, default_value = "10")]
     pub speed: f32,
@@ -72,9 +78,10 @@ pub struct GuiArgs {
 impl Default for GuiArgs {
     fn default() -> Self {
         Self {
-            tier: Tier::Disaster,
-            seed: 7,
-            method: Method::Heroic,
+            mission: None,
+            tier: None,
+            seed: None,
+            method: None,
             speed: 10.0,
             paused: false,
             exit_after: None,
@@ -89,16 +96,38 @@ impl Default for GuiArgs {
 
 /// Runs `heroic gui`.
 pub fn run(args: &GuiArgs) -> Result<()> {
+    let file = mission_file(args.mission.as_deref())?;
+    let file = file.as_ref();
+    if let Some(f) = file {
+        eprintln!("console: mission file {}", f.path.display());
+        if f.scene.is_some() || !f.ablations.is_empty() || !f.say.is_empty() {
+            eprintln!(
+                "note: the console runs generated tiers without ablations; {}'s scene, ablations and [[say]] are not used here (heroic run uses them)",
+                f.path.display()
+            );
+        }
+    }
+    let mut channel = ChannelConfig::default();
+    if let Some(f) = file {
+        f.faults.apply(&mut channel);
+    }
+    args.faults.apply(&mut channel)?;
     let summary = run_window(WindowOptions {
         spec: MissionSpec {
-            tier: args.tier,
-            seed: args.seed,
-            method: args.method,
+            tier: args
+                .tier
+                .or(file.and_then(|f| f.tier))
+                .unwrap_or(Tier::Disaster),
+            seed: args.seed.or(file.and_then(|f| f.seed)).unwrap_or(7),
+            method: args
+                .method
+                .or(file.and_then(|f| f.method))
+                .unwrap_or(Method::Heroic),
         },
         sim: SimOptions {
             playing: !args.paused,
             speed: args.speed,
-            channel: args.faults.channel()?,
+            channel,
         },
         exit_after_s: args.exit_after,
         screenshot: args.screenshot.clone(),

@@ -17,6 +17,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
+use heroic_engine::mission::MissionFile;
 use heroic_engine::scene::{Scene, Tier};
 
 /// Where a command's scene comes from: a tier and seed, or a scene file.
@@ -25,9 +26,9 @@ pub struct SceneSource {
     /// Tier to generate: standard, forest, disaster, warehouse, hiker, farm.
     #[arg(long, value_parser = parse_tier, conflicts_with = "input")]
     pub tier: Option<Tier>,
-    /// Generator seed (a non-negative integer).
-    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true, default_value = "0")]
-    pub seed: u64,
+    /// Generator seed (a non-negative integer; default 0).
+    #[arg(long, value_parser = parse_seed, allow_hyphen_values = true)]
+    pub seed: Option<u64>,
     /// Read a scene file (.json or .toml) instead of generating one.
     #[arg(long = "in", value_name = "FILE")]
     pub input: Option<PathBuf>,
@@ -38,8 +39,24 @@ impl SceneSource {
     pub fn generated(tier: Tier, seed: u64) -> Self {
         Self {
             tier: Some(tier),
-            seed,
+            seed: Some(seed),
             input: None,
+        }
+    }
+
+    /// The scene of these flags where they name one (`--tier` or `--in`), else the mission
+    /// file's (its scene file, or its tier with the flag's seed, else the file's, else 0).
+    pub fn scene_or(&self, file: Option<&MissionFile>) -> Result<Scene> {
+        let Some(file) = file.filter(|_| self.tier.is_none() && self.input.is_none()) else {
+            return self.scene();
+        };
+        match (&file.scene, file.tier) {
+            (Some(path), _) => Ok(Scene::load(path)?),
+            (None, Some(tier)) => Ok(Scene::generate(tier, self.seed.or(file.seed).unwrap_or(0))?),
+            (None, None) => bail!(
+                "{}: names no tier or scene, and no --tier or --in was given",
+                file.path.display()
+            ),
         }
     }
 
@@ -47,7 +64,7 @@ impl SceneSource {
     pub fn scene(&self) -> Result<Scene> {
         Ok(match (&self.input, self.tier) {
             (Some(path), _) => Scene::load(path)?,
-            (None, Some(tier)) => Scene::generate(tier, self.seed)?,
+            (None, Some(tier)) => Scene::generate(tier, self.seed.unwrap_or(0))?,
             (None, None) => {
                 bail!(
                     "give --tier (standard, forest, disaster, warehouse, hiker, farm) or --in FILE"
@@ -55,6 +72,14 @@ impl SceneSource {
             }
         })
     }
+}
+
+/// The mission file of `--mission`, read and checked.
+pub fn mission_file(path: Option<&std::path::Path>) -> Result<Option<MissionFile>> {
+    Ok(match path {
+        Some(p) => Some(MissionFile::load(p)?),
+        None => None,
+    })
 }
 
 /// Parses a tier name for clap, with the engine's message on error.

@@ -2,15 +2,19 @@
 //! outcome (success, T*, final distances, and the team's own claim: declared, false
 //! [MISSION COMPLETE] messages, identified); `--json` for machines (docs/OUTCOME.md).
 
+use std::path::PathBuf;
+
 use anyhow::{bail, Result};
 use clap::Args;
 use heroic_engine::agent::{Ablation, Ablations, Method};
+use heroic_engine::mission::file::ModeName;
 use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Outcome};
+use heroic_engine::protocol::ChannelConfig;
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
 
 use super::faults::FaultArgs;
-use super::SceneSource;
+use super::{mission_file, SceneSource};
 
 fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
@@ -26,12 +30,18 @@ pub struct RunArgs {
     /// The scene.
     #[command(flatten)]
     pub source: SceneSource,
+    /// A mission file (TOML, docs/MISSION.md); flags given as well override it.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
     /// Lite mode: the analytic detector, no rendering.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "full")]
     pub lite: bool,
-    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph.
-    #[arg(long, value_parser = parse_method, default_value = "heroic")]
-    pub method: Method,
+    /// Full mode (the default, unless a mission file says lite).
+    #[arg(long)]
+    pub full: bool,
+    /// Method: heroic, vlfm, frontier, lawnmower, random, semgraph (default heroic).
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<Method>,
     /// A HEROIC ablation (may repeat): no_commit_gate, no_ray_belief, no_scale_altitude,
     /// no_air_role_switch.
     #[arg(long = "ablation", value_parser = parse_ablation, value_name = "NAME")]
@@ -52,16 +62,38 @@ pub struct RunArgs {
 
 /// Runs `heroic run`.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let scene = args.source.scene()?;
-    let mut said = parse_said(&args.say)?;
-    let mode = if args.lite { Mode::Lite } else { Mode::Full };
+    let file = mission_file(args.mission.as_deref())?;
+    let file = file.as_ref();
+    let scene = args.source.scene_or(file)?;
+    let mut said: Vec<(f32, String)> = file
+        .map(|f| f.say.iter().map(|s| (s.t_s, s.text.clone())).collect())
+        .unwrap_or_default();
+    said.extend(parse_said(&args.say)?);
+    let lite = args.lite || !args.full && file.and_then(|f| f.mode) == Some(ModeName::Lite);
+    let mode = if lite { Mode::Lite } else { Mode::Full };
+    let method = args
+        .method
+        .or(file.and_then(|f| f.method))
+        .unwrap_or(Method::Heroic);
+    let ablations = if args.ablations.is_empty() {
+        file.map(|f| f.ablations.clone()).unwrap_or_default()
+    } else {
+        args.ablations.clone()
+    };
+    let mut channel = ChannelConfig::default();
+    if let Some(f) = file {
+        f.faults.apply(&mut channel);
+    }
+    args.faults.apply(&mut channel)?;
     let config = MissionConfig {
-        method: args.method,
-        ablations: args
-            .ablations
+        method,
+        ablations: ablations
             .iter()
             .fold(Ablations::NONE, |set, a| set.with(*a)),
-        channel: args.faults.channel()?,
+        channel,
+        budget_s: file
+            .and_then(|f| f.budget_s)
+            .unwrap_or(MissionConfig::default().budget_s),
         ..MissionConfig::default()
     };
     let tier = scene.tier;
@@ -69,12 +101,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let brief = scene.mission.clone();
     let mut mission = Mission::new(scene, config, mode, None)?;
     let live = !args.json && !args.quiet;
+    let mode_name = if lite { "lite" } else { "full" };
+    let file_path = file.map(|f| f.path.display().to_string());
     if live {
-        println!(
-            "{tier} seed {seed}, {} ({}): \"{brief}\"",
-            args.method,
-            if args.lite { "lite" } else { "full" }
-        );
+        if let Some(path) = &file_path {
+            println!("mission file: {path}");
+        }
+        println!("{tier} seed {seed}, {method} ({mode_name}): \"{brief}\"");
         print_law(mission.agents()[0].law());
     }
     let mut events = Vec::new();
@@ -100,9 +133,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         let out = serde_json::json!({
             "tier": tier,
             "seed": seed,
-            "method": args.method,
-            "ablations": args.ablations,
-            "mode": if args.lite { "lite" } else { "full" },
+            "method": method,
+            "ablations": ablations,
+            "mode": mode_name,
+            "mission_file": file_path,
             "outcome": outcome,
             "event_log_hash": format!("{hash:016x}"),
             "events": events,
@@ -112,6 +146,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     if let Some(o) = outcome {
         print_outcome(&o, hash);
+        if args.quiet {
+            if let Some(path) = &file_path {
+                println!("mission file: {path}");
+            }
+        }
     }
     Ok(())
 }
@@ -179,8 +218,10 @@ pub fn default_mission() -> Result<()> {
     };
     run(&RunArgs {
         source: SceneSource::generated(Tier::Disaster, 7),
+        mission: None,
         lite,
-        method: Method::Heroic,
+        full: !lite,
+        method: None,
         ablations: Vec::new(),
         json: false,
         quiet: false,

@@ -13,6 +13,7 @@ use clap::Args;
 use heroic_engine::agent::Method;
 use heroic_engine::eval::campaign::Provenance;
 use heroic_engine::eval::soak::{run_soak, write_curves, FaultLevel, SoakPlan, SoakReport};
+use heroic_engine::mission::file::ModeName;
 use heroic_engine::mission::Mode;
 use heroic_engine::render::Gpu;
 use heroic_engine::scene::Tier;
@@ -25,12 +26,16 @@ pub struct SoakArgs {
     /// At least this many episodes (rounded up to whole seeds: tiers x fault levels each).
     #[arg(long, default_value = "1000")]
     pub episodes: u64,
-    /// Tiers, comma separated, or "all".
-    #[arg(long, default_value = "all")]
-    pub tiers: String,
-    /// The method.
-    #[arg(long, default_value = "heroic", value_parser = |s: &str| s.parse::<Method>())]
-    pub method: Method,
+    /// A mission file (TOML, docs/MISSION.md): its tier, method and mode (the soak sets
+    /// the faults); flags given as well override it.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+    /// Tiers, comma separated, or "all" (the default, unless a mission file names one).
+    #[arg(long)]
+    pub tiers: Option<String>,
+    /// The method (default heroic).
+    #[arg(long, value_parser = |s: &str| s.parse::<Method>())]
+    pub method: Option<Method>,
     /// The first seed (seeds at and above 5000 were never looked at while tuning).
     #[arg(long, default_value = "5000")]
     pub first_seed: u64,
@@ -72,15 +77,32 @@ pub fn run(args: &SoakArgs) -> Result<()> {
             args.hang_after
         );
     }
-    let tiers = tiers(&args.tiers)?;
+    let file = super::mission_file(args.mission.as_deref())?;
+    let file = file.as_ref();
+    if let Some(f) = file.filter(|f| !f.faults.is_empty()) {
+        eprintln!(
+            "note: {}'s [faults] are replaced by the soak's grid",
+            f.path.display()
+        );
+    }
+    let tiers = match (&args.tiers, file.and_then(|f| f.tier)) {
+        (Some(text), _) => tiers(text)?,
+        (None, Some(tier)) => vec![tier],
+        (None, None) => Tier::ALL.to_vec(),
+    };
+    let method = args
+        .method
+        .or(file.and_then(|f| f.method))
+        .unwrap_or(Method::Heroic);
+    let full = args.full || file.and_then(|f| f.mode) == Some(ModeName::Full);
     let levels = FaultLevel::grid();
     let per_tier = SoakPlan::seeds_for(args.episodes, tiers.len(), levels.len());
     let plan = SoakPlan {
         seeds: args.first_seed..args.first_seed + per_tier,
         tiers,
         levels,
-        method: args.method,
-        mode: if args.full { Mode::Full } else { Mode::Lite },
+        method,
+        mode: if full { Mode::Full } else { Mode::Lite },
         hang_after_s: args.hang_after,
     };
     std::fs::create_dir_all(&args.out)
@@ -88,7 +110,7 @@ pub fn run(args: &SoakArgs) -> Result<()> {
     let jsonl_path = args.out.join("soak.jsonl");
     let mut jsonl = std::fs::File::create(&jsonl_path)
         .with_context(|| format!("cannot write {}", jsonl_path.display()))?;
-    let gpu = if args.full {
+    let gpu = if full {
         Some(Gpu::headless().context("full mode needs a GPU (or Mesa lavapipe)")?)
     } else {
         None
@@ -104,7 +126,7 @@ pub fn run(args: &SoakArgs) -> Result<()> {
         plan.seeds.end,
         plan.levels.len(),
         plan.method,
-        if args.full { "full" } else { "lite" },
+        if full { "full" } else { "lite" },
     );
     let progress = Progress::new(total);
     let clock = Instant::now();
@@ -125,10 +147,13 @@ pub fn run(args: &SoakArgs) -> Result<()> {
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let provenance = Provenance::here(COMMIT, command, format!("{total} episodes"));
     let curves = write_curves(&plan, &records, &args.out)?;
+    let from_file = file.map_or(String::new(), |f| {
+        format!(" Mission file: {}.", f.path.display())
+    });
     let md = format!(
-        "# Soak: {} episodes, {} mode\n\n`{}` at commit {}, {}; seeds {}..{} of {} ({} s wall).\n\n{}\n```\n{}\n```\n",
+        "# Soak: {} episodes, {} mode\n\n`{}` at commit {}, {}; seeds {}..{} of {} ({} s wall).{from_file}\n\n{}\n```\n{}\n```\n",
         report.episodes,
-        if args.full { "full" } else { "lite" },
+        if full { "full" } else { "lite" },
         provenance.command,
         provenance.commit,
         provenance.machine,
@@ -141,6 +166,9 @@ pub fn run(args: &SoakArgs) -> Result<()> {
     );
     std::fs::write(args.out.join("soak.md"), &md)
         .with_context(|| format!("cannot write {}", args.out.join("soak.md").display()))?;
+    if let Some(f) = file {
+        println!("mission file: {}", f.path.display());
+    }
     println!("{}", report.markdown());
     for path in &curves {
         println!("wrote {}", path.display());

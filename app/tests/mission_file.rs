@@ -67,6 +67,7 @@ fn run_reads_the_file_names_it_and_flags_override_it() {
         "0.2",
         "--quiet",
     ]);
+    assert_eq!(hash_of(&flags), hash_of(&same));
     assert_ne!(
         hash_of(&flags),
         hash_of(&from_file),

@@ -284,7 +284,12 @@ impl ConsoleApp {
     }
 
     fn apply(&mut self, snap: Snapshot, ctx: Option<&egui::Context>) {
+        let had_error = self.state.error.is_some();
         let folded = self.state.fold(snap);
+        if !had_error && self.state.error.is_some() {
+            // A component failed: the log so far is saved at once, not left to a click.
+            self.save_log_here();
+        }
         if let Some(info) = &folded.new_mission {
             self.panels.reset(info);
         }

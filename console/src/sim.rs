@@ -2,6 +2,7 @@
 //! UI's commands in order and publishes a [`Snapshot`] at most every 30 ms of wall time.
 //! The UI never waits on it: it takes the latest snapshot when there is one.
 
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::thread::JoinHandle;
@@ -45,6 +46,9 @@ pub struct SimOptions {
     pub speed: f32,
     /// The channel every mission runs on (its faults, if any).
     pub channel: ChannelConfig,
+    /// When a mission ends, start the next seed of its tier and method (long runs), and
+    /// audit each ended mission's log (`heroic gui --cycle`; the result goes to stderr).
+    pub cycle: bool,
 }
 
 impl Default for SimOptions {
@@ -53,6 +57,7 @@ impl Default for SimOptions {
             playing: true,
             speed: 10.0,
             channel: ChannelConfig::default(),
+            cycle: false,
         }
     }
 }
@@ -187,6 +192,15 @@ struct Worker {
     achieved_speed: f32,
     acked: u64,
     error: Option<String>,
+    /// A component panicked: the mission cannot go on (a new one can).
+    broken: bool,
+    /// Start the next seed when a mission ends, and audit each ended mission's log.
+    cycle: bool,
+    /// The mission's events so far, for the audit when it ends (cycle runs only).
+    log: Vec<heroic_engine::mission::Event>,
+    /// Tests: panic inside the mission's step at this sim time.
+    #[cfg(test)]
+    panic_at_s: Option<f32>,
 }
 
 impl Worker {
@@ -216,6 +230,11 @@ impl Worker {
             achieved_speed: 0.0,
             acked: 0,
             error: None,
+            broken: false,
+            cycle: options.cycle,
+            log: Vec::new(),
+            #[cfg(test)]
+            panic_at_s: None,
         }
     }
 
@@ -250,6 +269,11 @@ impl Worker {
             }
             if running {
                 self.advance();
+                if self.cycle && self.mission.as_ref().is_some_and(Mission::done) {
+                    self.publish(true);
+                    self.next_in_cycle();
+                    continue;
+                }
                 // The step that ended the mission (or failed) is always published.
                 force |= self.error.is_some() || self.mission.as_ref().is_some_and(|m| m.done());
             } else {
@@ -268,6 +292,8 @@ impl Worker {
         self.mission = None;
         self.info = None;
         self.error = None;
+        self.broken = false;
+        self.log.clear();
         self.cameras_t_s = f32::NEG_INFINITY;
         self.track_t_s = f32::NEG_INFINITY;
         self.pending = Snapshot::default();
@@ -305,7 +331,7 @@ impl Worker {
 
     fn handle(&mut self, command: SimCommand) {
         match command {
-            SimCommand::Play => self.playing = true,
+            SimCommand::Play => self.playing = !self.broken,
             SimCommand::Pause => self.playing = false,
             SimCommand::Step(s) => {
                 self.playing = false;
@@ -318,8 +344,17 @@ impl Worker {
                 }
             }
             SimCommand::Operator(text) => {
-                if let Some(m) = self.mission.as_mut() {
-                    m.send_operator(&text, &mut self.pending.new_events);
+                if let Some(m) = self.mission.as_mut().filter(|_| !self.broken) {
+                    let events = &mut self.pending.new_events;
+                    let logged = events.len();
+                    let sent = catch_unwind(AssertUnwindSafe(|| m.send_operator(&text, events)));
+                    if self.cycle {
+                        self.log
+                            .extend_from_slice(&self.pending.new_events[logged..]);
+                    }
+                    if let Err(payload) = sent {
+                        self.fail(&panic_text(payload.as_ref()));
+                    }
                 }
             }
             SimCommand::New(spec) => self.start(spec),
@@ -342,22 +377,89 @@ impl Worker {
         }
     }
 
+    /// Cycle runs: audits the ended mission's log (stderr says how it went), then starts
+    /// the next seed of the same tier and method.
+    fn next_in_cycle(&mut self) {
+        let (Some(mission), Some(info)) = (self.mission.as_ref(), self.info.clone()) else {
+            return;
+        };
+        let problems = heroic_engine::mission::audit(&self.log, mission.deliveries());
+        let verdict = if problems.is_empty() {
+            "log complete".to_string()
+        } else {
+            let words: Vec<String> = problems.iter().map(ToString::to_string).collect();
+            format!("LOG INCOMPLETE: {}", words.join("; "))
+        };
+        eprintln!(
+            "console: mission {} ({} seed {}) ended at {:.0} s: {}, {} events, {verdict}",
+            info.id,
+            info.spec.tier,
+            info.spec.seed,
+            mission.t_s(),
+            mission.outcome().map_or("no outcome", |o| if o.success {
+                "success"
+            } else {
+                "failure"
+            }),
+            self.log.len()
+        );
+        let next = MissionSpec {
+            seed: info.spec.seed + 1,
+            ..info.spec
+        };
+        self.start(next);
+        self.playing = true;
+    }
+
+    /// A component panicked: the mission stops for good (the thread, the log so far and
+    /// the console stay; a new mission can start).
+    fn fail(&mut self, what: &str) {
+        let t_s = self.mission.as_ref().map_or(0.0, Mission::t_s);
+        self.error = Some(format!(
+            "a component panicked at t = {t_s:.1} s ({what}); the mission is stopped"
+        ));
+        self.playing = false;
+        self.broken = true;
+    }
+
     /// One mission step; false when the mission cannot go on.
     fn step_once(&mut self) -> bool {
-        let Some(mission) = self.mission.as_mut() else {
+        #[cfg(test)]
+        let panic_at_s = self.panic_at_s;
+        let Some(mission) = self.mission.as_mut().filter(|_| !self.broken) else {
             return false;
         };
         if mission.done() {
             return false;
         }
-        if let Err(e) = mission.step(&mut self.pending.new_events) {
-            // The mission pauses; its log so far stays with the UI.
-            self.error = Some(format!(
-                "the mission stopped at t = {:.1} s: {e}",
-                mission.t_s()
-            ));
-            self.playing = false;
-            return false;
+        let events = &mut self.pending.new_events;
+        let logged = events.len();
+        let stepped = catch_unwind(AssertUnwindSafe(|| {
+            #[cfg(test)]
+            if panic_at_s.is_some_and(|t| mission.t_s() >= t) {
+                panic!("injected failure");
+            }
+            mission.step(events)
+        }));
+        if self.cycle {
+            self.log
+                .extend_from_slice(&self.pending.new_events[logged..]);
+        }
+        match stepped {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => {
+                // The mission pauses; its log so far stays with the UI.
+                self.error = Some(format!(
+                    "the mission stopped at t = {:.1} s: {e}",
+                    mission.t_s()
+                ));
+                self.playing = false;
+                return false;
+            }
+            Err(payload) => {
+                self.fail(&panic_text(payload.as_ref()));
+                return false;
+            }
         }
         let t = mission.t_s();
         if t - self.track_t_s >= 1.0 - 1e-3 {
@@ -465,5 +567,58 @@ impl Worker {
         {
             ctx.request_repaint();
         }
+    }
+}
+
+/// The text of a panic's payload.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A panic inside the mission's step stops that mission with the error the banner
+    /// shows and keeps the events so far; the thread's worker goes on, and a new mission
+    /// starts and steps.
+    #[test]
+    fn a_panicking_component_stops_the_mission_not_the_console() {
+        let shared = Arc::new(Shared::default());
+        let options = SimOptions {
+            playing: false,
+            ..SimOptions::default()
+        };
+        let mut worker = Worker::new(None, options, shared);
+        let spec = MissionSpec {
+            tier: heroic_engine::scene::Tier::Forest,
+            seed: 1,
+            method: heroic_engine::agent::Method::Heroic,
+        };
+        worker.start(spec);
+        worker.panic_at_s = Some(5.0);
+        worker.handle(SimCommand::Step(10.0));
+        let error = worker.error.clone().unwrap_or_default();
+        assert!(
+            error.contains("panicked at t = 5.0 s") && error.contains("injected"),
+            "{error}"
+        );
+        assert!(
+            !worker.pending.new_events.is_empty(),
+            "the log so far is kept"
+        );
+        worker.handle(SimCommand::Play);
+        assert!(!worker.playing, "a broken mission does not play");
+        worker.handle(SimCommand::Operator("go north".into()));
+        worker.panic_at_s = None;
+        worker.handle(SimCommand::New(spec));
+        assert!(worker.error.is_none() && !worker.broken);
+        worker.handle(SimCommand::Step(3.0));
+        let t = worker.mission.as_ref().map_or(0.0, Mission::t_s);
+        assert!((t - 3.0).abs() < 0.05, "the new mission steps: t = {t}");
     }
 }

@@ -70,6 +70,13 @@ pub struct GuiArgs {
     /// Print the final frame-time summary as one JSON line.
     #[arg(long, hide = true)]
     pub summary_json: bool,
+    /// When a mission ends, start the next seed (long runs); each ended mission's log is
+    /// audited and the result printed to stderr.
+    #[arg(long)]
+    pub cycle: bool,
+    /// Print the process's resident memory as a JSON line every S wall seconds (stdout).
+    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    pub memory_log: Option<f32>,
     /// Channel faults.
     #[command(flatten)]
     pub faults: super::faults::FaultArgs,
@@ -89,6 +96,8 @@ impl Default for GuiArgs {
             frame_log: false,
             empty: false,
             summary_json: false,
+            cycle: false,
+            memory_log: None,
             faults: Default::default(),
         }
     }
@@ -112,6 +121,9 @@ pub fn run(args: &GuiArgs) -> Result<()> {
         f.faults.apply(&mut channel);
     }
     args.faults.apply(&mut channel)?;
+    if let Some(every_s) = args.memory_log {
+        spawn_memory_log(every_s);
+    }
     let summary = run_window(WindowOptions {
         spec: MissionSpec {
             tier: args
@@ -128,6 +140,7 @@ pub fn run(args: &GuiArgs) -> Result<()> {
             playing: !args.paused,
             speed: args.speed,
             channel,
+            cycle: args.cycle,
         },
         exit_after_s: args.exit_after,
         screenshot: args.screenshot.clone(),
@@ -156,6 +169,32 @@ fn summary_json(s: &FrameSummary) -> serde_json::Value {
         "mean_work_ms": s.mean_work_ms,
         "p95_work_ms": s.p95_work_ms,
     })
+}
+
+/// This process's resident memory, KiB (Linux: /proc/self/statm; `None` elsewhere).
+pub fn resident_kib() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4)
+}
+
+/// A thread printing `{"wall_s": .., "rss_kib": ..}` every `every_s` seconds.
+fn spawn_memory_log(every_s: f32) {
+    let started = std::time::Instant::now();
+    let _ = std::thread::Builder::new()
+        .name("heroic-memory-log".into())
+        .spawn(move || loop {
+            std::thread::sleep(std::time::Duration::from_secs_f32(every_s));
+            if let Some(kib) = resident_kib() {
+                use std::io::Write as _;
+                let line = serde_json::json!({
+                    "wall_s": started.elapsed().as_secs_f64(),
+                    "rss_kib": kib,
+                });
+                let mut out = std::io::stdout().lock();
+                let _ = writeln!(out, "{line}").and_then(|()| out.flush());
+            }
+        });
 }
 
 /// Whether this process can open a window.

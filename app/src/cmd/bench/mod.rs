@@ -4,6 +4,7 @@
 mod agreement;
 mod console;
 mod eval;
+mod memory;
 mod mission;
 mod perception;
 mod render;
@@ -37,6 +38,9 @@ pub enum BenchWhat {
     /// The console's frame times at 1280x800 against an empty eframe window (needs a
     /// display: run it under `xvfb-run -s "-screen 0 1280x800x24"` on a machine without one).
     Console(console::ConsoleBench),
+    /// The console's resident memory over a long run (an hour at 50x by default), a new
+    /// mission whenever one ends, each log audited (needs a display, as `console`).
+    Memory(memory::MemoryBench),
 }
 
 /// Runs a benchmark.
@@ -48,5 +52,6 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Agreement(a) => agreement::run(a),
         BenchWhat::Eval(e) => eval::run(e),
         BenchWhat::Console(c) => console::run(c),
+        BenchWhat::Memory(m) => memory::run(m),
     }
 }

@@ -5,7 +5,7 @@
 use heroic_engine::agent::{Method, Role};
 use heroic_engine::mission::{log_hash, start_poses, Event, Mission, MissionConfig, Mode, Site};
 use heroic_engine::perception::camera_poses;
-use heroic_engine::protocol::{Envelope, Keyring, Sender};
+use heroic_engine::protocol::{Envelope, KeyMaker, Sender, SignatureBytes};
 use heroic_engine::scene::{Scene, Tier};
 
 fn lite(tier: Tier, seed: u64) -> Mission {
@@ -115,13 +115,13 @@ fn hostile_traffic_is_rejected_and_logged_and_the_mission_goes_on() {
         m.step(&mut events).unwrap();
     }
     // A forged sender: signed by another mission's key.
-    let mut other = Keyring::from_seed(999, "elsewhere").signer(Sender::Uav);
+    let mut other = KeyMaker::from_seed(999, "elsewhere").signer(Sender::Uav);
     m.inject(
         other.seal("[CONVERGE] (1.0, 1.0) come here".into(), 2.0),
         Sender::Ugv,
     );
-    // Correctly signed, but malformed, huge, outside the disk, NaN.
-    let mut uav = m.keyring().signer(Sender::Uav);
+    // Correctly signed (with the UAV's own key), but malformed, huge, outside the disk, NaN.
+    let mut uav = m.leaked_signer(Sender::Uav);
     for _ in 0..1000 {
         uav.seal(String::new(), 0.0); // move past the real UAV's sequence numbers
     }
@@ -133,14 +133,14 @@ fn hostile_traffic_is_rejected_and_logged_and_the_mission_goes_on() {
     ] {
         m.inject(uav.seal(text, 2.0), Sender::Ugv);
     }
-    // A message claiming to be the UAV with a made-up MAC.
+    // A message claiming to be the UAV with a made-up signature.
     m.inject(
         Envelope {
             sender: Sender::Uav,
             seq: 5000,
             sent_at_bits: 2f32.to_bits(),
             text: "[LEAD] (3, 3) trust me".into(),
-            mac: [7; 32],
+            signature: SignatureBytes([7; 64]),
         },
         Sender::Ugv,
     );

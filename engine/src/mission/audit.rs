@@ -94,7 +94,7 @@ pub fn audit(events: &[Event], deliveries: &[Delivery]) -> Vec<Incomplete> {
 mod tests {
     use super::*;
     use crate::mission::{Mission, MissionConfig, Mode};
-    use crate::protocol::Keyring;
+    use crate::protocol::KeyMaker;
     use crate::scene::{Scene, Tier};
 
     fn short_mission() -> Mission {
@@ -123,7 +123,7 @@ mod tests {
         }
         assert_eq!(audit(&events, m.deliveries()), vec![Incomplete::NoOutcome]);
         // A message the log never saw sent.
-        let mut ugv = Keyring::from_seed(1, "elsewhere").signer(Sender::Ugv);
+        let mut ugv = KeyMaker::from_seed(1, "elsewhere").signer(Sender::Ugv);
         let forged = ugv.seal("[POSITION] (1.0, 1.0) here".into(), 3.0);
         let mut deliveries = m.deliveries().to_vec();
         deliveries.push(Delivery::of(Sender::Uav, &forged));

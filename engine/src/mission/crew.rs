@@ -9,7 +9,7 @@ use heroic_robot::agent::{Ablations, Agent, AgentSetup, Command, Method, Tick};
 use heroic_robot::camera::CameraPose;
 use heroic_robot::perception::Detection;
 use heroic_robot::protocol::{
-    self, Channel, Envelope, Inbox, Keyring, Message, Rejection, Sender, Signer,
+    self, Channel, Envelope, Inbox, KeyMaker, Message, Rejection, Sender, Signer,
 };
 use heroic_robot::scale_law::{MissionBrief, ScaleLaw};
 
@@ -27,7 +27,7 @@ pub(crate) struct RobotSlot<B> {
     pub(crate) body: B,
     /// Its agent.
     pub(crate) agent: Agent,
-    /// Its signing key.
+    /// Its own signing key (it holds no other party's).
     signer: Signer,
     /// Its inbox (checks what the channel delivers).
     inbox: Inbox,
@@ -64,8 +64,13 @@ impl<B: Body> RobotSlot<B> {
             sender,
             body,
             agent,
-            signer: setup.keyring.signer(sender),
-            inbox: Inbox::new(sender, setup.keyring.clone(), disk.centre_m, disk.radius_m),
+            signer: setup.keys.signer(sender),
+            inbox: Inbox::new(
+                sender,
+                setup.keys.roster().clone(),
+                disk.centre_m,
+                disk.radius_m,
+            ),
             delivered: Vec::new(),
             partner_heard: false,
             command,
@@ -73,6 +78,11 @@ impl<B: Body> RobotSlot<B> {
             verify_at: None,
             last_detections: Vec::new(),
         }
+    }
+
+    /// Its signer (for [`Mission::leaked_signer`](super::Mission::leaked_signer)).
+    pub(crate) fn signer(&self) -> &Signer {
+        &self.signer
     }
 
     /// One physics step of the body toward the last command.
@@ -191,8 +201,8 @@ pub(crate) struct CrewSetup<'a> {
     pub(crate) ablations: Ablations,
     /// The mission's stream key ([`stream_key`](super::stream_key)).
     pub(crate) seed: u64,
-    /// The mission's keys.
-    pub(crate) keyring: &'a Keyring,
+    /// The runner's key maker: each slot takes its own signer and the roster from it.
+    pub(crate) keys: &'a KeyMaker,
 }
 
 impl Crew {

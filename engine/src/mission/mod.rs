@@ -38,7 +38,7 @@ use heroic_robot::agent::{Ablations, Agent, Method};
 use heroic_robot::camera::CameraPose;
 use heroic_robot::camera::Intrinsics;
 use heroic_robot::perception::Detection;
-use heroic_robot::protocol::{self, Channel, ChannelConfig, Keyring, Sender, Signer};
+use heroic_robot::protocol::{self, Channel, ChannelConfig, KeyMaker, Roster, Sender, Signer};
 use heroic_robot::scale_law::{AltitudeRule, ScaleLaw};
 
 use crate::error::Result;
@@ -110,7 +110,8 @@ pub struct Mission {
     stage: SensingStage,
     goal: String,
     channel: Channel,
-    keyring: Keyring,
+    /// The three parties' public keys.
+    roster: Roster,
     /// The operator's signing key.
     operator: Signer,
     step_index: u64,
@@ -198,7 +199,7 @@ impl Mission {
         let seed = stream_key(scene);
         let stage = SensingStage::new(mode, scene, gpu, seed, &goal)?;
         let (uav, ugv) = spawn_bodies(world, scene, &law);
-        let keyring = Keyring::from_seed(seed, &format!("{}/{}", scene.tier, scene.seed));
+        let keys = KeyMaker::from_seed(seed, &format!("{}/{}", scene.tier, scene.seed));
         let setup = CrewSetup {
             scene,
             brief: &brief,
@@ -206,10 +207,10 @@ impl Mission {
             method: config.method,
             ablations: config.ablations,
             seed,
-            keyring: &keyring,
+            keys: &keys,
         };
         let crew = Crew::new(&setup, uav, ugv);
-        let operator = keyring.signer(Sender::Operator);
+        let operator = keys.signer(Sender::Operator);
         let channel = Channel::new(config.channel.clone(), Rng::new(seed, "channel"));
         let scorer = Scorer::new(scene);
         Ok(Self {
@@ -219,7 +220,7 @@ impl Mission {
             stage,
             goal,
             channel,
-            keyring,
+            roster: keys.roster().clone(),
             operator,
             step_index: 0,
             deliveries: Vec::new(),
@@ -256,9 +257,20 @@ impl Mission {
         self.crew.agents()
     }
 
-    /// The keyring (to check recorded envelopes).
-    pub fn keyring(&self) -> &Keyring {
-        &self.keyring
+    /// The three parties' public keys (to check recorded envelopes).
+    pub fn roster(&self) -> &Roster {
+        &self.roster
+    }
+
+    /// A copy of `party`'s signer as that party holds it, its own key and sequence
+    /// counter: what an attacker who took the party over would hold. For fault-injection
+    /// tests (forging a partner's messages with it must fail); nothing in a mission calls it.
+    pub fn leaked_signer(&self, party: Sender) -> Signer {
+        match party {
+            Sender::Uav => self.crew.uav.signer().clone(),
+            Sender::Ugv => self.crew.ugv.signer().clone(),
+            Sender::Operator => self.operator.clone(),
+        }
     }
 
     /// The last rendered frames (full mode), UAV first.

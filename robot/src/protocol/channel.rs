@@ -235,10 +235,10 @@ impl Channel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::protocol::Keyring;
+    use crate::protocol::KeyMaker;
 
     fn heartbeats(config: ChannelConfig) -> Vec<(Sender, u32, f32)> {
-        let keys = Keyring::from_seed(1, "x");
+        let keys = KeyMaker::from_seed(1, "x");
         let mut uav = keys.signer(Sender::Uav);
         let mut ch = Channel::new(config, Rng::new(3, "channel"));
         let mut got = Vec::new();

@@ -2,39 +2,47 @@
 //! open with one of eight tags (and the baselines' two, [CLAIM] and [GRAPH]). The reflex reads only the tag and the coordinates; the body
 //! is free text for the planner and the operator.
 //!
-//! Messages travel as authenticated [`Envelope`]s (HMAC-SHA256 with a per-sender key
-//! derived from the mission key) over a [`Channel`] with latency, drops, duplicates and
-//! reordering. A receiving [`Inbox`] rejects forged senders, malformed tags, oversized
+//! Messages travel as signed [`Envelope`]s over a [`Channel`] with latency, drops,
+//! duplicates and reordering. Each party (the UAV, the UGV, the operator) signs with its
+//! own ed25519 key ([`Signer`]) and checks what it receives against the [`Roster`] of the
+//! three public keys, so a robot can sign only as itself; the mission runner's
+//! [`KeyMaker`] makes the keys and stays with the runner. A receiving [`Inbox`] rejects
+//! forged senders, replays (a per-sender window of sequence numbers, [`REPLAY_WINDOW`]
+//! wide, that still takes what the channel merely reordered), malformed tags, oversized
 //! bodies, non-finite or out-of-disk coordinates and duplicates, and says why.
 
 mod auth;
 mod channel;
 mod message;
+mod replay;
 
-pub use auth::{Keyring, Signer};
+pub use auth::{KeyError, KeyMaker, Roster, Signer};
 pub use channel::{Channel, ChannelConfig, Outage, REORDER_HOLD_S};
 pub use message::{
     format, graph_body, graph_nodes, parse, GraphNode, Message, ParseError, Sender, Tag,
     MAX_BODY_BYTES,
 };
+pub use replay::REPLAY_WINDOW;
 
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
+use replay::{Refusal, ReplayWindow};
+
 /// A message on the wire: who claims to send it, its sequence number and send time, the
-/// formatted text, and the MAC over all of them.
+/// formatted text, and the sender's signature over all of them.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Envelope {
     /// Claimed sender.
     pub sender: Sender,
-    /// The sender's sequence number (for de-duplication).
+    /// The sender's sequence number (for de-duplication and the replay window).
     pub seq: u32,
     /// Send time, as f32 bits so the envelope stays `Eq` and hashes exactly.
     pub sent_at_bits: u32,
     /// The message text: tag, body, coordinates.
     pub text: String,
-    /// HMAC-SHA256 tag.
-    pub mac: [u8; 32],
+    /// The sender's ed25519 signature.
+    pub signature: SignatureBytes,
 }
 
 impl Envelope {
@@ -44,15 +52,81 @@ impl Envelope {
     }
 }
 
+/// An ed25519 signature's 64 bytes; serialized as 128 lower-case hex digits.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SignatureBytes(pub [u8; 64]);
+
+impl std::fmt::Debug for SignatureBytes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SignatureBytes({self})")
+    }
+}
+
+impl std::fmt::Display for SignatureBytes {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.iter().try_for_each(|b| write!(f, "{b:02x}"))
+    }
+}
+
+impl SignatureBytes {
+    /// 128 hex digits (either case) to the 64 bytes; the error says what is wrong.
+    fn from_hex(hex: &str) -> Result<Self, String> {
+        let nibble = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
+        if hex.len() != 128 {
+            return Err(format!(
+                "a signature is 128 hex digits, not {} characters",
+                hex.chars().count()
+            ));
+        }
+        let mut bytes = [0u8; 64];
+        for (byte, pair) in bytes.iter_mut().zip(hex.as_bytes().chunks_exact(2)) {
+            let (Some(hi), Some(lo)) = (
+                pair.first().and_then(|c| nibble(*c)),
+                pair.get(1).and_then(|c| nibble(*c)),
+            ) else {
+                return Err("a signature holds only hex digits".into());
+            };
+            *byte = hi << 4 | lo;
+        }
+        Ok(Self(bytes))
+    }
+}
+
+impl Serialize for SignatureBytes {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for SignatureBytes {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let hex = std::borrow::Cow::<'de, str>::deserialize(deserializer)?;
+        Self::from_hex(&hex).map_err(serde::de::Error::custom)
+    }
+}
+
 /// Why an inbox refused an envelope.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Rejection {
-    /// The MAC does not match the claimed sender's key.
+    /// The signature is not the claimed sender's.
     #[error("forged or corrupted message claiming to be from {0}")]
     Forged(Sender),
     /// The same (sender, seq) arrived before.
     #[error("duplicate of {0} message #{1}")]
     Duplicate(Sender, u32),
+    /// The sequence number lies below the sender's replay window: a replay, or a message
+    /// held back longer than the window covers.
+    #[error(
+        "replayed or stale {sender} message #{seq}: more than {REPLAY_WINDOW} behind #{newest}"
+    )]
+    Replayed {
+        /// Claimed (and verified) sender.
+        sender: Sender,
+        /// The envelope's sequence number.
+        seq: u32,
+        /// The newest sequence number accepted from that sender.
+        newest: u32,
+    },
     /// The text does not parse.
     #[error("{0}")]
     Malformed(ParseError),
@@ -64,51 +138,71 @@ pub enum Rejection {
     Echo,
 }
 
-/// A robot's (or the console's) receiving end.
+/// A robot's (or the console's) receiving end: the roster of public keys, the search disk
+/// and one replay window per sender.
 #[derive(Clone, Debug)]
 pub struct Inbox {
     owner: Sender,
-    keyring: Keyring,
+    roster: Roster,
     disk_centre_m: Vec2,
     disk_radius_m: f32,
-    seen: Vec<(Sender, u32)>,
+    /// Replay windows, UAV, UGV, operator.
+    windows: [ReplayWindow; 3],
 }
 
 impl Inbox {
-    /// An inbox for `owner` that checks MACs with `keyring` and coordinates against the
-    /// search disk (with a 10 m margin).
-    pub fn new(owner: Sender, keyring: Keyring, disk_centre_m: Vec2, disk_radius_m: f32) -> Self {
+    /// An inbox for `owner` that checks signatures against `roster` and coordinates
+    /// against the search disk (with a 10 m margin).
+    pub fn new(owner: Sender, roster: Roster, disk_centre_m: Vec2, disk_radius_m: f32) -> Self {
         Self {
             owner,
-            keyring,
+            roster,
             disk_centre_m,
             disk_radius_m,
-            seen: Vec::new(),
+            windows: [ReplayWindow::default(); 3],
         }
     }
 
-    /// Accepts or rejects one envelope.
+    fn window(&mut self, sender: Sender) -> &mut ReplayWindow {
+        let [uav, ugv, operator] = &mut self.windows;
+        match sender {
+            Sender::Uav => uav,
+            Sender::Ugv => ugv,
+            Sender::Operator => operator,
+        }
+    }
+
+    /// Accepts or rejects one envelope. Only an accepted envelope moves its sender's
+    /// replay window.
     pub fn accept(&mut self, envelope: &Envelope) -> Result<Message, Rejection> {
-        if !self.keyring.verify(envelope) {
+        if !self.roster.verify(envelope) {
             return Err(Rejection::Forged(envelope.sender));
         }
         if envelope.sender == self.owner {
             return Err(Rejection::Echo);
         }
-        let key = (envelope.sender, envelope.seq);
-        if self.seen.contains(&key) {
-            return Err(Rejection::Duplicate(envelope.sender, envelope.seq));
+        let (sender, seq) = (envelope.sender, envelope.seq);
+        match self.window(sender).check(seq) {
+            Ok(()) => {}
+            Err(Refusal::Duplicate) => return Err(Rejection::Duplicate(sender, seq)),
+            Err(Refusal::Stale { newest }) => {
+                return Err(Rejection::Replayed {
+                    sender,
+                    seq,
+                    newest,
+                })
+            }
         }
-        let message = parse(envelope.sender, &envelope.text).map_err(Rejection::Malformed)?;
+        let message = parse(sender, &envelope.text).map_err(Rejection::Malformed)?;
         for p in message.point_m.iter().chain(&message.waypoints_m) {
             if p.distance(self.disk_centre_m) > self.disk_radius_m + 10.0 {
                 return Err(Rejection::OutsideDisk(p.x, p.y));
             }
         }
-        self.seen.push(key);
+        self.window(sender).mark(seq);
         Ok(Message {
             sent_at_s: envelope.sent_at_s(),
-            seq: envelope.seq,
+            seq,
             ..message
         })
     }
@@ -119,11 +213,11 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
-    fn setup() -> (Keyring, Signer, Signer, Inbox) {
-        let keys = Keyring::from_seed(7, "disaster/7");
+    fn setup() -> (KeyMaker, Signer, Signer, Inbox) {
+        let keys = KeyMaker::from_seed(7, "disaster/7");
         let uav = keys.signer(Sender::Uav);
         let op = keys.signer(Sender::Operator);
-        let inbox = Inbox::new(Sender::Ugv, keys.clone(), Vec2::ZERO, 40.0);
+        let inbox = Inbox::new(Sender::Ugv, keys.roster().clone(), Vec2::ZERO, 40.0);
         (keys, uav, op, inbox)
     }
 
@@ -156,15 +250,108 @@ mod tests {
         env.sender = Sender::Uav;
         assert_eq!(inbox.accept(&env), Err(Rejection::Forged(Sender::Uav)));
         // A message from another mission's keys.
-        let mut other = Keyring::from_seed(8, "disaster/8").signer(Sender::Uav);
+        let mut other = KeyMaker::from_seed(8, "disaster/8").signer(Sender::Uav);
         let env = other.seal("[LEAD] (1.0, 1.0) here".into(), 3.0);
-        assert!(!keys.verify(&env));
+        assert!(!keys.roster().verify(&env));
         assert_eq!(inbox.accept(&env), Err(Rejection::Forged(Sender::Uav)));
+        // The UGV's own key cannot speak for its partner either (this inbox is the
+        // operator's, so the UGV's message is not an echo there).
+        let mut console = Inbox::new(Sender::Operator, keys.roster().clone(), Vec2::ZERO, 40.0);
+        let mut ugv = keys.signer(Sender::Ugv);
+        let mut env = ugv.seal("[MISSION COMPLETE] (1.0, 1.0) found".into(), 3.0);
+        env.sender = Sender::Uav;
+        assert_eq!(console.accept(&env), Err(Rejection::Forged(Sender::Uav)));
         // Tampered text.
         let mut uav = keys.signer(Sender::Uav);
         let mut env = uav.seal("[LEAD] (1.0, 1.0) here".into(), 3.0);
         env.text = "[LEAD] (9.0, 9.0) here".into();
         assert_eq!(inbox.accept(&env), Err(Rejection::Forged(Sender::Uav)));
+    }
+
+    #[test]
+    fn reordered_envelopes_pass_and_replays_do_not() {
+        let (_, mut uav, _, mut inbox) = setup();
+        let sent: Vec<Envelope> = (0..100)
+            .map(|k| uav.seal(format!("[POSITION] ({}, 0) heartbeat", k % 30), k as f32))
+            .collect();
+        let accept = |inbox: &mut Inbox, k: usize| inbox.accept(&sent[k]).map(|m| m.seq);
+        // The channel reorders: 0..10 arrive backwards, then 10..70 in pairs swapped.
+        for k in (0..10).rev() {
+            assert_eq!(accept(&mut inbox, k), Ok(k as u32));
+        }
+        for pair in (10..70).step_by(2) {
+            assert_eq!(accept(&mut inbox, pair + 1), Ok(pair as u32 + 1));
+            assert_eq!(accept(&mut inbox, pair), Ok(pair as u32));
+        }
+        // A plain repeat inside the window is a duplicate.
+        assert_eq!(
+            accept(&mut inbox, 60),
+            Err(Rejection::Duplicate(Sender::Uav, 60))
+        );
+        // A captured envelope re-sent after the window moved past it is refused.
+        let err = accept(&mut inbox, 3).unwrap_err();
+        assert_eq!(
+            err,
+            Rejection::Replayed {
+                sender: Sender::Uav,
+                seq: 3,
+                newest: 69
+            }
+        );
+        assert!(
+            err.to_string().contains("replayed or stale UAV message #3"),
+            "{err}"
+        );
+        // A held-back envelope still inside the window is accepted late.
+        let mut late = Inbox::new(Sender::Ugv, inbox.roster.clone(), Vec2::ZERO, 40.0);
+        for k in 1..REPLAY_WINDOW as usize {
+            accept(&mut late, k).unwrap();
+        }
+        assert_eq!(accept(&mut late, 0), Ok(0));
+        assert_eq!(
+            accept(&mut late, 0),
+            Err(Rejection::Duplicate(Sender::Uav, 0))
+        );
+        // A rejected envelope does not move the window: a correctly signed but malformed
+        // message far ahead leaves the next real one acceptable.
+        for _ in 0..1000 {
+            uav.seal(String::new(), 0.0);
+        }
+        let bad = uav.seal("[LAED] (1, 2) typo".into(), 80.0);
+        assert!(matches!(late.accept(&bad), Err(Rejection::Malformed(_))));
+        assert_eq!(accept(&mut late, 65), Ok(65));
+        // Each sender has a window of its own.
+        let (keys, _, mut op, _) = setup();
+        let mut inbox = Inbox::new(Sender::Ugv, keys.roster().clone(), Vec2::ZERO, 40.0);
+        let mut uav = keys.signer(Sender::Uav);
+        for k in 0..100 {
+            inbox
+                .accept(&uav.seal("[POSITION] (1, 0) heartbeat".into(), k as f32))
+                .unwrap();
+        }
+        assert_eq!(
+            inbox.accept(&op.seal("go north".into(), 1.0)).unwrap().seq,
+            0
+        );
+    }
+
+    #[test]
+    fn an_envelope_round_trips_through_json_with_its_signature() {
+        let (keys, mut uav, _, _) = setup();
+        let env = uav.seal("[LEAD] (5.0, 6.0) rubble pile".into(), 12.5);
+        let json = serde_json::to_string(&env).unwrap();
+        assert!(
+            json.contains(&format!("\"signature\":\"{}\"", env.signature)),
+            "{json}"
+        );
+        let back: Envelope = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, env);
+        assert!(keys.roster().verify(&back));
+        for bad in ["\"abc\"", &format!("\"{}\"", "zz".repeat(64))] {
+            let json = json.replace(&format!("\"{}\"", env.signature), bad);
+            let err = serde_json::from_str::<Envelope>(&json).unwrap_err();
+            assert!(err.to_string().contains("signature"), "{err}");
+        }
     }
 
     #[test]
@@ -196,7 +383,7 @@ mod tests {
             ..ChannelConfig::default()
         };
         let run = || {
-            let keys = Keyring::from_seed(1, "x");
+            let keys = KeyMaker::from_seed(1, "x");
             let mut uav = keys.signer(Sender::Uav);
             let mut ch = Channel::new(config.clone(), Rng::new(3, "channel"));
             let mut got = Vec::new();

@@ -4,18 +4,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn heroic(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_heroic"))
-        .args(args)
-        .output()
-        .expect("run heroic")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{heroic, stderr};
 
 /// A fresh directory for one test.
 fn fresh(name: &str) -> PathBuf {

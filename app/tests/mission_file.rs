@@ -4,18 +4,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn heroic(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_heroic"))
-        .args(args)
-        .output()
-        .expect("run heroic")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+mod common;
+use common::{heroic, stderr, stdout};
 
 fn write(name: &str, body: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mission-file");
@@ -37,7 +29,7 @@ drop = 0.2
 "#;
 
 fn hash_of(o: &Output) -> String {
-    let out = text(&o.stdout);
+    let out = stdout(o);
     out.split("event log ")
         .nth(1)
         .map(|s| s[..16].to_string())
@@ -49,8 +41,8 @@ fn run_reads_the_file_names_it_and_flags_override_it() {
     let path = write("forest.toml", FILE);
     let p = path.to_str().unwrap();
     let from_file = heroic(&["run", "--mission", p, "--quiet"]);
-    assert!(from_file.status.success(), "{}", text(&from_file.stderr));
-    assert!(text(&from_file.stdout).contains(&format!("mission file: {p}")));
+    assert!(from_file.status.success(), "{}", stderr(&from_file));
+    assert!(stdout(&from_file).contains(&format!("mission file: {p}")));
     // The same mission spelt out in flags gives the same event log.
     let unbudgeted = write("forest-900.toml", &FILE.replace("budget_s = 300.0\n", ""));
     let same = heroic(&["run", "--mission", unbudgeted.to_str().unwrap(), "--quiet"]);
@@ -111,8 +103,8 @@ fn soak_takes_the_files_tier_and_method() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let err = text(&o.stderr);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
     assert!(
         err.contains("1 tiers") && err.contains("lawnmower"),
         "{err}"
@@ -149,12 +141,12 @@ fn a_bad_file_fails_with_one_line_naming_it() {
             "--lite",
             "--quiet",
         ]);
-        let err = text(&o.stderr);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
         assert!(err.contains(name) && err.contains(word), "{name}: {err}");
         assert_eq!(err.lines().count(), 1, "{name}: {err}");
     }
     let o = heroic(&["run", "--mission", "/nonexistent/m.toml", "--quiet"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o.stderr).contains("/nonexistent/m.toml"));
+    assert!(stderr(&o).contains("/nonexistent/m.toml"));
 }

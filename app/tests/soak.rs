@@ -4,18 +4,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn heroic(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_heroic"))
-        .args(args)
-        .output()
-        .expect("run heroic")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+mod common;
+use common::{heroic, stderr, stdout};
 
 #[test]
 fn a_small_soak_reports_zero_failures_and_writes_its_files() {
@@ -31,8 +22,8 @@ fn a_small_soak_reports_zero_failures_and_writes_its_files() {
         "--out",
         out,
     ]);
-    let stdout = text(&o.stdout);
-    assert!(o.status.success(), "{}\n{}", stdout, text(&o.stderr));
+    let stdout = stdout(&o);
+    assert!(o.status.success(), "{}\n{}", stdout, stderr(&o));
     for line in ["panics: 0", "hung: 0", "incomplete: 0", "| drop 50% | 1 |"] {
         assert!(stdout.contains(line), "{line:?} missing from:\n{stdout}");
     }
@@ -63,8 +54,8 @@ fn run_takes_the_fault_flags_and_refuses_bad_ones_by_name() {
         "--outage",
         "uav:10-60",
     ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    assert!(text(&o.stdout).contains("event log"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("event log"));
     for (flag, value, word) in [
         ("--drop", "1.5", "probability"),
         ("--delay", "-3", "seconds"),
@@ -72,7 +63,7 @@ fn run_takes_the_fault_flags_and_refuses_bad_ones_by_name() {
         ("--outage", "ugv:50-10", "forward"),
     ] {
         let o = heroic(&["run", "--tier", "forest", "--lite", "--quiet", flag, value]);
-        let err = text(&o.stderr);
+        let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
         assert!(
             err.contains(word) && err.lines().count() == 1,

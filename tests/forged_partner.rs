@@ -152,3 +152,25 @@ fn the_same_converge_signed_by_the_ugv_is_accepted_and_acted_on() {
     let uav_goal = m.agents()[0].goal_m().expect("the UAV heads somewhere");
     assert!(uav_goal.distance(p) < 5.0, "{uav_goal} vs {p}");
 }
+
+/// The keys are not a function of anything a party knows: two missions on the same scene
+/// get different rosters (fresh randomness), yet the same event log, since signatures
+/// never enter it. Keys derived from the mission's inputs would let a robot that knows its
+/// tier and seed sign as its partner.
+#[test]
+fn keys_are_fresh_and_the_log_does_not_depend_on_them() {
+    let config = MissionConfig {
+        budget_s: 120.0,
+        ..MissionConfig::default()
+    };
+    let run = || {
+        let scene = Scene::generate(TIER, SEED).unwrap();
+        let mut m = Mission::new(scene, config.clone(), Mode::Lite, None).unwrap();
+        let roster = m.roster().clone();
+        let (_, events) = m.run().unwrap();
+        (roster, heroic_engine::mission::log_hash(&events))
+    };
+    let (a, b) = (run(), run());
+    assert_ne!(a.0, b.0, "fresh keys each mission");
+    assert_eq!(a.1, b.1, "the same log");
+}

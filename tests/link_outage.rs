@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use heroic_engine::agent::AgentEvent;
-use heroic_engine::mission::{Event, Mission, MissionConfig, Mode};
+use heroic_engine::mission::{audit_saved, Event, Mission, MissionConfig, Mode};
 use heroic_engine::protocol::{ChannelConfig, Outage, Sender};
 use heroic_engine::scene::{Scene, Tier};
 
@@ -123,6 +123,11 @@ fn half_the_deliveries_lost_still_ends_every_mission_with_a_complete_log() {
         let mut m = mission(Tier::Disaster, seed, channel.clone());
         let (outcome, events) = m.run().unwrap();
         assert!(outcome.ended_s > 0.0);
-        assert!(matches!(events.last(), Some(Event::Outcome { .. })));
+        assert!(m.deliveries_lost() > 0, "the faults were in force");
+        assert_eq!(
+            audit_saved(&events, m.deliveries()),
+            Vec::new(),
+            "seed {seed}"
+        );
     }
 }

@@ -196,6 +196,8 @@ struct Worker {
     broken: bool,
     /// Start the next seed when a mission ends, and audit each ended mission's log.
     cycle: bool,
+    /// The last mission asked for (the cycle's next is its next seed).
+    last_spec: MissionSpec,
     /// The mission's events so far, for the audit when it ends (cycle runs only).
     log: Vec<heroic_engine::mission::Event>,
     /// Tests: panic inside the mission's step at this sim time.
@@ -232,6 +234,7 @@ impl Worker {
             error: None,
             broken: false,
             cycle: options.cycle,
+            last_spec: MissionSpec::default(),
             log: Vec::new(),
             #[cfg(test)]
             panic_at_s: None,
@@ -267,13 +270,13 @@ impl Worker {
                     }
                 }
             }
+            if self.cycle && self.over() {
+                self.publish(true);
+                self.next_in_cycle();
+                continue;
+            }
             if running {
                 self.advance();
-                if self.cycle && self.mission.as_ref().is_some_and(Mission::done) {
-                    self.publish(true);
-                    self.next_in_cycle();
-                    continue;
-                }
                 // The step that ended the mission (or failed) is always published.
                 force |= self.error.is_some() || self.mission.as_ref().is_some_and(|m| m.done());
             } else {
@@ -289,6 +292,7 @@ impl Worker {
 
     fn start(&mut self, spec: MissionSpec) {
         self.missions_started += 1;
+        self.last_spec = spec;
         self.mission = None;
         self.info = None;
         self.error = None;
@@ -303,13 +307,21 @@ impl Worker {
         } else {
             Mode::Lite
         };
-        let built = Scene::generate(spec.tier, spec.seed).and_then(|scene| {
-            let config = MissionConfig {
-                method: spec.method,
-                channel: self.channel.clone(),
-                ..MissionConfig::default()
-            };
-            Mission::new(scene, config, mode, self.gpu.as_ref())
+        let built = catch_unwind(AssertUnwindSafe(|| {
+            Scene::generate(spec.tier, spec.seed).and_then(|scene| {
+                let config = MissionConfig {
+                    method: spec.method,
+                    channel: self.channel.clone(),
+                    ..MissionConfig::default()
+                };
+                Mission::new(scene, config, mode, self.gpu.as_ref())
+            })
+        }))
+        .unwrap_or_else(|payload| {
+            Err(heroic_engine::EngineError::World(format!(
+                "a component panicked building the mission ({})",
+                panic_text(payload.as_ref())
+            )))
         });
         match built {
             Ok(mission) => {
@@ -377,36 +389,62 @@ impl Worker {
         }
     }
 
-    /// Cycle runs: audits the ended mission's log (stderr says how it went), then starts
-    /// the next seed of the same tier and method.
+    /// Whether the mission is over: ended, failed, or never started.
+    fn over(&self) -> bool {
+        self.broken || self.error.is_some() || self.mission.as_ref().is_none_or(Mission::done)
+    }
+
+    /// Cycle runs: audits the ended mission's log (stderr says how it went; a mission that
+    /// failed or never started is reported as such), then starts the next seed of the same
+    /// tier and method.
     fn next_in_cycle(&mut self) {
+        let spec = self.last_spec;
+        let next = MissionSpec {
+            seed: spec.seed.wrapping_add(1),
+            ..spec
+        };
         let (Some(mission), Some(info)) = (self.mission.as_ref(), self.info.clone()) else {
+            eprintln!(
+                "console: mission ({} seed {}) ended at 0 s: LOG INCOMPLETE: it did not start: {}",
+                spec.tier,
+                spec.seed,
+                self.error.as_deref().unwrap_or("no mission")
+            );
+            self.start(next);
+            self.playing = true;
             return;
         };
-        let problems = heroic_engine::mission::audit(&self.log, mission.deliveries());
+        let mut problems: Vec<String> =
+            heroic_engine::mission::audit_saved(&self.log, mission.deliveries())
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+        if let Some(e) = &self.error {
+            problems.insert(0, e.clone());
+        }
         let verdict = if problems.is_empty() {
             "log complete".to_string()
         } else {
-            let words: Vec<String> = problems.iter().map(ToString::to_string).collect();
-            format!("LOG INCOMPLETE: {}", words.join("; "))
+            format!("LOG INCOMPLETE: {}", problems.join("; "))
+        };
+        let mode = if mission.mode() == Mode::Full {
+            "full"
+        } else {
+            "lite"
+        };
+        let result = match mission.outcome() {
+            Some(o) if o.success => "success",
+            Some(_) => "failure",
+            None => "no outcome",
         };
         eprintln!(
-            "console: mission {} ({} seed {}) ended at {:.0} s: {}, {} events, {verdict}",
+            "console: mission {} ({} seed {}, {mode} mode) ended at {:.0} s: {result}, {} events, {verdict}",
             info.id,
             info.spec.tier,
             info.spec.seed,
             mission.t_s(),
-            mission.outcome().map_or("no outcome", |o| if o.success {
-                "success"
-            } else {
-                "failure"
-            }),
             self.log.len()
         );
-        let next = MissionSpec {
-            seed: info.spec.seed + 1,
-            ..info.spec
-        };
         self.start(next);
         self.playing = true;
     }
@@ -503,7 +541,15 @@ impl Worker {
         }
     }
 
+    /// Publishes a snapshot; a panic while reading the mission for it stops the mission
+    /// (as one in its step does), not the thread.
     fn publish(&mut self, force: bool) {
+        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.publish_now(force))) {
+            self.fail(&panic_text(payload.as_ref()));
+        }
+    }
+
+    fn publish_now(&mut self, force: bool) {
         let now = Instant::now();
         if !force && now.duration_since(self.last_publish) < PUBLISH_EVERY {
             return;

@@ -39,15 +39,19 @@ pub struct EvalArgs {
     /// Methods, comma separated, or "all" (the default, unless a mission file names one).
     #[arg(long)]
     pub methods: Option<String>,
-    /// HEROIC's ablations, comma separated, "all" or "none".
-    #[arg(long, default_value = "none")]
-    pub ablations: String,
+    /// HEROIC's ablations, comma separated, "all" or "none" (the default, unless a
+    /// mission file names some).
+    #[arg(long)]
+    pub ablations: Option<String>,
     /// Seeds of every tier, half-open "a..b" (0..300 is 300 seeds), or one seed.
     #[arg(long, default_value = "0..10")]
     pub seeds: String,
     /// Full mode: rendered frames and the rendered-frame detector (one episode at a time).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "lite")]
     pub full: bool,
+    /// Lite mode (the default; overrides a mission file's `mode = "full"`).
+    #[arg(long)]
+    pub lite: bool,
     /// Worker threads for lite episodes (default: every core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -177,10 +181,10 @@ fn plan(args: &EvalArgs, file: Option<&MissionFile>) -> Result<Plan> {
             s.parse::<Method>()
         })?,
     };
-    let ablations = match (args.ablations.trim(), file) {
-        ("none", Some(f)) => f.ablations.clone(),
-        ("none", None) => Vec::new(),
-        (a, _) => list(a, &Ablation::ALL, |s| s.parse::<Ablation>())?,
+    let ablations = match (args.ablations.as_deref().map(str::trim), file) {
+        (None, Some(f)) => f.ablations.clone(),
+        (None | Some("none"), _) => Vec::new(),
+        (Some(a), _) => list(a, &Ablation::ALL, |s| s.parse::<Ablation>())?,
     };
     if tiers.is_empty() || methods.is_empty() && ablations.is_empty() {
         bail!("nothing to run: give at least one tier and one method or ablation");
@@ -219,7 +223,9 @@ fn plan(args: &EvalArgs, file: Option<&MissionFile>) -> Result<Plan> {
 
 /// Full mode: the flag, or the mission file's mode.
 fn full(args: &EvalArgs, file: Option<&MissionFile>) -> bool {
-    args.full || file.and_then(|f| f.mode) == Some(heroic_engine::mission::file::ModeName::Full)
+    args.full
+        || !args.lite
+            && file.and_then(|f| f.mode) == Some(heroic_engine::mission::file::ModeName::Full)
 }
 
 /// The plan in one line, for the provenance.

@@ -1,4 +1,4 @@
-//! The channel-fault flags shared by `run`, `gui`, `eval` and `soak`: `--drop P`,
+//! The channel-fault flags shared by `run`, `gui` and `eval` (the soak has its own grid): `--drop P`,
 //! `--delay S`, `--jitter S`, `--duplicate P`, `--reorder [P]`, `--outage ROBOT:T0-T1`.
 //! Probabilities are fractions (`0.3`) or percentages (`30%`).
 

@@ -26,6 +26,13 @@ fn parse_speed(s: &str) -> Result<f32, String> {
     }
 }
 
+fn parse_sample_seconds(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(x) if x.is_finite() && (0.1..=3600.0).contains(&x) => Ok(x),
+        _ => Err(format!("expected seconds from 0.1 to 3600, got '{s}'")),
+    }
+}
+
 fn parse_seconds(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
@@ -75,7 +82,7 @@ pub struct GuiArgs {
     #[arg(long)]
     pub cycle: bool,
     /// Print the process's resident memory as a JSON line every S wall seconds (stdout).
-    #[arg(long, value_name = "S", value_parser = parse_seconds)]
+    #[arg(long, value_name = "S", value_parser = parse_sample_seconds)]
     pub memory_log: Option<f32>,
     /// Channel faults.
     #[command(flatten)]

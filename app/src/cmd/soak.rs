@@ -40,8 +40,11 @@ pub struct SoakArgs {
     #[arg(long, default_value = "5000")]
     pub first_seed: u64,
     /// Full mode: rendered frames (one episode at a time; give a smaller --episodes).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "lite")]
     pub full: bool,
+    /// Lite mode (the default; overrides a mission file's `mode = "full"`).
+    #[arg(long)]
+    pub lite: bool,
     /// Worker threads (default: every core).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -71,11 +74,14 @@ fn tiers(text: &str) -> Result<Vec<Tier>> {
 
 /// Runs `heroic soak`.
 pub fn run(args: &SoakArgs) -> Result<()> {
-    if !(args.hang_after.is_finite() && args.hang_after > 0.0) {
+    if !(args.hang_after.is_finite() && args.hang_after > 0.0 && args.hang_after <= 1e6) {
         bail!(
-            "--hang-after {}: give a positive number of seconds",
+            "--hang-after {}: give seconds from 0 to 1,000,000",
             args.hang_after
         );
+    }
+    if args.episodes > 10_000_000 {
+        bail!("--episodes {}: at most 10,000,000", args.episodes);
     }
     let file = super::mission_file(args.mission.as_deref())?;
     let file = file.as_ref();
@@ -94,11 +100,17 @@ pub fn run(args: &SoakArgs) -> Result<()> {
         .method
         .or(file.and_then(|f| f.method))
         .unwrap_or(Method::Heroic);
-    let full = args.full || file.and_then(|f| f.mode) == Some(ModeName::Full);
+    let full = args.full || !args.lite && file.and_then(|f| f.mode) == Some(ModeName::Full);
     let levels = FaultLevel::grid();
     let per_tier = SoakPlan::seeds_for(args.episodes, tiers.len(), levels.len());
+    let Some(last_seed) = args.first_seed.checked_add(per_tier) else {
+        bail!(
+            "--first-seed {}: the seeds would run past the largest seed",
+            args.first_seed
+        );
+    };
     let plan = SoakPlan {
-        seeds: args.first_seed..args.first_seed + per_tier,
+        seeds: args.first_seed..last_seed,
         tiers,
         levels,
         method,

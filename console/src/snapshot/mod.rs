@@ -165,8 +165,13 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// Folds an older snapshot the UI never took into this one, so nothing is lost.
+    /// Folds an older snapshot the UI never took into this one, so nothing is lost; when
+    /// this one starts a new mission, the older one's events, tracks and pictures were the
+    /// previous mission's and are dropped (they must not open the new mission's log).
     pub fn absorb_older(&mut self, older: Snapshot) {
+        if self.mission.is_some() {
+            return;
+        }
         let mut events = older.new_events;
         events.append(&mut self.new_events);
         self.new_events = events;
@@ -220,5 +225,32 @@ mod tests {
         assert_eq!(newer.new_track[0], [Vec3::X, Vec3::Z]);
         assert_eq!(newer.new_track[1], [Vec3::Y]);
         assert_eq!(newer.error.as_deref(), Some("first failure"));
+    }
+
+    /// A snapshot that starts a new mission drops the older one's events: they were the
+    /// previous mission's (a cycle run publishes the end of one and starts the next).
+    #[test]
+    fn a_new_missions_snapshot_drops_the_previous_missions_tail() {
+        let scene = Scene::generate(Tier::Forest, 1).unwrap_or_else(|e| panic!("{e}"));
+        let info = MissionInfo {
+            id: 2,
+            spec: MissionSpec::default(),
+            scene: Arc::new(scene),
+            goal: "hut".into(),
+            mode: Mode::Lite,
+            budget_s: 900.0,
+        };
+        let older = Snapshot {
+            new_events: vec![message(899.0)],
+            ..Snapshot::default()
+        };
+        let mut newer = Snapshot {
+            mission: Some(Arc::new(info)),
+            new_events: vec![message(1.0)],
+            ..Snapshot::default()
+        };
+        newer.absorb_older(older);
+        let times: Vec<f32> = newer.new_events.iter().map(Event::t_s).collect();
+        assert_eq!(times, [1.0]);
     }
 }

@@ -42,6 +42,15 @@ fn text_hash(text: &str) -> u64 {
 /// What makes a log incomplete.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Incomplete {
+    /// An event of the saved log does not read back (its JSON line, as "Save log" and
+    /// `run --json` write it).
+    #[error("event {index} of the saved log does not read back: {reason}")]
+    Unreadable {
+        /// Its index in the log.
+        index: usize,
+        /// What the parser said.
+        reason: String,
+    },
     /// The log has no outcome, or the outcome is not its last event.
     #[error("the log does not end with the mission's outcome")]
     NoOutcome,
@@ -55,6 +64,25 @@ pub enum Incomplete {
         /// Its send time, seconds.
         sent_at_s: f32,
     },
+}
+
+/// [`audit`] of the log as saved: each event written as its JSON line and read back, the
+/// read-back log audited (an event that does not survive the trip is a problem too, and the
+/// trip makes the audit independent of the in-memory log the sends were logged into).
+pub fn audit_saved(events: &[Event], deliveries: &[Delivery]) -> Vec<Incomplete> {
+    let mut problems = Vec::new();
+    let mut saved = Vec::with_capacity(events.len());
+    for (index, e) in events.iter().enumerate() {
+        let back = serde_json::to_string(e)
+            .map_err(|err| err.to_string())
+            .and_then(|line| serde_json::from_str::<Event>(&line).map_err(|err| err.to_string()));
+        match back {
+            Ok(e) => saved.push(e),
+            Err(reason) => problems.push(Incomplete::Unreadable { index, reason }),
+        }
+    }
+    problems.extend(audit(&saved, deliveries));
+    problems
 }
 
 /// Every way `events` is incomplete given the channel's `deliveries` (empty: complete).
@@ -112,6 +140,29 @@ mod tests {
         let (_, events) = m.run().unwrap_or_else(|e| panic!("{e}"));
         assert!(!m.deliveries().is_empty());
         assert_eq!(audit(&events, m.deliveries()), Vec::new());
+        assert_eq!(audit_saved(&events, m.deliveries()), Vec::new());
+    }
+
+    /// An event that does not survive its JSON line (a NaN written as null) is caught, and
+    /// the sends it hid show as unlogged deliveries.
+    #[test]
+    fn an_event_that_does_not_read_back_is_incomplete() {
+        let mut m = short_mission();
+        let (_, mut events) = m.run().unwrap_or_else(|e| panic!("{e}"));
+        let k = events
+            .iter()
+            .position(|e| matches!(e, Event::Message { .. }))
+            .unwrap_or_else(|| panic!("no message"));
+        if let Event::Message { t_s, .. } = &mut events[k] {
+            *t_s = f32::NAN;
+        }
+        let problems = audit_saved(&events, m.deliveries());
+        assert!(
+            matches!(problems.first(), Some(Incomplete::Unreadable { index, .. }) if *index == k)
+        );
+        assert!(problems
+            .iter()
+            .any(|p| matches!(p, Incomplete::UnloggedDelivery { .. })));
     }
 
     #[test]

@@ -26,7 +26,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 pub use crate::perception::Mode;
-pub use audit::{audit, Delivery, Incomplete};
+pub use audit::{audit, audit_saved, Delivery, Incomplete};
 pub use events::{log_hash, Event, Fnv1a};
 pub use failure::FailureCause;
 pub use file::MissionFile;
@@ -199,7 +199,9 @@ impl Mission {
         let seed = stream_key(scene);
         let stage = SensingStage::new(mode, scene, gpu, seed, &goal)?;
         let (uav, ugv) = spawn_bodies(world, scene, &law);
-        let keys = KeyMaker::from_seed(seed, &format!("{}/{}", scene.tier, scene.seed));
+        // Fresh random keys: nothing a party holds (its setup carries the stream key) can
+        // derive another party's; signatures never enter the log.
+        let keys = KeyMaker::fresh().map_err(|e| crate::EngineError::World(e.to_string()))?;
         let setup = CrewSetup {
             scene,
             brief: &brief,

@@ -42,6 +42,9 @@ pub enum KeyError {
     /// The point has small order: anything would verify against it.
     #[error("the {0} public key is weak (a small-order point)")]
     Weak(Sender),
+    /// The operating system gave no randomness for a mission's keys.
+    #[error("no randomness from the operating system for the mission keys: {0}")]
+    NoRandomness(String),
 }
 
 /// The three parties' public (verifying) keys: what every party is provisioned with to
@@ -122,8 +125,18 @@ impl std::fmt::Debug for KeyMaker {
 }
 
 impl KeyMaker {
-    /// The keys of a mission identified by `seed` (its stream key) and `label` (such as
-    /// `"disaster/3"`).
+    /// A mission's keys from 32 bytes of the operating system's randomness: what the
+    /// mission runner uses, so no party (and nothing that knows the mission's tier and
+    /// seed) can derive another party's key. Signatures never enter the event log, so the
+    /// log stays a pure function of the mission's inputs.
+    pub fn fresh() -> Result<Self, KeyError> {
+        let mut mission_secret = [0u8; 32];
+        getrandom::fill(&mut mission_secret).map_err(|e| KeyError::NoRandomness(e.to_string()))?;
+        Ok(Self::from_secret(mission_secret))
+    }
+
+    /// Deterministic keys from `seed` and `label`, for tests and fixtures: anyone who
+    /// knows both can derive every party's key, so a mission never uses them.
     pub fn from_seed(seed: u64, label: &str) -> Self {
         let mission_secret: [u8; 32] = Sha256::new()
             .chain_update(b"heroic/v2/mission-secret\0")
@@ -131,6 +144,10 @@ impl KeyMaker {
             .chain_update(label.as_bytes())
             .finalize()
             .into();
+        Self::from_secret(mission_secret)
+    }
+
+    fn from_secret(mission_secret: [u8; 32]) -> Self {
         let [uav, ugv, operator] =
             PARTIES.map(|party| signing_key(&mission_secret, party).verifying_key());
         Self {

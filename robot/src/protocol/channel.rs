@@ -3,8 +3,10 @@
 //! outage window one robot hears nothing. Delivery order is a pure function of the seed
 //! and the send order.
 //!
-//! Each impairment draws from the channel's stream only where it is switched on, so a
-//! channel with a fault off meets the same draws as one without that fault at all.
+//! Drops and duplicates draw from the channel's stream on every delivery, as they always
+//! have (a probability of 0 never fires); the hold-back draws only where it is switched on
+//! and outages draw nothing, so a fault-free channel meets the same draws as before faults
+//! could be set.
 
 use serde::{Deserialize, Serialize};
 
@@ -14,6 +16,7 @@ use crate::rng::Rng;
 /// A window of sim time in which one party hears nothing: every delivery due to it in
 /// `[from_s, to_s)` is lost.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Outage {
     /// Who hears nothing.
     pub robot: Sender,

@@ -52,15 +52,16 @@ pub fn run(args: &MemoryBench) -> Result<()> {
         .context("cannot start the console")?;
     let stderr = child.stderr.take().context("no stderr")?;
     let missions = std::thread::spawn(move || {
-        let (mut ended, mut incomplete) = (0u64, 0u64);
+        let (mut ended, mut incomplete, mut full) = (0u64, 0u64, 0u64);
         for line in BufReader::new(stderr).lines().map_while(Result::ok) {
             if line.contains(" ended at ") {
                 ended += 1;
                 incomplete += u64::from(line.contains("LOG INCOMPLETE"));
+                full += u64::from(line.contains("full mode"));
                 eprintln!("{line}");
             }
         }
-        (ended, incomplete)
+        (ended, incomplete, full)
     });
     println!(
         "the console at {}x for {} min, sampling every {} s",
@@ -80,7 +81,7 @@ pub fn run(args: &MemoryBench) -> Result<()> {
         samples.push((t, kib / 1024.0));
     }
     let status = child.wait()?;
-    let (ended, incomplete) = missions.join().unwrap_or((0, 0));
+    let (ended, incomplete, full) = missions.join().unwrap_or((0, 0, 0));
     if !status.success() {
         bail!("the console exited with {status}");
     }
@@ -88,10 +89,15 @@ pub fn run(args: &MemoryBench) -> Result<()> {
     let (Some(five), Some(&(last_t, last))) = (at(300.0), samples.last()) else {
         bail!("too few samples: run at least five minutes");
     };
+    let growth = 100.0 * (last - five) / five;
     println!(
-        "missions ended: {ended}, logs incomplete: {incomplete}; RSS {five:.1} MiB at 5 min, {last:.1} MiB at {:.0} min: {:+.1}% (goal: within 10%)",
+        "missions ended: {ended} ({full} in full mode), logs incomplete: {incomplete}; RSS {five:.1} MiB at 5 min, {last:.1} MiB at {:.0} min: {growth:+.1}% (goal: within 10%)",
         last_t / 60.0,
-        100.0 * (last - five) / five
     );
+    if ended == 0 || incomplete > 0 || growth.abs() > 10.0 {
+        bail!(
+            "the long run missed its goal: {ended} missions ended, {incomplete} logs incomplete, memory {growth:+.1}%"
+        );
+    }
     Ok(())
 }

@@ -61,11 +61,16 @@ pub struct SoakReport {
 fn row(level: &str, records: &[&SoakRecord], baseline: &[&SoakRecord]) -> LevelRow {
     let n = records.len() as u64;
     let successes = records.iter().filter(|r| r.success).count() as u64;
+    // Paired by site: the fault-free episode on the same (tier, seed).
+    let base: std::collections::BTreeMap<(crate::scene::Tier, u64), bool> = baseline
+        .iter()
+        .map(|b| ((b.tier, b.seed), b.success))
+        .collect();
     let mut discordant = (0, 0);
-    for (r, b) in records.iter().zip(baseline) {
-        match (b.success, r.success) {
-            (true, false) => discordant.0 += 1,
-            (false, true) => discordant.1 += 1,
+    for r in records {
+        match (base.get(&(r.tier, r.seed)), r.success) {
+            (Some(true), false) => discordant.0 += 1,
+            (Some(false), true) => discordant.1 += 1,
             _ => {}
         }
     }

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use super::record::{SoakRecord, Status};
 use super::{SoakJob, SoakPlan};
-use crate::mission::{audit, Mission, MissionConfig, Mode};
+use crate::mission::{audit_saved, Mission, MissionConfig, Mode};
 use crate::perception::Gpu;
 use crate::scene::Scene;
 
@@ -47,7 +47,7 @@ fn episode(plan: &SoakPlan, job: SoakJob, gpu: Option<&Gpu>) -> SoakRecord {
         .and_then(|scene| Mission::new(scene, config, plan.mode, gpu))
         .and_then(|mut mission| {
             let (outcome, events) = mission.run()?;
-            let problems: Vec<String> = audit(&events, mission.deliveries())
+            let problems: Vec<String> = audit_saved(&events, mission.deliveries())
                 .iter()
                 .map(ToString::to_string)
                 .collect();

@@ -29,7 +29,12 @@ fn a_small_soak_reports_zero_failures_and_writes_its_files() {
     }
     let lines = std::fs::read_to_string(dir.join("soak.jsonl")).unwrap();
     assert_eq!(lines.lines().count(), 10, "one line per episode");
-    for file in ["soak.md", "soak-drop.png", "soak-delay.png"] {
+    for file in [
+        "soak.md",
+        "soak-drop.png",
+        "soak-delay.png",
+        "soak-find.png",
+    ] {
         assert!(dir.join(file).exists(), "{file}");
     }
 }

@@ -72,6 +72,7 @@ pub fn write_plots(dir: &Path, records: &[EpisodeRecord], summary: &Summary) -> 
         plots::survival_curves(
             &out.join(format!("survival_{tier}.png")),
             &SurvivalCurves {
+                legend: "method",
                 title: &title,
                 series: &series,
                 censor_s: f64::from(paper::MISSION_BUDGET_S),

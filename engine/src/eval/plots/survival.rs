@@ -18,6 +18,8 @@ pub struct SurvivalCurves<'a> {
     pub series: &'a [(&'a str, &'a [Option<f64>])],
     /// The budget: the x axis ends here and failures are censored at it, seconds.
     pub censor_s: f64,
+    /// The legend's heading (what a series is: "method", "fault level").
+    pub legend: &'a str,
 }
 
 /// Writes the chart to `path` as PNG. An input error for no series, a series without
@@ -51,7 +53,7 @@ pub fn survival_curves(path: &Path, chart: &SurvivalCurves) -> Result<()> {
 /// The chart itself: axes, one step line per method, the legend.
 fn draw(area: &Area, chart: &SurvivalCurves, curves: &[Vec<(f64, f64)>]) -> Drawn {
     let names: Vec<&str> = chart.series.iter().map(|(name, _)| *name).collect();
-    let plot = with_legend(area, "method", &names)?;
+    let plot = with_legend(area, chart.legend, &names)?;
     let mut axes = ChartBuilder::on(&plot)
         .caption(chart.title, (FONT, 24))
         .margin(12)

@@ -117,6 +117,7 @@ fn survival_curves_writes_png() {
         .collect();
     let series = [("HEROIC", &heroic[..]), ("random", &random[..])];
     let chart = SurvivalCurves {
+        legend: "method",
         title: "standard tier",
         series: &series,
         censor_s: 900.0,

@@ -70,7 +70,8 @@ impl FaultLevel {
 
     /// The soak's grid: fault-free; 10, 30 and 50% drop; 2 and 5 s delay (jitter half the
     /// delay, so messages cross); 20% duplicates; 30% reordered; the UAV deaf for two
-    /// minutes (100-220 s); and 30% drop with 2 s delay, duplicates and reordering at once.
+    /// minutes (100-220 s); and "combined": 30% drop with 2 s delay, 20% duplicates and 30%
+    /// reordered at once.
     /// The fault-free level's 0.3 s latency is the delay axis's first point.
     pub fn grid() -> Vec<Self> {
         let plain = ChannelConfig::default;
@@ -142,7 +143,7 @@ impl FaultLevel {
                 },
             ),
             Self::new(
-                "drop 30% + delay 2 s + dup + reorder",
+                "combined",
                 Axis::Combined,
                 0.0,
                 ChannelConfig {

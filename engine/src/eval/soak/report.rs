@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use super::record::{SoakRecord, Status};
 use super::{Axis, SoakPlan};
 use crate::error::Result;
-use crate::eval::plots::{degradation_curves, DegradationCurves, RateCell};
+use crate::eval::plots::{
+    degradation_curves, survival_curves, DegradationCurves, RateCell, SurvivalCurves,
+};
 use crate::eval::stats::{censored_median, mcnemar_exact, wilson_95};
 use crate::paper;
 
@@ -185,7 +187,8 @@ impl SoakReport {
 
 /// Writes the degradation curves of `records` to `dir`: `soak-drop.png` (success against
 /// the drop share) and `soak-delay.png` (against latency), a line for all tiers (first) and
-/// one per tier, each starting at the fault-free level. Returns the paths written.
+/// one per tier, each starting at the fault-free level; and `soak-find.png`, time-to-find
+/// by fault level as survival curves. Returns the paths written.
 pub fn write_curves(plan: &SoakPlan, records: &[SoakRecord], dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for (axis, file, what, x_desc, base_x, scale) in [
@@ -256,7 +259,42 @@ pub fn write_curves(plan: &SoakPlan, records: &[SoakRecord], dir: &Path) -> Resu
         )?;
         written.push(path);
     }
+    written.push(write_find_times(plan, records, dir)?);
     Ok(written)
+}
+
+/// `soak-find.png`: time-to-find against fault level, one survival curve (the share of
+/// episodes not yet found against time, failures censored at the budget) per level, all
+/// tiers together.
+fn write_find_times(plan: &SoakPlan, records: &[SoakRecord], dir: &Path) -> Result<PathBuf> {
+    let times: Vec<(String, Vec<Option<f64>>)> = plan
+        .levels
+        .iter()
+        .map(|l| {
+            let of = records
+                .iter()
+                .filter(|r| r.level == l.name)
+                .map(SoakRecord::found_s);
+            (l.name.clone(), of.collect::<Vec<_>>())
+        })
+        .filter(|(_, t)| !t.is_empty())
+        .collect();
+    let series: Vec<(&str, &[Option<f64>])> = times
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_slice()))
+        .collect();
+    let title = format!("{} time-to-find by fault level", plan.method.paper_name());
+    let path = dir.join("soak-find.png");
+    survival_curves(
+        &path,
+        &SurvivalCurves {
+            legend: "fault level",
+            title: &title,
+            series: &series,
+            censor_s: f64::from(paper::MISSION_BUDGET_S),
+        },
+    )?;
+    Ok(path)
 }
 
 #[cfg(test)]

@@ -77,8 +77,17 @@ pub fn run(args: &MemoryBench) -> Result<()> {
         let (Some(t), Some(kib)) = (v["wall_s"].as_f64(), v["rss_kib"].as_f64()) else {
             continue;
         };
-        println!("{t:>8.0} {:>10.1}", kib / 1024.0);
-        samples.push((t, kib / 1024.0));
+        // A sample in the last interval may fall in the window's shutdown, when memory
+        // is being given back: it is printed, not counted.
+        let closing = f64::from(seconds) - f64::from(args.every) < t;
+        println!(
+            "{t:>8.0} {:>10.1}{}",
+            kib / 1024.0,
+            if closing { "  (closing)" } else { "" }
+        );
+        if !closing {
+            samples.push((t, kib / 1024.0));
+        }
     }
     let status = child.wait()?;
     let (ended, incomplete, full) = missions.join().unwrap_or((0, 0, 0));
@@ -90,6 +99,12 @@ pub fn run(args: &MemoryBench) -> Result<()> {
         bail!("too few samples: run at least five minutes");
     };
     let growth = 100.0 * (last - five) / five;
+    let (low, high) = samples
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), (_, m)| {
+            (lo.min(*m), hi.max(*m))
+        });
+    println!("RSS over the run: {low:.1} to {high:.1} MiB");
     println!(
         "missions ended: {ended} ({full} in full mode), logs incomplete: {incomplete}; RSS {five:.1} MiB at 5 min, {last:.1} MiB at {:.0} min: {growth:+.1}% (goal: within 10%)",
         last_t / 60.0,

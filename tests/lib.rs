@@ -1,4 +1,5 @@
-//! Shared helpers for the integration tests: small hand-built scenes and a waypoint driver.
+//! Shared helpers for the integration tests: small hand-built scenes, a waypoint driver,
+//! and what the fuzz targets share ([`fuzz_support`]).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use glam::{Quat, Vec2, Vec3};
@@ -7,6 +8,8 @@ use heroic_engine::scene::{
     Tier, FORMAT_VERSION,
 };
 use heroic_engine::world::{Ugv, World};
+
+pub mod fuzz_support;
 
 /// A box part.
 pub fn cuboid(centre: Vec3, half: Vec3, yaw: f32) -> Part {

@@ -15,7 +15,7 @@ fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
 }
 
-fn parse_speed(s: &str) -> Result<f32, String> {
+pub(super) fn parse_speed(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(x) if (1.0..=50.0).contains(&x) => Ok(x),
         _ => Err(format!(
@@ -24,7 +24,7 @@ fn parse_speed(s: &str) -> Result<f32, String> {
     }
 }
 
-fn parse_seconds(s: &str) -> Result<f32, String> {
+pub(super) fn parse_seconds(s: &str) -> Result<f32, String> {
     match s.trim().parse::<f32>() {
         Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
         _ => Err(format!("expected a positive number of seconds, got '{s}'")),

@@ -3,6 +3,8 @@
 pub mod bench;
 pub mod calibrate;
 pub mod eval;
+#[cfg(test)]
+mod fuzz;
 pub mod gui;
 pub mod law;
 pub mod preview;

@@ -135,7 +135,7 @@ fn print_outcome(o: &Outcome, hash: u64) {
 }
 
 /// The `--say T:TEXT` messages as (sim time in seconds, text).
-fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
+pub(super) fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
     let mut said = Vec::new();
     for s in say {
         let Some((t, text)) = s.split_once(':') else {
@@ -144,7 +144,11 @@ fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
         let t: f32 = t
             .trim()
             .parse()
-            .map_err(|_| anyhow::anyhow!("--say {s:?}: '{t}' is not a time in seconds"))?;
+            .ok()
+            .filter(|t: &f32| t.is_finite() && *t >= 0.0)
+            .ok_or_else(|| {
+                anyhow::anyhow!("--say {s:?}: '{t}' is not a time in seconds (0 or more)")
+            })?;
         said.push((t, text.to_string()));
     }
     Ok(said)

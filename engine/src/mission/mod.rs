@@ -309,7 +309,7 @@ impl Mission {
             });
             return;
         }
-        if clean.len() > 500 {
+        if clean.chars().count() > 500 {
             clean = clean.chars().take(500).collect();
             events.push(Event::OperatorWarning {
                 t_s: t,

@@ -7,8 +7,12 @@ use std::path::{Path, PathBuf};
 use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
+use super::terrain::MAX_HALF_EXTENT_M;
 use super::Tier;
 use crate::error::{read_text, EngineError, InputError, Result};
+
+/// The most sine waves a preset's terrain may sum.
+pub const MAX_TERRAIN_WAVES: usize = 64;
 
 /// Terrain parameters.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -100,6 +104,25 @@ impl Preset {
                 "search_radius_m",
                 self.search_radius_m,
                 "must be at least 10 m",
+            ));
+        }
+        // The terrain is the disk plus its margin (at least 5 m): a scene holds at most
+        // MAX_HALF_EXTENT_M, so a larger one is refused before it is generated.
+        let half_m = self.search_radius_m + self.terrain.margin_m.max(5.0);
+        if !(half_m.is_finite() && half_m <= MAX_HALF_EXTENT_M) {
+            return Err(EngineError::invalid(
+                ctx,
+                "search_radius_m + terrain.margin_m",
+                half_m,
+                format!("must be at most {MAX_HALF_EXTENT_M} m (the largest terrain)"),
+            ));
+        }
+        if self.terrain.waves > MAX_TERRAIN_WAVES {
+            return Err(EngineError::invalid(
+                ctx,
+                "terrain.waves",
+                self.terrain.waves,
+                format!("must be at most {MAX_TERRAIN_WAVES}"),
             ));
         }
         check_range(&ctx, "spawn.radius_frac", self.spawn.radius_frac, 0.0, 1.0)?;

@@ -1,11 +1,12 @@
 //! The invariants a hand-edited scene must keep ([`Scene::validate`]): finite numbers,
-//! positive sizes, unique ids, targets that exist. The first broken one is reported,
-//! naming the field.
+//! positive and bounded sizes, a search disk and spawn on the terrain, unique ids, targets
+//! that exist. The first broken one is reported, naming the field.
 
 use std::fmt::Display;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
+use super::terrain::MAX_HALF_EXTENT_M;
 use super::{Entity, Part, Scene, FORMAT_VERSION};
 use crate::error::{EngineError, Result};
 
@@ -15,11 +16,13 @@ fn bad(context: &str, field: String, value: &dyn Display, reason: &str) -> Resul
 }
 
 impl Scene {
-    /// Checks the invariants a hand-edited scene must keep: finite numbers, positive sizes,
-    /// unique ids, targets that exist. `context` names the source in errors.
+    /// Checks the invariants a hand-edited scene must keep: finite numbers, positive and
+    /// bounded sizes, a search disk and spawn on the terrain, unique ids, targets that
+    /// exist. `context` names the source in errors.
     pub fn validate(&self, context: &str) -> Result<()> {
         self.validate_header(context)?;
         self.terrain.validate(context)?;
+        self.validate_on_terrain(context)?;
         let mut ids: Vec<u32> = Vec::with_capacity(self.entities.len());
         for (i, e) in self.entities.iter().enumerate() {
             validate_entity(context, i, e)?;
@@ -87,6 +90,35 @@ impl Scene {
         }
         Ok(())
     }
+
+    /// The search disk and the spawn lie on the terrain square (the robots plan and
+    /// drive over it; a disk far off it sends them on routes of no end).
+    fn validate_on_terrain(&self, context: &str) -> Result<()> {
+        let half = self.terrain.half_extent_m;
+        let disk = &self.search_disk;
+        if (disk.centre_m.abs() + Vec2::splat(disk.radius_m)).max_element() > half {
+            return bad(
+                context,
+                "search_disk".into(),
+                &format!("centre {} radius {}", disk.centre_m, disk.radius_m),
+                &format!("must lie on the terrain (within {half} m of the origin on x and y)"),
+            );
+        }
+        for (name, v) in [
+            ("spawn.ugv_m", self.spawn.ugv_m),
+            ("spawn.uav_m", self.spawn.uav_m),
+        ] {
+            if v.abs().max_element() > half {
+                return bad(
+                    context,
+                    name.into(),
+                    &v,
+                    &format!("must lie on the terrain (within {half} m of the origin on x and y)"),
+                );
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Entity `i`: its id, placement, visible fraction and parts.
@@ -108,6 +140,16 @@ fn validate_entity(context: &str, i: usize, e: &Entity) -> Result<()> {
             "must be finite",
         );
     }
+    if e.position_m.abs().max_element() > MAX_COORDINATE_M
+        || e.size_m.abs().max_element() > MAX_COORDINATE_M
+    {
+        return bad(
+            context,
+            format!("{at}.position_m"),
+            &format!("{} (size {})", e.position_m, e.size_m),
+            &format!("position and size must be within {MAX_COORDINATE_M} m"),
+        );
+    }
     if let Some(nu) = e.visible_fraction {
         if !(nu > 0.0 && nu <= 1.0) {
             return bad(
@@ -124,20 +166,34 @@ fn validate_entity(context: &str, i: usize, e: &Entity) -> Result<()> {
                 context,
                 format!("{at}.parts[{k}]"),
                 &format!("{:?}", p.shape),
-                "needs finite centre, unit rotation and positive sizes",
+                &format!(
+                    "needs a centre within {MAX_COORDINATE_M} m, a unit rotation and sizes \
+                     above 0 and at most {MAX_PART_HALF_EXTENT_M} m"
+                ),
             );
         }
     }
     Ok(())
 }
 
-/// Whether a part has a finite centre, a unit rotation and positive sizes (a size that is
-/// not a number is not positive).
+/// The largest coordinate, and entity size, a scene may hold, metres: twice the largest
+/// terrain's half side (the physics works in f32 and fails on sizes near its limit).
+const MAX_COORDINATE_M: f32 = 2.0 * MAX_HALF_EXTENT_M;
+
+/// The largest half extent of a part, metres.
+const MAX_PART_HALF_EXTENT_M: f32 = MAX_HALF_EXTENT_M;
+
+/// Whether a part has a centre within [`MAX_COORDINATE_M`], a unit rotation and sizes
+/// above 0 and at most [`MAX_PART_HALF_EXTENT_M`] (a size that is not a number is not
+/// positive).
 fn part_is_valid(p: &Part) -> bool {
+    let half = p.shape.half_extents_m();
     p.centre_m.is_finite()
+        && p.centre_m.abs().max_element() <= MAX_COORDINATE_M
         && p.rotation.is_finite()
         && (p.rotation.length() - 1.0).abs() < 1e-3
-        && p.shape.half_extents_m().cmpgt(Vec3::ZERO).all()
+        && half.cmpgt(Vec3::ZERO).all()
+        && half.cmple(Vec3::splat(MAX_PART_HALF_EXTENT_M)).all()
 }
 
 #[cfg(test)]

@@ -280,7 +280,8 @@ fn visible_fraction(text: &str, words: &[String]) -> (f32, Vec<String>) {
         } else {
             None
         };
-        if let Some(pct) = number.filter(|p| p.is_finite() && *p > 0.0 && *p <= 100.0) {
+        // The fraction, not the percentage, must be above 0 (a tiny percentage underflows).
+        if let Some(pct) = number.filter(|p| p.is_finite() && *p / 100.0 > 0.0 && *p <= 100.0) {
             let cue = if w.ends_with('%') {
                 w.clone()
             } else {

@@ -15,7 +15,7 @@ use super::build::{Builder, Frame, FOUNDATION_SINK_M};
 use super::objects::{self, place, rubble_pile, Template};
 use super::preset::{check_count, check_range, Preset};
 use super::{EntityKind, Material, Part, Scene, SearchDisk, Spawn, Terrain, Tier};
-use crate::error::Result;
+use crate::error::{EngineError, Result};
 use crate::rng::Rng;
 
 /// Generates the scene of `preset.tier` for `seed`.
@@ -225,7 +225,8 @@ impl Canopy {
         check(preset, "stems_per_ha", self.stems_per_ha, 0.0, 2000.0)?;
         check(preset, "canopy_top_m", self.canopy_top_m, 5.0, 60.0)?;
         check(preset, "stem_radius_m", self.stem_radius_m, 0.05, 1.5)?;
-        check(preset, "crown_radius_m", self.crown_radius_m, 0.5, 10.0)
+        check(preset, "crown_radius_m", self.crown_radius_m, 0.5, 10.0)?;
+        check_value(preset, "margin_m", self.margin_m, 0.0, 100.0)
     }
 
     /// Draws the stand's density and plants it ([`conifer_stand`]), keeping clear of
@@ -340,6 +341,19 @@ fn check(preset: &Preset, field: &str, r: [f32; 2], min: f32, max: f32) -> Resul
         min,
         max,
     )
+}
+
+/// Validates one number of the tier's `[params]`: finite, in `[min, max]`.
+fn check_value(preset: &Preset, field: &str, x: f32, min: f32, max: f32) -> Result<()> {
+    if !(min..=max).contains(&x) {
+        return Err(EngineError::invalid(
+            preset.source.display().to_string(),
+            format!("params.{field}"),
+            x,
+            format!("must be between {min} and {max}"),
+        ));
+    }
+    Ok(())
 }
 
 /// Validates an integer range.

@@ -6,9 +6,10 @@ use glam::{Vec2, Vec3};
 use serde::Deserialize;
 
 use super::{
-    check, check_n, choose_spawn, count, occluded_victim, outside_rubble, scatter_some, start,
+    check, check_n, check_value, choose_spawn, count, occluded_victim, outside_rubble,
+    scatter_some, start,
 };
-use crate::error::Result;
+use crate::error::{EngineError, Result};
 use crate::scene::build::{slab, wall, Builder, Frame, Opening};
 use crate::scene::objects::{box_walls, place, rubble_pile};
 use crate::scene::{objects, EntityKind, Entry, GroundTruth, Material, Part, Preset, Scene, Tier};
@@ -104,14 +105,23 @@ fn warehouse_parts(f: &Frame, p: &Params, crack_y: f32) -> Vec<Part> {
 
 /// Checks the ranges of the warehouse's `[params]`.
 fn check_params(preset: &Preset, p: &Params) -> Result<()> {
-    check(
-        preset,
-        "size_m",
-        [p.size_m[0].min(p.size_m[1]), p.size_m[0].max(p.size_m[1])],
-        10.0,
-        200.0,
-    )?;
+    // Length and width in either order (min and max would let a NaN through).
+    for x in p.size_m {
+        check_value(preset, "size_m", x, 10.0, 200.0)?;
+    }
+    check_value(preset, "wall_height_m", p.wall_height_m, 1.0, 50.0)?;
+    check_value(preset, "bay_depth_m", p.bay_depth_m, 0.0, 200.0)?;
+    check_value(preset, "crack_width_m", p.crack_width_m, 0.0, 200.0)?;
+    check_value(preset, "corner_m", p.corner_m, 0.0, 200.0)?;
     check(preset, "visible_fraction", p.visible_fraction, 0.05, 1.0)?;
+    if p.bays > 20 {
+        return Err(EngineError::invalid(
+            preset.source.display().to_string(),
+            "params.bays",
+            p.bays,
+            "must be at most 20",
+        ));
+    }
     check_n(preset, "victims", p.victims, 20)?;
     check_n(preset, "victims_in_bays", p.victims_in_bays, p.bays.max(1))?;
     check_n(preset, "outside_rubble", p.outside_rubble, 100)?;

@@ -4,6 +4,8 @@ pub mod bench;
 pub mod calibrate;
 pub mod eval;
 pub mod faults;
+#[cfg(test)]
+mod fuzz;
 pub mod gui;
 pub mod law;
 pub mod preview;

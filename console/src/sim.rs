@@ -2,6 +2,7 @@
 //! UI's commands in order and publishes a [`Snapshot`] at most every 30 ms of wall time.
 //! The UI never waits on it: it takes the latest snapshot when there is one.
 
+use heroic_engine::error::panic_text;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
@@ -614,15 +615,6 @@ impl Worker {
             ctx.request_repaint();
         }
     }
-}
-
-/// The text of a panic's payload.
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "no message".into())
 }
 
 #[cfg(test)]

@@ -56,6 +56,16 @@ impl EngineError {
     }
 }
 
+/// The text of a caught panic's payload (`catch_unwind`'s `Err`), for the error a sweep
+/// or the console reports in its place.
+pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic with no message".into())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,6 +6,7 @@
 //! ([`crate::mission::audit`]). Records come back in the plan's job order, whatever the
 //! thread count; an episode is a pure function of its (tier, seed, level).
 
+use crate::error::panic_text;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
@@ -67,15 +68,6 @@ fn episode(plan: &SoakPlan, job: SoakJob, gpu: Option<&Gpu>) -> SoakRecord {
     });
     record.wall_s = clock.elapsed().as_secs_f64();
     record
-}
-
-/// The text of a panic's payload.
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "a panic with no message".into())
 }
 
 /// One worker in slot `slot`: takes jobs until none are left.

@@ -14,7 +14,9 @@ pub mod error;
 pub mod eval;
 pub mod mission;
 pub mod perception;
+pub mod record;
 pub mod render;
+pub mod replay;
 pub mod scene;
 pub mod world;
 

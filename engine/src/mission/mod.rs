@@ -119,6 +119,19 @@ pub struct Mission {
     times: StageTimes,
     /// Every envelope the channel handed over, for the completeness [`audit`].
     deliveries: Vec<Delivery>,
+    /// Every operator text handed to [`Mission::send_operator`], with the step it came
+    /// after: what a replay feeds back ([`crate::replay`]).
+    inputs: Vec<OperatorInput>,
+}
+
+/// One operator text as the mission received it: after step `after_step` (sim time
+/// `after_step * dt_s`), before the next. A replay sends the same text at the same step.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct OperatorInput {
+    /// The steps taken before it arrived.
+    pub after_step: u64,
+    /// The text as typed (before the mission's clean-up, which the replay repeats).
+    pub text: String,
 }
 
 /// Physics wall time is read on one step in this many and scaled up ([`StageTimes`]).
@@ -226,6 +239,7 @@ impl Mission {
             operator,
             step_index: 0,
             deliveries: Vec::new(),
+            inputs: Vec::new(),
             scorer,
             times: StageTimes {
                 setup_s: started.elapsed().as_secs_f64(),
@@ -237,6 +251,16 @@ impl Mission {
     /// Sim time, seconds.
     pub fn t_s(&self) -> f32 {
         self.step_index as f32 * self.config.dt_s
+    }
+
+    /// Steps taken so far.
+    pub fn step_index(&self) -> u64 {
+        self.step_index
+    }
+
+    /// Every operator text received so far, in order, with the step it came after.
+    pub fn inputs(&self) -> &[OperatorInput] {
+        &self.inputs
     }
 
     /// The scene (the console and the scorer may look; agents cannot).
@@ -331,7 +355,15 @@ impl Mission {
 
     /// Sends an operator message to both robots. Empty or oversized text, or text that
     /// imitates a robot's tag, is sent as plain operator text with a warning in the log.
+    /// After the mission's end nothing is sent or recorded (the log ends with the outcome).
     pub fn send_operator(&mut self, text: &str, events: &mut Vec<Event>) {
+        if self.done() {
+            return;
+        }
+        self.inputs.push(OperatorInput {
+            after_step: self.step_index,
+            text: text.to_string(),
+        });
         let t = self.t_s();
         let mut clean: String = text.trim().chars().filter(|c| !c.is_control()).collect();
         if clean.is_empty() {

@@ -20,7 +20,8 @@ use crate::scene::Scene;
 use crate::world::World;
 
 /// Full (rendered) or lite (analytic) perception.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// The wgpu renderer and the rendered-frame detector.
     Full,

@@ -27,6 +27,19 @@ pub struct Frame {
     pub ids: Vec<u32>,
 }
 
+/// The farthest depth a 16-bit millimetre image holds, metres.
+pub const DEPTH_MM_MAX_M: f32 = 65.535;
+
+/// One depth sample as 16-bit millimetres (0: no return, not finite, or beyond
+/// [`DEPTH_MM_MAX_M`]).
+pub fn depth_to_mm(z_m: f32) -> u16 {
+    if z_m.is_finite() && z_m > 0.0 && z_m <= DEPTH_MM_MAX_M {
+        (z_m * 1000.0).round() as u16
+    } else {
+        0
+    }
+}
+
 impl Frame {
     /// Width in pixels.
     pub fn width(&self) -> u32 {
@@ -45,6 +58,12 @@ impl Frame {
     /// Depth at pixel (u, v), metres (0 = no return).
     pub fn depth_at(&self, u: u32, v: u32) -> Option<f32> {
         self.index(u, v).and_then(|i| self.depth_m.get(i).copied())
+    }
+
+    /// Depth as 16-bit millimetres, ROS's `16UC1` convention: 0 for no return and for
+    /// anything beyond [`DEPTH_MM_MAX_M`] (65.535 m), rounded to the nearest millimetre.
+    pub fn depth_mm(&self) -> Vec<u16> {
+        self.depth_m.iter().map(|z| depth_to_mm(*z)).collect()
     }
 
     /// Instance id at pixel (u, v).

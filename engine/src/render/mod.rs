@@ -27,7 +27,7 @@ mod targets;
 use glam::Vec3;
 
 pub use camera::{CameraPose, UGV_CAMERA_DECLINE_RAD};
-pub use frame::{depth_colour, id_colour, Frame};
+pub use frame::{depth_colour, depth_to_mm, id_colour, Frame, DEPTH_MM_MAX_M};
 pub use gpu::{Gpu, NO_ADAPTER_HELP};
 pub use instances::{MeshKind, SKY_ID, TERRAIN_ID};
 pub use pipeline::{COLOUR_FORMAT, DEPTH_M_FORMAT, ID_FORMAT, SCENE_WGSL};

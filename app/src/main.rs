@@ -42,6 +42,8 @@ enum Command {
     /// watchdog, its log audited: success against fault level, and panics, hung and
     /// incomplete counts.
     Soak(cmd::soak::SoakArgs),
+    /// Re-run a recorded mission from its .events log, check it reproduces, and fork it.
+    Replay(cmd::replay::ReplayArgs),
 }
 
 fn main() -> ExitCode {
@@ -80,6 +82,7 @@ fn main() -> ExitCode {
         Some(Command::Gui(args)) => cmd::gui::run(&args),
         Some(Command::Eval(args)) => cmd::eval::run(&args),
         Some(Command::Soak(args)) => cmd::soak::run(&args),
+        Some(Command::Replay(args)) => cmd::replay::run(&args),
         None => default_job(),
     };
     match result {

@@ -12,6 +12,7 @@ use heroic_engine::render::Gpu;
 use crate::frame_times::{FrameSummary, FrameTimes};
 use crate::panels::banner::Banner;
 use crate::panels::cameras::Cameras;
+use crate::panels::fork::ForkWindow;
 use crate::panels::heatmaps::Heatmaps;
 use crate::panels::log::Log;
 use crate::panels::new_mission::NewMission;
@@ -50,6 +51,7 @@ struct Panels {
     scene_view: SceneView,
     heatmaps: Heatmaps,
     new_mission: NewMission,
+    fork: ForkWindow,
 }
 
 impl Panels {
@@ -120,6 +122,7 @@ impl ConsoleApp {
                 scene_view: SceneView::new(gpu),
                 heatmaps: Heatmaps::default(),
                 new_mission: NewMission { open: false, spec },
+                fork: ForkWindow::default(),
             },
             frame_times: FrameTimes::new(Duration::from_secs(5)),
             report: None,
@@ -186,6 +189,11 @@ impl ConsoleApp {
         &self.panels.heatmaps
     }
 
+    /// The what-if window.
+    pub fn fork_window(&self) -> &ForkWindow {
+        &self.panels.fork
+    }
+
     /// The camera feeds panel.
     pub fn cameras(&self) -> &Cameras {
         &self.panels.cameras
@@ -216,6 +224,7 @@ impl ConsoleApp {
         self.carry_out(sink.take(), &egui_ctx);
         let ctx = PanelCtx::new(&self.state, ui_fps, &sink);
         self.panels.new_mission.ui(ui, &ctx);
+        self.panels.fork.ui(ui, &ctx);
         keys(&egui_ctx, &ctx);
         self.carry_out(sink.take(), &egui_ctx);
         if self.state.playing {

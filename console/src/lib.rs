@@ -18,6 +18,7 @@ pub mod panels;
 pub mod sim;
 pub mod snapshot;
 pub mod state;
+pub mod whatif;
 pub mod window;
 
 pub use app::ConsoleApp;

@@ -3,18 +3,25 @@
 //! The UI never waits on it: it takes the latest snapshot when there is one.
 
 use heroic_engine::error::panic_text;
+use std::collections::VecDeque;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use heroic_engine::mission::{Mission, MissionConfig, Mode};
+use heroic_engine::mission::{Mission, MissionConfig, Mode, OperatorInput};
 use heroic_engine::protocol::ChannelConfig;
+use heroic_engine::record::{self, Rates, Recorders};
 use heroic_engine::render::Gpu;
+use heroic_engine::replay::{EventsLog, ForkPlan, Header};
 use heroic_engine::scene::Scene;
 
 use crate::snapshot::{self, MissionInfo, MissionSpec, Snapshot};
+use crate::whatif::{self, ForkView};
+
+mod controls;
 
 /// What the UI asks of the simulation.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,8 +36,21 @@ pub enum SimCommand {
     Speed(f32),
     /// An operator message to both robots.
     Operator(String),
-    /// Replace the mission.
+    /// Replace the mission (a live one: a replay's console leaves the replay).
     New(MissionSpec),
+    /// Go to sim time t: ahead by stepping, back by re-running the mission from its
+    /// inputs (a replay's recorded ones, or the live mission's own so far).
+    Seek(f32),
+    /// A what-if fork at sim time t with one more operator message: both branches run to
+    /// their end on their own thread and arrive in a later snapshot.
+    Fork {
+        /// The fork point, sim seconds.
+        at_s: f32,
+        /// The operator's message there.
+        text: String,
+    },
+    /// Start or stop recording the mission (.rrd where built with Rerun, and .events).
+    Record(bool),
 }
 
 enum Envelope {
@@ -50,6 +70,13 @@ pub struct SimOptions {
     /// When a mission ends, start the next seed of its tier and method (long runs), and
     /// audit each ended mission's log (`heroic gui --cycle`; the result goes to stderr).
     pub cycle: bool,
+    /// Replay this recorded mission (its scene, settings and operator inputs) instead of
+    /// generating one.
+    pub replay: Option<Arc<EventsLog>>,
+    /// Record every mission to these paths (`.rrd`, `.mcap`, `.events`); a second
+    /// mission's files get `-2`, a third's `-3`. Empty: recording starts from the toggle,
+    /// into the current directory.
+    pub record: Vec<PathBuf>,
 }
 
 impl Default for SimOptions {
@@ -59,6 +86,8 @@ impl Default for SimOptions {
             speed: 10.0,
             channel: ChannelConfig::default(),
             cycle: false,
+            replay: None,
+            record: Vec::new(),
         }
     }
 }
@@ -199,8 +228,20 @@ struct Worker {
     cycle: bool,
     /// The last mission asked for (the cycle's next is its next seed).
     last_spec: MissionSpec,
-    /// The mission's events so far, for the audit when it ends (cycle runs only).
+    /// The mission's events so far (the audit when it ends, recordings started mid-way).
     log: Vec<heroic_engine::mission::Event>,
+    /// The recorded mission being replayed, if any.
+    replay: Option<Arc<EventsLog>>,
+    /// The replay's inputs not yet sent.
+    inputs: VecDeque<OperatorInput>,
+    /// Where to record (empty: default names in the current directory).
+    record_paths: Vec<PathBuf>,
+    /// Whether recording is on.
+    recording: bool,
+    /// The open recording, while recording.
+    sinks: Option<Recorders>,
+    /// A fork being computed.
+    fork: Option<mpsc::Receiver<Result<Arc<ForkView>, String>>>,
     /// Tests: panic inside the mission's step at this sim time.
     #[cfg(test)]
     panic_at_s: Option<f32>,
@@ -237,6 +278,12 @@ impl Worker {
             cycle: options.cycle,
             last_spec: MissionSpec::default(),
             log: Vec::new(),
+            replay: options.replay.clone(),
+            inputs: VecDeque::new(),
+            record_paths: options.record.clone(),
+            recording: !options.record.is_empty(),
+            sinks: None,
+            fork: None,
             #[cfg(test)]
             panic_at_s: None,
         }
@@ -271,6 +318,7 @@ impl Worker {
                     }
                 }
             }
+            force |= self.poll_fork();
             if self.cycle && self.over() {
                 self.publish(true);
                 self.next_in_cycle();
@@ -292,6 +340,7 @@ impl Worker {
     }
 
     fn start(&mut self, spec: MissionSpec) {
+        self.stop_recording();
         self.missions_started += 1;
         self.last_spec = spec;
         self.mission = None;
@@ -308,7 +357,12 @@ impl Worker {
         } else {
             Mode::Lite
         };
+        let replay = self.replay.clone();
         let built = catch_unwind(AssertUnwindSafe(|| {
+            if let Some(log) = &replay {
+                let h = &log.header;
+                return Mission::new(h.scene.clone(), h.config.clone(), h.mode, self.gpu.as_ref());
+            }
             Scene::generate(spec.tier, spec.seed).and_then(|scene| {
                 let config = MissionConfig {
                     method: spec.method,
@@ -326,15 +380,26 @@ impl Worker {
         });
         match built {
             Ok(mission) => {
+                self.inputs = replay.map(|l| l.inputs.clone().into()).unwrap_or_default();
+                let spec = MissionSpec {
+                    tier: mission.scene().tier,
+                    seed: mission.scene().seed,
+                    method: mission.config().method,
+                };
+                self.last_spec = spec;
                 self.info = Some(Arc::new(MissionInfo {
                     id: self.missions_started,
                     spec,
+                    replay: self.replay.as_ref().map(|l| l.path.clone()),
                     scene: Arc::new(mission.scene().clone()),
                     goal: mission.goal().to_string(),
                     mode: mission.mode(),
                     budget_s: mission.config().budget_s,
                 }));
                 self.mission = Some(mission);
+                if self.recording {
+                    self.start_recording();
+                }
             }
             Err(e) => self.error = Some(format!("could not start the mission: {e}")),
         }
@@ -361,16 +426,27 @@ impl Worker {
                     let events = &mut self.pending.new_events;
                     let logged = events.len();
                     let sent = catch_unwind(AssertUnwindSafe(|| m.send_operator(&text, events)));
-                    if self.cycle {
-                        self.log
-                            .extend_from_slice(&self.pending.new_events[logged..]);
-                    }
+                    self.log
+                        .extend_from_slice(&self.pending.new_events[logged..]);
                     if let Err(payload) = sent {
                         self.fail(&panic_text(payload.as_ref()));
                     }
                 }
             }
-            SimCommand::New(spec) => self.start(spec),
+            SimCommand::New(spec) => {
+                self.replay = None;
+                self.start(spec);
+            }
+            SimCommand::Seek(t_s) => self.seek(t_s),
+            SimCommand::Fork { at_s, text } => self.fork(at_s, text),
+            SimCommand::Record(on) => {
+                self.recording = on;
+                if on {
+                    self.start_recording();
+                } else {
+                    self.stop_recording();
+                }
+            }
         }
     }
 
@@ -473,17 +549,33 @@ impl Worker {
         }
         let events = &mut self.pending.new_events;
         let logged = events.len();
+        let inputs = &mut self.inputs;
         let stepped = catch_unwind(AssertUnwindSafe(|| {
             #[cfg(test)]
             if panic_at_s.is_some_and(|t| mission.t_s() >= t) {
                 panic!("injected failure");
             }
+            while let Some(input) = inputs
+                .front()
+                .filter(|i| i.after_step <= mission.step_index())
+                .cloned()
+            {
+                inputs.pop_front();
+                mission.send_operator(&input.text, events);
+            }
             mission.step(events)
         }));
-        if self.cycle {
-            self.log
-                .extend_from_slice(&self.pending.new_events[logged..]);
+        self.log
+            .extend_from_slice(&self.pending.new_events[logged..]);
+        if let (Some(sinks), Some(mission)) = (self.sinks.as_mut(), self.mission.as_ref()) {
+            sinks.record(mission, &self.log);
+            if mission.done() {
+                sinks.finish(mission, &self.log);
+            }
         }
+        let Some(mission) = self.mission.as_mut() else {
+            return false;
+        };
         match stepped {
             Ok(Ok(())) => {}
             Ok(Err(e)) => {
@@ -566,6 +658,7 @@ impl Worker {
             0.0
         };
         snap.error.clone_from(&self.error);
+        snap.recording = self.recording_status();
         if self.new_mission {
             snap.mission.clone_from(&self.info);
             self.new_mission = false;

@@ -42,6 +42,12 @@ pub struct ConsoleState {
     pub tracks: [Vec<Vec3>; 2],
     /// The last operator warning the mission gave.
     pub last_warning: Option<String>,
+    /// The recording's state line while recording.
+    pub recording: Option<String>,
+    /// The last what-if fork computed.
+    pub fork: Option<Arc<crate::whatif::ForkView>>,
+    /// The fork being computed, or why it failed.
+    pub fork_status: Option<String>,
 }
 
 /// What a fold leaves for the panels: the new mission to reset for, where the new events
@@ -84,6 +90,13 @@ impl ConsoleState {
         self.robots = snap.robots;
         self.outcome = snap.outcome;
         self.error = snap.error;
+        self.recording = snap.recording;
+        if let Some(fork) = snap.fork {
+            self.fork = Some(fork);
+        }
+        if let Some(status) = snap.fork_status {
+            self.fork_status = (!status.is_empty()).then_some(status);
+        }
         for e in &snap.new_events {
             if let Event::OperatorWarning { warning, .. } = e {
                 self.last_warning = Some(warning.clone());

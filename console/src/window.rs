@@ -44,6 +44,8 @@ pub struct WindowOptions {
     /// An empty window instead of the console (the baseline the console's cost is
     /// measured against).
     pub empty: bool,
+    /// Commands for the simulation as the console opens (`heroic replay --gui --fork`).
+    pub commands: Vec<crate::sim::SimCommand>,
 }
 
 impl Default for WindowOptions {
@@ -56,6 +58,7 @@ impl Default for WindowOptions {
             screenshot: None,
             frame_log: false,
             empty: false,
+            commands: Vec::new(),
         }
     }
 }
@@ -192,6 +195,9 @@ pub fn run_window(options: WindowOptions) -> Result<FrameSummary, ConsoleError> 
                 Body::Empty(FrameTimes::new(Duration::from_secs(5)))
             } else {
                 let mut app = ConsoleApp::new(options.spec, gpu, options.sim);
+                for command in options.commands.iter().cloned() {
+                    app.command(command);
+                }
                 if frame_log {
                     app.on_frame_report(|s| eprintln!("console: {s}"));
                 }

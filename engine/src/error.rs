@@ -34,6 +34,9 @@ pub enum EngineError {
     /// A picture could not be drawn or encoded.
     #[error("image: {0}")]
     Image(String),
+    /// A recording sink failed (its file, or the viewer it streams to).
+    #[error("recording: {0}")]
+    Recording(String),
 }
 
 /// The engine's result type.

@@ -87,6 +87,11 @@ pub struct GuiArgs {
     /// Channel faults.
     #[command(flatten)]
     pub faults: super::faults::FaultArgs,
+    /// Record each mission to PATH (.rrd, .mcap or .events; an .rrd or .mcap gets its
+    /// .events beside it; the second mission's files get "-2", and so on). May repeat.
+    /// The top bar's Record button starts one without this.
+    #[arg(long = "record", value_name = "PATH")]
+    pub record: Vec<PathBuf>,
 }
 
 impl Default for GuiArgs {
@@ -106,6 +111,7 @@ impl Default for GuiArgs {
             cycle: false,
             memory_log: None,
             faults: Default::default(),
+            record: Vec::new(),
         }
     }
 }
@@ -128,6 +134,9 @@ pub fn run(args: &GuiArgs) -> Result<()> {
         f.faults.apply(&mut channel);
     }
     args.faults.apply(&mut channel)?;
+    for path in &args.record {
+        heroic_engine::record::check_path(path).map_err(|e| anyhow::anyhow!("--record: {e}"))?;
+    }
     if let Some(every_s) = args.memory_log {
         spawn_memory_log(every_s);
     }
@@ -148,6 +157,8 @@ pub fn run(args: &GuiArgs) -> Result<()> {
             speed: args.speed,
             channel,
             cycle: args.cycle,
+            record: args.record.clone(),
+            ..SimOptions::default()
         },
         exit_after_s: args.exit_after,
         screenshot: args.screenshot.clone(),
@@ -202,6 +213,30 @@ fn spawn_memory_log(every_s: f32) {
                 let _ = writeln!(out, "{line}").and_then(|()| out.flush());
             }
         });
+}
+
+/// `heroic replay --gui`: the console on a recorded mission, fed its recorded inputs, with
+/// a timeline to scrub and, with `--fork`, the what-if branch beside it.
+pub fn open_replay(
+    log: heroic_engine::replay::EventsLog,
+    fork: Option<heroic_engine::replay::ForkPlan>,
+) -> Result<()> {
+    let mut commands = Vec::new();
+    if let Some(plan) = fork {
+        commands.push(heroic_console::SimCommand::Fork {
+            at_s: plan.after_step as f32 * log.header.config.dt_s,
+            text: plan.text,
+        });
+    }
+    run_window(WindowOptions {
+        sim: SimOptions {
+            replay: Some(std::sync::Arc::new(log)),
+            ..SimOptions::default()
+        },
+        commands,
+        ..WindowOptions::default()
+    })?;
+    Ok(())
 }
 
 /// Whether this process can open a window.

@@ -14,6 +14,7 @@ use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
 
 use super::faults::FaultArgs;
+use super::record::RecordArgs;
 use super::{mission_file, SceneSource};
 
 fn parse_method(s: &str) -> Result<Method, String> {
@@ -58,6 +59,9 @@ pub struct RunArgs {
     /// Channel faults.
     #[command(flatten)]
     pub faults: FaultArgs,
+    /// Recordings.
+    #[command(flatten)]
+    pub record: RecordArgs,
 }
 
 /// Runs `heroic run`.
@@ -99,7 +103,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let tier = scene.tier;
     let seed = scene.seed;
     let brief = scene.mission.clone();
+    args.record.validate()?;
     let mut mission = Mission::new(scene, config, mode, None)?;
+    let mut sinks = args.record.open(&mission)?;
     let live = !args.json && !args.quiet;
     let mode_name = if lite { "lite" } else { "full" };
     let file_path = file.map(|f| f.path.display().to_string());
@@ -117,7 +123,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
             let (_, text) = said.remove(k);
             mission.send_operator(&text, &mut events);
         }
-        mission.step(&mut events)?;
+        let stepped = mission.step(&mut events);
+        sinks.record(&mission, &events);
+        if let Err(e) = stepped {
+            sinks.finish(&mission, &events);
+            report_sinks(&mut sinks)?;
+            return Err(e.into());
+        }
         if live {
             for e in &events[printed..] {
                 if let Some(line) = e.transcript_line() {
@@ -127,6 +139,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
             printed = events.len();
         }
     }
+    sinks.finish(&mission, &events);
+    let recorded = sinks.paths();
     let outcome = mission.outcome().cloned();
     let hash = log_hash(&events);
     if args.json {
@@ -142,17 +156,30 @@ pub fn run(args: &RunArgs) -> Result<()> {
             "events": events,
         });
         println!("{}", serde_json::to_string(&out)?);
-        return Ok(());
+        return report_sinks(&mut sinks);
     }
     if let Some(o) = outcome {
         print_outcome(&o, hash);
+        for path in &recorded {
+            println!("recorded {}", path.display());
+        }
         if args.quiet {
             if let Some(path) = &file_path {
                 println!("mission file: {path}");
             }
         }
     }
-    Ok(())
+    report_sinks(&mut sinks)
+}
+
+/// The recording sinks' failures, as an error after the mission has finished (the other
+/// sinks and the transcript are complete).
+pub(super) fn report_sinks(sinks: &mut heroic_engine::record::Recorders) -> Result<()> {
+    let failures = sinks.take_failures();
+    if failures.is_empty() {
+        return Ok(());
+    }
+    bail!("recording failed: {}", failures.join("; "))
 }
 
 /// The transcript's closing lines: co-arrival success, then the team's own claim.
@@ -231,5 +258,6 @@ pub fn default_mission() -> Result<()> {
         quiet: false,
         say: Vec::new(),
         faults: FaultArgs::default(),
+        record: RecordArgs::default(),
     })
 }

@@ -5,6 +5,7 @@
 pub mod banner;
 pub mod cameras;
 pub mod context;
+pub mod fork;
 pub mod heatmaps;
 pub mod log;
 pub mod new_mission;

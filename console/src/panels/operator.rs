@@ -39,6 +39,17 @@ impl OperatorBox {
                 send = true;
             }
         });
+        let what_if = ui
+            .add_enabled(!self.draft.trim().is_empty(), egui::Button::new("What-if at this time…"))
+            .on_hover_text(
+                "fork the mission here: the recorded branch and one where this message is sent now, both to their end, side by side",
+            );
+        if what_if.clicked() {
+            ctx.send(SimCommand::Fork {
+                at_s: ctx.state.t_s,
+                text: std::mem::take(&mut self.draft),
+            });
+        }
         if let Some(h) = draft_hint(&self.draft) {
             ui.label(RichText::new(h).small().color(colours::WARNING));
         } else if let Some(w) = ctx.state.last_warning.as_deref() {

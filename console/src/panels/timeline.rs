@@ -1,5 +1,6 @@
 //! The timeline under the console: the marks events leave on it (messages, role changes,
-//! holds, vetoes, the outcome) from 0 to the budget, and the clock's cursor.
+//! holds, vetoes, the outcome) from 0 to the budget, and the clock's cursor. A click or a
+//! drag on it seeks there (back by re-running the mission from its inputs).
 
 use egui::{Align2, Color32, FontId, Pos2, Stroke, Vec2 as UiVec2};
 
@@ -68,14 +69,17 @@ impl Timeline {
     /// Draws the timeline: 0 to the budget, the marks, and the clock's cursor.
     pub fn ui(&mut self, ui: &mut egui::Ui, ctx: &PanelCtx<'_>) {
         let state = ctx.state;
-        draw(ui, &state.marks, state.t_s, state.budget_s());
+        if let Some(t_s) = draw(ui, &state.marks, state.t_s, state.budget_s()) {
+            ctx.send(crate::sim::SimCommand::Seek(t_s));
+        }
     }
 }
 
-fn draw(ui: &mut egui::Ui, marks: &[Mark], t_s: f32, budget_s: f32) {
+/// Draws the timeline; returns the time clicked (or dragged to), to seek there.
+fn draw(ui: &mut egui::Ui, marks: &[Mark], t_s: f32, budget_s: f32) -> Option<f32> {
     let (rect, response) = ui.allocate_exact_size(
         UiVec2::new(ui.available_width(), 34.0),
-        egui::Sense::hover(),
+        egui::Sense::click_and_drag(),
     );
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 3.0, Color32::from_rgb(28, 30, 34));
@@ -128,9 +132,15 @@ fn draw(ui: &mut egui::Ui, marks: &[Mark], t_s: f32, budget_s: f32) {
             })
             .filter(|m| (x_of(m.t_s) - pointer.x).abs() < 6.0);
         if let Some(m) = nearest {
-            response.on_hover_text(format!("{:.1} s: {}", m.t_s, m.text));
+            response
+                .clone()
+                .on_hover_text(format!("{:.1} s: {}", m.t_s, m.text));
         }
     }
+    let released = response.clicked() || response.drag_stopped();
+    let pointer = response.interact_pointer_pos().filter(|_| released)?;
+    let f = ((pointer.x - rect.left() - 6.0) / (rect.width() - 12.0)).clamp(0.0, 1.0);
+    Some(f * budget)
 }
 
 #[cfg(test)]

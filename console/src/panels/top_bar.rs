@@ -51,6 +51,14 @@ impl TopBar {
             if ui.button("New mission…").clicked() {
                 ctx.send(UiCommand::OpenNewMission);
             }
+            let recording = state.recording.is_some();
+            if ui
+                .selectable_label(recording, if recording { "● Recording" } else { "Record" })
+                .on_hover_text("record the mission (.rrd where built with Rerun, and the .events log `heroic replay` reads)")
+                .clicked()
+            {
+                ctx.send(SimCommand::Record(!recording));
+            }
             if ui
                 .button("Save log")
                 .on_hover_text("write the event log as JSON lines in the current directory")
@@ -62,14 +70,25 @@ impl TopBar {
         if let Some(n) = &self.notice {
             ui.label(RichText::new(n).small());
         }
+        if let Some(r) = &state.recording {
+            ui.label(RichText::new(r).small());
+        }
+        if let Some(f) = &state.fork_status {
+            ui.label(RichText::new(f).small());
+        }
     }
 }
 
 /// The mission in one line: tier, seed, method, mode and the goal noun.
 fn title(state: &ConsoleState) -> String {
     state.info.as_ref().map_or("starting…".to_string(), |i| {
+        let replay = i
+            .replay
+            .as_ref()
+            .map(|p| format!("replay of {} · ", p.display()))
+            .unwrap_or_default();
         format!(
-            "{} · seed {} · {} · {} mode · find: {}",
+            "{replay}{} · seed {} · {} · {} mode · find: {}",
             i.spec.tier.name(),
             i.spec.seed,
             i.spec.method.name(),

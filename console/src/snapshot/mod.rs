@@ -52,6 +52,8 @@ pub struct MissionInfo {
     pub mode: Mode,
     /// Budget, seconds.
     pub budget_s: f32,
+    /// The recording replayed, when this is a replay.
+    pub replay: Option<std::path::PathBuf>,
 }
 
 /// One robot's state for the role panel, the heatmaps and the 3D view.
@@ -162,6 +164,12 @@ pub struct Snapshot {
     pub outcome: Option<Outcome>,
     /// The last error, if a component failed (the mission pauses; the log is kept).
     pub error: Option<String>,
+    /// The recording's state line while recording.
+    pub recording: Option<String>,
+    /// A what-if fork that finished computing.
+    pub fork: Option<std::sync::Arc<crate::whatif::ForkView>>,
+    /// The fork's progress line: `Some("")` clears it.
+    pub fork_status: Option<String>,
 }
 
 impl Snapshot {
@@ -191,6 +199,12 @@ impl Snapshot {
         }
         if self.error.is_none() {
             self.error = older.error;
+        }
+        if self.fork.is_none() {
+            self.fork = older.fork;
+        }
+        if self.fork_status.is_none() {
+            self.fork_status = older.fork_status;
         }
     }
 }
@@ -239,6 +253,7 @@ mod tests {
             goal: "hut".into(),
             mode: Mode::Lite,
             budget_s: 900.0,
+            replay: None,
         };
         let older = Snapshot {
             new_events: vec![message(899.0)],

@@ -9,7 +9,7 @@
 pub mod rrd;
 pub mod sample;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::Result;
 use crate::mission::{Event, Mission};
@@ -17,7 +17,7 @@ use crate::mission::{Event, Mission};
 /// A sink following a mission. The runner calls [`Recorder::record`] after every step
 /// with the whole event log so far (each sink keeps its own place in it), and
 /// [`Recorder::finish`] once at the end (or when the run stops early).
-pub trait Recorder {
+pub trait Recorder: Send {
     /// Records what changed since the last call.
     fn record(&mut self, mission: &Mission, events: &[Event]) -> Result<()>;
     /// Records the rest and the outcome, and flushes.
@@ -77,31 +77,151 @@ impl Every {
     }
 }
 
-/// Several sinks as one: each is called in turn; the first error is returned after all
-/// have been called (one failing sink does not stop the others recording).
+/// Several sinks as one. A sink that fails is dropped with its error kept (one failing
+/// sink never stops the mission or the other sinks; the caller reports the failures).
 #[derive(Default)]
-pub struct Recorders(pub Vec<Box<dyn Recorder>>);
+pub struct Recorders {
+    sinks: Vec<Box<dyn Recorder>>,
+    failures: Vec<String>,
+}
 
 impl Recorders {
-    /// Calls every sink's `record`.
-    pub fn record(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
-        let mut first = Ok(());
-        for r in &mut self.0 {
-            if let Err(e) = r.record(mission, events) {
-                first = first.and(Err(e));
-            }
-        }
-        first
+    /// No sinks yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a sink.
+    pub fn push(&mut self, sink: Box<dyn Recorder>) {
+        self.sinks.push(sink);
+    }
+
+    /// Whether there are no sinks.
+    pub fn is_empty(&self) -> bool {
+        self.sinks.is_empty()
+    }
+
+    /// Where each live sink writes.
+    pub fn paths(&self) -> Vec<std::path::PathBuf> {
+        self.sinks.iter().map(|s| s.path().to_path_buf()).collect()
+    }
+
+    /// Calls every sink's `record`; one that fails is dropped.
+    pub fn record(&mut self, mission: &Mission, events: &[Event]) {
+        self.each(|sink| sink.record(mission, events));
     }
 
     /// Calls every sink's `finish`.
-    pub fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
-        let mut first = Ok(());
-        for r in &mut self.0 {
-            if let Err(e) = r.finish(mission, events) {
-                first = first.and(Err(e));
-            }
-        }
-        first
+    pub fn finish(&mut self, mission: &Mission, events: &[Event]) {
+        self.each(|sink| sink.finish(mission, events));
     }
+
+    /// The failures so far ("PATH: error"), each once.
+    pub fn take_failures(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.failures)
+    }
+
+    fn each(&mut self, mut call: impl FnMut(&mut dyn Recorder) -> Result<()>) {
+        let failures = &mut self.failures;
+        self.sinks.retain_mut(|sink| match call(sink.as_mut()) {
+            Ok(()) => true,
+            Err(e) => {
+                failures.push(format!("{}: {e}", sink.path().display()));
+                false
+            }
+        });
+    }
+}
+
+/// The sinks of `paths` (by extension: `.rrd`, `.mcap`, `.events`; each `.rrd` and `.mcap`
+/// gets its `.events` beside it, so the recording can be replayed) and of `connect` (a
+/// running Rerun viewer's URL), opened on `mission` before its first step or in the middle
+/// (the `.events` file then holds the inputs and the `events` given so far).
+pub fn open_all(
+    paths: &[PathBuf],
+    connect: Option<&str>,
+    mission: &Mission,
+    rates: Rates,
+) -> Result<Recorders> {
+    let mut sinks = Recorders::new();
+    let mut events_files: Vec<PathBuf> = Vec::new();
+    for path in paths {
+        match extension(path) {
+            "events" => events_files.push(path.clone()),
+            "rrd" => {
+                sinks.push(open_rrd(path, rates)?);
+                events_files.push(path.with_extension("events"));
+            }
+            "mcap" => {
+                sinks.push(open_mcap(path, mission, rates)?);
+                events_files.push(path.with_extension("events"));
+            }
+            other => return Err(unknown_extension(path, other)),
+        }
+    }
+    events_files.sort();
+    events_files.dedup();
+    for path in events_files {
+        sinks.push(Box::new(crate::replay::EventsWriter::create(
+            &path, mission,
+        )?));
+    }
+    if let Some(url) = connect {
+        sinks.push(connect_rrd(url, rates)?);
+    }
+    Ok(sinks)
+}
+
+/// Checks a recording path's extension (before a mission is built).
+pub fn check_path(path: &Path) -> Result<()> {
+    match extension(path) {
+        "rrd" if !cfg!(feature = "rerun") => Err(no_rerun(path)),
+        "rrd" | "mcap" | "events" => Ok(()),
+        other => Err(unknown_extension(path, other)),
+    }
+}
+
+fn extension(path: &Path) -> &str {
+    path.extension().and_then(|e| e.to_str()).unwrap_or("")
+}
+
+fn unknown_extension(path: &Path, ext: &str) -> crate::EngineError {
+    crate::EngineError::Recording(format!(
+        "{}: unknown extension '{ext}' (expected .rrd, .mcap or .events)",
+        path.display()
+    ))
+}
+
+fn no_rerun(path: &Path) -> crate::EngineError {
+    crate::EngineError::Recording(format!(
+        "{}: this build has no Rerun recording (the engine's `rerun` feature is off)",
+        path.display()
+    ))
+}
+
+#[cfg(feature = "rerun")]
+fn open_rrd(path: &Path, rates: Rates) -> Result<Box<dyn Recorder>> {
+    Ok(Box::new(rrd::RrdRecorder::save(path, rates)?))
+}
+
+#[cfg(not(feature = "rerun"))]
+fn open_rrd(path: &Path, _rates: Rates) -> Result<Box<dyn Recorder>> {
+    Err(no_rerun(path))
+}
+
+#[cfg(feature = "rerun")]
+fn connect_rrd(url: &str, rates: Rates) -> Result<Box<dyn Recorder>> {
+    Ok(Box::new(rrd::RrdRecorder::connect(url, rates)?))
+}
+
+#[cfg(not(feature = "rerun"))]
+fn connect_rrd(url: &str, _rates: Rates) -> Result<Box<dyn Recorder>> {
+    Err(no_rerun(Path::new(url)))
+}
+
+fn open_mcap(path: &Path, _mission: &Mission, _rates: Rates) -> Result<Box<dyn Recorder>> {
+    Err(crate::EngineError::Recording(format!(
+        "{}: MCAP recording is not built yet",
+        path.display()
+    )))
 }

@@ -1,1 +1,454 @@
-//! Placeholder, filled in next.
+//! Recordings in Rerun's format: `heroic run --record mission.rrd` (or `--connect` to a
+//! running viewer), on a `sim_time` timeline, with a blueprint laid out like the console.
+//!
+//! Entity paths (docs/RECORDING.md has the table):
+//! - `world` (static): z-up view coordinates; `world/scene`: the scene as one mesh;
+//!   `world/search_disk`: the disk's rim.
+//! - `world/{uav,ugv}`: the body's pose; `world/{uav,ugv}/body`: its box.
+//! - `world/trajectories/{uav,ugv}`: the path so far.
+//! - `world/cameras/{uav,ugv}`: the camera pose and pinhole model; its `colour` (JPEG),
+//!   `depth` (16-bit millimetres, `meter` 1000: a depth image in metres) and `detections`
+//!   (the detector's boxes with label and confidence). Full mode only.
+//! - `world/beliefs/{uav,ugv}/posterior`: the belief grid (a grid map on the ground);
+//!   `rays`, `leads`, `blacklist`, `hold` beside it.
+//! - `log/messages` (level = the message's tag, text = "SENDER: text"), `log/agents` (role
+//!   changes, gates, holds, vetoes), `log/rejections` (WARN), `log/outcome`.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use glam::{Vec2, Vec3};
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, Spatial3DView, TextLogView, Vertical,
+};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+
+use super::sample::{self, BeliefSample, RobotSample, ROBOTS};
+use super::{Every, Rates, Recorder};
+use crate::error::{EngineError, Result};
+use crate::mission::{Event, Mission};
+use crate::render::Frame;
+
+/// The timeline every temporal entity is logged on (sim time, seconds).
+pub const TIMELINE: &str = "sim_time";
+
+/// The recording flushes at least this often, wall seconds.
+pub const FLUSH_EVERY_S: f64 = 2.0;
+
+/// Writes a mission to an `.rrd` file or a running viewer.
+pub struct RrdRecorder {
+    rec: RecordingStream,
+    path: PathBuf,
+    poses: Every,
+    cameras: Every,
+    beliefs: Every,
+    tracks: [Vec<[f32; 3]>; 2],
+    events_logged: usize,
+    last_flush: Instant,
+    started: bool,
+}
+
+fn rerun_error(e: impl std::fmt::Display) -> EngineError {
+    EngineError::Recording(e.to_string())
+}
+
+impl RrdRecorder {
+    /// Records to the file `path`.
+    pub fn save(path: &Path, rates: Rates) -> Result<Self> {
+        let rec = RecordingStreamBuilder::new("heroic")
+            .save(path)
+            .map_err(rerun_error)?;
+        Ok(Self::on(rec, path.to_path_buf(), rates))
+    }
+
+    /// Streams to a viewer listening at `url` (gRPC, e.g.
+    /// `rerun+http://127.0.0.1:9876/proxy`).
+    pub fn connect(url: &str, rates: Rates) -> Result<Self> {
+        let rec = RecordingStreamBuilder::new("heroic")
+            .connect_grpc_opts(url)
+            .map_err(rerun_error)?;
+        Ok(Self::on(rec, PathBuf::from(url), rates))
+    }
+
+    fn on(rec: RecordingStream, path: PathBuf, rates: Rates) -> Self {
+        Self {
+            rec,
+            path,
+            poses: Every::new(rates.pose_period_s),
+            cameras: Every::new(rates.camera_period_s),
+            beliefs: Every::new(rates.belief_period_s),
+            tracks: [Vec::new(), Vec::new()],
+            events_logged: 0,
+            last_flush: Instant::now(),
+            started: false,
+        }
+    }
+
+    /// The static part, once: view coordinates, the scene mesh, the disk, the layout.
+    fn start(&mut self, mission: &Mission) -> Result<()> {
+        let rec = &self.rec;
+        blueprint()
+            .send(rec, BlueprintActivation::default())
+            .map_err(rerun_error)?;
+        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
+            .map_err(rerun_error)?;
+        let mesh = sample::scene_mesh(mission.scene());
+        rec.log_static(
+            "world/scene",
+            &rerun::Mesh3D::new(mesh.positions_m)
+                .with_vertex_normals(mesh.normals)
+                .with_vertex_colors(
+                    mesh.colours_srgb
+                        .iter()
+                        .map(|[r, g, b]| rerun::Color::from_rgb(*r, *g, *b)),
+                )
+                .with_triangle_indices(mesh.triangles),
+        )
+        .map_err(rerun_error)?;
+        let disk = &mission.scene().search_disk;
+        let rim: Vec<[f32; 3]> = (0..=96)
+            .map(|k| {
+                let a = k as f32 / 96.0 * std::f32::consts::TAU;
+                let p = disk.centre_m + disk.radius_m * Vec2::new(a.cos(), a.sin());
+                [p.x, p.y, 0.3]
+            })
+            .collect();
+        rec.log_static(
+            "world/search_disk",
+            &rerun::LineStrips3D::new([rim]).with_colors([rerun::Color::from_rgb(240, 200, 60)]),
+        )
+        .map_err(rerun_error)?;
+        for (name, half) in ROBOTS.iter().zip([[0.4, 0.4, 0.1], [0.45, 0.25, 0.3]]) {
+            rec.log_static(
+                format!("world/{name}/body"),
+                &rerun::Boxes3D::from_half_sizes([half])
+                    .with_colors([robot_colour(name)])
+                    .with_labels([name.to_uppercase()]),
+            )
+            .map_err(rerun_error)?;
+        }
+        self.started = true;
+        Ok(())
+    }
+
+    fn log_robot(&mut self, k: usize, robot: &RobotSample) -> Result<()> {
+        let p = robot.position_m;
+        self.rec
+            .log(
+                format!("world/{}", robot.name),
+                &rerun::Transform3D::from_translation_rotation(
+                    p.to_array(),
+                    rerun::RotationAxisAngle::new(
+                        [0.0, 0.0, 1.0],
+                        rerun::Angle::from_radians(robot.heading_rad),
+                    ),
+                ),
+            )
+            .map_err(rerun_error)?;
+        self.tracks[k].push(p.to_array());
+        Ok(())
+    }
+
+    fn log_camera(
+        &self,
+        robot: &RobotSample,
+        frame: &Frame,
+        mission: &Mission,
+        k: usize,
+    ) -> Result<()> {
+        let path = format!("world/cameras/{}", robot.name);
+        let m = frame.pose.world_from_camera;
+        let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis]
+            .map(|c| rerun::Vec3D::new(c.x, c.y, c.z));
+        let t: Vec3 = m.translation.into();
+        self.rec
+            .log(
+                path.as_str(),
+                &rerun::Transform3D::from_translation_mat3x3(t.to_array(), cols),
+            )
+            .map_err(rerun_error)?;
+        let i = frame.intrinsics;
+        let (w, h) = (frame.width(), frame.height());
+        self.rec
+            .log(
+                path.as_str(),
+                &rerun::Pinhole::from_focal_length_and_resolution(
+                    [i.fx_px, i.fy_px],
+                    [w as f32, h as f32],
+                )
+                .with_principal_point([i.cx_px, i.cy_px])
+                .with_image_plane_distance(2.0),
+            )
+            .map_err(rerun_error)?;
+        self.rec
+            .log(
+                format!("{path}/colour"),
+                &rerun::EncodedImage::new(jpeg(frame)?).with_media_type(rerun::MediaType::JPEG),
+            )
+            .map_err(rerun_error)?;
+        let mm: Vec<u8> = frame
+            .depth_mm()
+            .iter()
+            .flat_map(|d| d.to_le_bytes())
+            .collect();
+        self.rec
+            .log(
+                format!("{path}/depth"),
+                &rerun::DepthImage::from_gray16(mm, [w, h]).with_meter(1000.0),
+            )
+            .map_err(rerun_error)?;
+        let boxes = mission.last_detections()[k];
+        self.rec
+            .log(
+                format!("{path}/detections"),
+                &rerun::Boxes2D::from_mins_and_sizes(
+                    boxes.iter().map(|d| [d.bbox.u0, d.bbox.v0]),
+                    boxes
+                        .iter()
+                        .map(|d| [d.bbox.u1 - d.bbox.u0, d.bbox.v1 - d.bbox.v0]),
+                )
+                .with_labels(
+                    boxes
+                        .iter()
+                        .map(|d| format!("{} {:.2}", d.label, d.confidence)),
+                ),
+            )
+            .map_err(rerun_error)?;
+        Ok(())
+    }
+
+    fn log_belief(&self, name: &str, b: &BeliefSample) -> Result<()> {
+        let path = format!("world/beliefs/{name}");
+        let max = b.posterior.iter().copied().fold(0.0_f32, f32::max);
+        // Log scale over three decades below the maximum, as the console's heatmap.
+        let cells: Vec<u8> = b
+            .posterior
+            .iter()
+            .map(|p| {
+                if max > 0.0 && *p > 0.0 {
+                    let x = (1.0 + (p / max).log10() / 3.0).clamp(0.0, 1.0);
+                    (x * 254.0).round() as u8
+                } else {
+                    0
+                }
+            })
+            .collect();
+        let side = b.side as u32;
+        // The sample is north up (row 0 north); a grid map's row 0 is at its origin (south).
+        let south_up: Vec<u8> = cells
+            .chunks_exact(b.side.max(1))
+            .rev()
+            .flatten()
+            .copied()
+            .collect();
+        self.rec
+            .log(
+                format!("{path}/posterior"),
+                &rerun::GridMap::new(
+                    south_up,
+                    rerun::components::ImageFormat::from_color_model(
+                        [side, side],
+                        rerun::ColorModel::L,
+                        rerun::ChannelDatatype::U8,
+                    ),
+                    b.cell_m,
+                )
+                .with_translation([
+                    b.origin_m.x,
+                    b.origin_m.y,
+                    if name == "uav" { 0.15 } else { 0.1 },
+                ])
+                .with_colormap(rerun::components::Colormap::Viridis)
+                .with_opacity(0.6),
+            )
+            .map_err(rerun_error)?;
+        let lift = |p: Vec2| [p.x, p.y, 0.5];
+        self.rec
+            .log(
+                format!("{path}/rays"),
+                &rerun::LineStrips3D::new(
+                    b.rays
+                        .iter()
+                        .map(|(o, d, _)| vec![lift(*o), lift(*o + *d * 60.0)]),
+                )
+                .with_colors([robot_colour(name)]),
+            )
+            .map_err(rerun_error)?;
+        for (leaf, points, rgb) in [
+            ("leads", &b.leads_m, rerun::Color::from_rgb(255, 140, 0)),
+            (
+                "blacklist",
+                &b.blacklist_m,
+                rerun::Color::from_rgb(90, 90, 90),
+            ),
+        ] {
+            self.rec
+                .log(
+                    format!("{path}/{leaf}"),
+                    &rerun::Points3D::new(points.iter().map(|p| lift(*p)))
+                        .with_radii([0.8])
+                        .with_colors([rgb]),
+                )
+                .map_err(rerun_error)?;
+        }
+        self.rec
+            .log(
+                format!("{path}/hold"),
+                &rerun::Points3D::new(b.hold_m.iter().map(|p| lift(*p)))
+                    .with_radii([1.5])
+                    .with_colors([rerun::Color::from_rgb(220, 30, 30)]),
+            )
+            .map_err(rerun_error)?;
+        Ok(())
+    }
+
+    fn log_event(&self, e: &Event) -> Result<()> {
+        self.rec.set_duration_secs(TIMELINE, e.t_s());
+        let (path, level, text) = match e {
+            Event::Message { from, tag, .. } => (
+                "log/messages",
+                tag.map_or("TEXT".to_string(), |t| {
+                    t.text().trim_matches(['[', ']']).to_string()
+                }),
+                format!("{}: {e}", from.name().to_uppercase()),
+            ),
+            Event::Verified { robot, .. } | Event::Agent { robot, .. } => (
+                "log/agents",
+                "INFO".to_string(),
+                format!("{}: {e}", robot.name().to_uppercase()),
+            ),
+            Event::Rejected { to, .. } => (
+                "log/rejections",
+                "WARN".to_string(),
+                format!("{}: {e}", to.name().to_uppercase()),
+            ),
+            Event::OperatorWarning { .. } => ("log/messages", "WARN".to_string(), e.to_string()),
+            Event::Detections { .. } => return Ok(()),
+            Event::VictimFound { .. } => ("log/outcome", "INFO".to_string(), e.to_string()),
+            Event::Outcome { success, .. } => (
+                "log/outcome",
+                if *success { "INFO" } else { "ERROR" }.to_string(),
+                e.to_string(),
+            ),
+        };
+        self.rec
+            .log(path, &rerun::TextLog::new(text).with_level(level))
+            .map_err(rerun_error)
+    }
+}
+
+fn robot_colour(name: &str) -> rerun::Color {
+    if name == "uav" {
+        rerun::Color::from_rgb(70, 160, 255)
+    } else {
+        rerun::Color::from_rgb(255, 120, 60)
+    }
+}
+
+/// The frame's colour as JPEG (quality 85).
+fn jpeg(frame: &Frame) -> Result<Vec<u8>> {
+    let rgb: Vec<u8> = frame
+        .colour_rgba8
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    let mut out = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 85)
+        .encode(
+            &rgb,
+            frame.width(),
+            frame.height(),
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(rerun_error)?;
+    Ok(out)
+}
+
+/// The viewer layout, close to the console's: the 3D scene with both camera feeds beside it,
+/// the message log below.
+fn blueprint() -> Blueprint {
+    let cameras = Vertical::new([
+        Spatial2DView::new("UAV camera")
+            .with_origin("world/cameras/uav")
+            .into(),
+        Spatial2DView::new("UGV camera")
+            .with_origin("world/cameras/ugv")
+            .into(),
+    ]);
+    Blueprint::new(Vertical::new([
+        Horizontal::new([
+            Spatial3DView::new("Scene").with_origin("world").into(),
+            cameras.into(),
+        ])
+        .into(),
+        TextLogView::new("Messages").with_origin("log").into(),
+    ]))
+}
+
+impl Recorder for RrdRecorder {
+    fn record(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
+        if !self.started {
+            self.start(mission)?;
+        }
+        let t = mission.t_s();
+        let robots = sample::robots(mission);
+        self.rec.set_duration_secs(TIMELINE, t);
+        if self.poses.due(t) {
+            for (k, r) in robots.iter().enumerate() {
+                self.log_robot(k, r)?;
+            }
+        }
+        let dt = mission.config().dt_s;
+        let period_steps = ((mission.config().reflex_period_s / dt).round() as u64).max(1);
+        let reflex_step =
+            mission.step_index() > 0 && mission.step_index().is_multiple_of(period_steps);
+        let frames = mission.last_frames();
+        if reflex_step && frames.len() >= 2 && self.cameras.due(t) {
+            for (k, r) in robots.iter().enumerate() {
+                self.log_camera(r, &frames[k], mission, k)?;
+            }
+        }
+        if self.beliefs.due(t) {
+            for (k, agent) in mission.agents().iter().enumerate() {
+                self.log_belief(ROBOTS[k], &sample::belief(agent))?;
+                self.rec
+                    .log(
+                        format!("world/trajectories/{}", ROBOTS[k]),
+                        &rerun::LineStrips3D::new([self.tracks[k].clone()])
+                            .with_colors([robot_colour(ROBOTS[k])]),
+                    )
+                    .map_err(rerun_error)?;
+            }
+        }
+        for e in &events[self.events_logged.min(events.len())..] {
+            self.log_event(e)?;
+        }
+        self.events_logged = events.len();
+        if self.last_flush.elapsed().as_secs_f64() >= FLUSH_EVERY_S {
+            self.last_flush = Instant::now();
+            self.rec
+                .flush_with_timeout(Duration::from_secs(10))
+                .map_err(rerun_error)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
+        self.record(mission, events)?;
+        self.rec.set_duration_secs(TIMELINE, mission.t_s());
+        for k in 0..2 {
+            self.rec
+                .log(
+                    format!("world/trajectories/{}", ROBOTS[k]),
+                    &rerun::LineStrips3D::new([self.tracks[k].clone()])
+                        .with_colors([robot_colour(ROBOTS[k])]),
+                )
+                .map_err(rerun_error)?;
+        }
+        self.rec.flush_blocking().map_err(rerun_error)
+    }
+
+    fn path(&self) -> &Path {
+        &self.path
+    }
+}

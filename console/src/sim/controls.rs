@@ -1,0 +1,168 @@
+//! The simulation thread's replay controls: seeking, what-if forks and recording.
+
+use std::sync::Arc;
+
+use super::*;
+
+impl Worker {
+    /// The mission on screen as a recording: a replay's log, or the live mission's own
+    /// header, inputs and events so far.
+    fn as_recorded(&self) -> Option<(Header, Vec<OperatorInput>)> {
+        if let Some(log) = &self.replay {
+            return Some((log.header.clone(), log.inputs.clone()));
+        }
+        let mission = self.mission.as_ref()?;
+        Some((Header::of(mission), mission.inputs().to_vec()))
+    }
+
+    /// Goes to sim time `t_s`: ahead by stepping; back by re-running the mission from its
+    /// inputs (a live mission becomes a replay of itself up to now, then goes on live).
+    pub(super) fn seek(&mut self, t_s: f32) {
+        if !t_s.is_finite() || self.broken {
+            return;
+        }
+        let Some(now_s) = self.mission.as_ref().map(Mission::t_s) else {
+            return;
+        };
+        if t_s < now_s - 1e-3 {
+            if self.replay.is_none() {
+                let Some((header, inputs)) = self.as_recorded() else {
+                    return;
+                };
+                self.replay = Some(Arc::new(EventsLog {
+                    path: PathBuf::from("(this console's mission)"),
+                    header,
+                    inputs,
+                    events: Vec::new(),
+                    end: None,
+                    cut_short: false,
+                }));
+            }
+            let spec = self.last_spec;
+            let playing = self.playing;
+            self.start(spec);
+            self.playing = playing;
+        }
+        while self.mission.as_ref().is_some_and(|m| m.t_s() < t_s - 1e-4) {
+            if !self.step_once() {
+                break;
+            }
+            self.publish(false);
+        }
+    }
+
+    /// Starts computing a what-if fork at `at_s` (rounded to a step) with `text`.
+    pub(super) fn fork(&mut self, at_s: f32, text: String) {
+        let Some((header, inputs)) = self.as_recorded() else {
+            return;
+        };
+        if !at_s.is_finite() || at_s < 0.0 || text.trim().is_empty() {
+            self.error = Some("a fork needs a time of 0 s or more and some text".into());
+            return;
+        }
+        let plan = ForkPlan {
+            after_step: (at_s / header.config.dt_s).round() as u64,
+            text,
+        };
+        self.pending.fork_status = Some(format!("computing the fork at {at_s:.1} s…"));
+        self.fork = Some(whatif::spawn_fork(header, inputs, plan, self.gpu.clone()));
+    }
+
+    /// Takes a finished fork into the next snapshot; whether one arrived.
+    pub(super) fn poll_fork(&mut self) -> bool {
+        let Some(rx) = &self.fork else {
+            return false;
+        };
+        let result = match rx.try_recv() {
+            Ok(r) => r,
+            Err(mpsc::TryRecvError::Empty) => return false,
+            Err(mpsc::TryRecvError::Disconnected) => Err("the fork's thread stopped".into()),
+        };
+        self.fork = None;
+        match result {
+            Ok(view) => {
+                self.pending.fork = Some(view);
+                self.pending.fork_status = Some(String::new());
+            }
+            Err(e) => self.pending.fork_status = Some(format!("the fork failed: {e}")),
+        }
+        true
+    }
+
+    /// Where this mission records: the given paths (with `-N` for the N-th mission), or
+    /// `heroic-TIER-SEED-METHOD-N.rrd` (where built with Rerun) and `.events`.
+    fn record_paths_now(&self) -> Vec<PathBuf> {
+        let n = self.missions_started;
+        if !self.record_paths.is_empty() {
+            return self
+                .record_paths
+                .iter()
+                .map(|p| {
+                    if n <= 1 {
+                        return p.clone();
+                    }
+                    let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("mission");
+                    let ext = p.extension().and_then(|s| s.to_str()).unwrap_or("events");
+                    p.with_file_name(format!("{stem}-{n}.{ext}"))
+                })
+                .collect();
+        }
+        let spec = self.last_spec;
+        let stem = format!(
+            "heroic-{}-{}-{}-{n}",
+            spec.tier.name(),
+            spec.seed,
+            spec.method.name()
+        );
+        let rrd = PathBuf::from(format!("{stem}.rrd"));
+        if record::check_path(&rrd).is_ok() {
+            vec![rrd]
+        } else {
+            vec![PathBuf::from(format!("{stem}.events"))]
+        }
+    }
+
+    /// Opens the recording on the mission as it stands (the .events file gets every input
+    /// and event so far; the .rrd starts now, with the message log so far).
+    pub(super) fn start_recording(&mut self) {
+        if self.sinks.is_some() {
+            return;
+        }
+        let paths = self.record_paths_now();
+        let Some(mission) = self.mission.as_ref() else {
+            return;
+        };
+        match record::open_all(&paths, None, mission, Rates::default()) {
+            Ok(mut sinks) => {
+                sinks.record(mission, &self.log);
+                self.sinks = Some(sinks);
+            }
+            Err(e) => {
+                self.recording = false;
+                self.error = Some(format!("could not start recording: {e}"));
+            }
+        }
+    }
+
+    /// Closes the recording, flushing it.
+    pub(super) fn stop_recording(&mut self) {
+        if let (Some(mut sinks), Some(mission)) = (self.sinks.take(), self.mission.as_ref()) {
+            sinks.finish(mission, &self.log);
+        }
+    }
+
+    /// The top bar's line about the recording: where to, or why it stopped.
+    pub(super) fn recording_status(&mut self) -> Option<String> {
+        let sinks = self.sinks.as_mut()?;
+        let failures = sinks.take_failures();
+        if !failures.is_empty() {
+            return Some(format!("recording failed: {}", failures.join("; ")));
+        }
+        let paths: Vec<String> = sinks
+            .paths()
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        Some(format!("recording to {}", paths.join(", ")))
+    }
+}

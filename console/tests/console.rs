@@ -306,3 +306,71 @@ fn the_console_mission_is_the_headless_mission() {
         .collect();
     assert_eq!(read, events);
 }
+
+/// A lite mission of `budget_s` recorded to an .events file, read back.
+fn recorded_lite(budget_s: f32) -> heroic_engine::replay::EventsLog {
+    use heroic_engine::record::Recorder;
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("console-replay.events");
+    let config = MissionConfig {
+        budget_s,
+        ..MissionConfig::default()
+    };
+    let scene = Scene::generate(Tier::Disaster, 3).unwrap();
+    let mut mission = Mission::new(scene, config, Mode::Lite, None).unwrap();
+    let mut writer = heroic_engine::replay::EventsWriter::create(&path, &mission).unwrap();
+    let (outcome, events) = mission.run().unwrap();
+    writer.finish(&mission, &events).unwrap();
+    assert!(outcome.ended_s > 0.0);
+    heroic_engine::replay::EventsLog::read(&path).unwrap()
+}
+
+#[test]
+fn a_what_if_fork_shows_both_outcomes_side_by_side() {
+    let log = recorded_lite(180.0);
+    let app = ConsoleApp::new(
+        MissionSpec::default(),
+        Some(gpu()),
+        SimOptions {
+            playing: false,
+            replay: Some(std::sync::Arc::new(log)),
+            ..SimOptions::default()
+        },
+    );
+    let mut h = Harness::builder()
+        .with_size([1280.0, 800.0])
+        .wgpu()
+        .build_ui_state(|ui, app: &mut ConsoleApp| app.ui(ui), app);
+    settle(&mut h);
+    assert!(
+        h.query_by_label_contains("replay of").is_some(),
+        "the title says it is a replay"
+    );
+    step(&mut h, 30.0);
+    h.get_by_label("Operator message to both robots").click();
+    h.run_steps(1);
+    h.get_by_label("Operator message to both robots")
+        .type_text("search the south-west corner first");
+    h.run_steps(1);
+    h.get_by_label("What-if at this time…").click();
+    h.run_steps(2);
+    settle(&mut h);
+    for _ in 0..600 {
+        if h.state().state().fork.is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+        h.run_steps(1);
+        h.state_mut().sync(WAIT);
+    }
+    h.run_steps(3);
+    let fork = h.state().state().fork.clone().expect("the fork arrived");
+    assert!(fork.share_the_past());
+    assert!(
+        h.query_by_label_contains("What-if fork").is_some(),
+        "the window is open"
+    );
+    assert!(h.query_by_label("recorded").is_some() && h.query_by_label("what-if").is_some());
+    let outcomes = h.query_all_by_label_contains("from the victim").count();
+    assert_eq!(outcomes, 2, "both branches' outcomes are shown");
+    save_snapshot(&mut h, "what-if-fork");
+}

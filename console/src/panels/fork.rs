@@ -131,7 +131,8 @@ fn synced_timeline(ui: &mut egui::Ui, fork: &ForkView, cursor_s: f32, end_s: f32
     vline(cursor_s, Color32::WHITE);
 }
 
-/// A branch: its outcome, then its events up to the cursor, newest first.
+/// A branch: its outcome, then its events up to the cursor, newest first (heartbeats and
+/// detector counts left out).
 fn branch_column(ui: &mut egui::Ui, branch: &BranchView, cursor_s: f32) {
     ui.label(RichText::new(branch.name).strong());
     ui.label(
@@ -151,13 +152,15 @@ fn branch_column(ui: &mut egui::Ui, branch: &BranchView, cursor_s: f32) {
                 .rev()
                 .filter(|e| e.t_s() <= cursor_s + 1e-3)
                 .filter(|e| !matches!(e, Event::Detections { .. }))
+                .filter(
+                    |e| !matches!(e, Event::Message { text, .. } if text.starts_with("[POSITION]")),
+                )
                 .take(200)
             {
-                ui.label(
-                    RichText::new(format!("{:7.1} s  {e}", e.t_s()))
-                        .small()
-                        .monospace(),
-                );
+                let line = RichText::new(format!("{:7.1} s  {e}", e.t_s()))
+                    .small()
+                    .monospace();
+                ui.add(egui::Label::new(line).truncate());
             }
         });
 }

@@ -166,3 +166,85 @@ impl Worker {
         Some(format!("recording to {}", paths.join(", ")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use heroic_engine::scene::Tier;
+
+    fn lite_worker(budget_s: f32) -> Worker {
+        let options = SimOptions {
+            playing: false,
+            ..SimOptions::default()
+        };
+        let mut worker = Worker::new(None, options, Arc::new(Shared::default()));
+        worker.start(MissionSpec {
+            tier: Tier::Disaster,
+            seed: 3,
+            method: heroic_engine::agent::Method::Heroic,
+        });
+        if let Some(m) = worker.mission.as_mut() {
+            let mut config = m.config().clone();
+            config.budget_s = budget_s;
+            let scene = m.scene().clone();
+            *m = Mission::new(scene, config, Mode::Lite, None).unwrap_or_else(|e| panic!("{e}"));
+        }
+        worker
+    }
+
+    /// Seeking back re-runs the mission from its own inputs: the same events again.
+    #[test]
+    fn seeking_back_replays_the_same_events() {
+        let mut worker = lite_worker(200.0);
+        worker.handle(SimCommand::Step(20.0));
+        worker.handle(SimCommand::Operator(
+            "search the north-east corner first".into(),
+        ));
+        worker.handle(SimCommand::Step(40.0));
+        let first: Vec<_> = worker.log.clone();
+        worker.handle(SimCommand::Seek(10.0));
+        assert!(
+            worker.replay.is_some(),
+            "the live mission became a replay of itself"
+        );
+        let t = worker.mission.as_ref().map_or(0.0, Mission::t_s);
+        assert!((t - 10.0).abs() < 0.05, "t = {t}");
+        worker.handle(SimCommand::Seek(60.0));
+        assert_eq!(
+            worker.log, first,
+            "the same events, operator message included"
+        );
+    }
+
+    /// A fork at t gives two outcomes whose logs share every event before t.
+    #[test]
+    fn a_fork_shows_two_outcomes_that_share_the_past() {
+        let mut worker = lite_worker(240.0);
+        worker.handle(SimCommand::Step(30.0));
+        worker.handle(SimCommand::Fork {
+            at_s: 30.0,
+            text: "search the south-west corner first".into(),
+        });
+        let deadline = Instant::now() + Duration::from_secs(300);
+        while worker.pending.fork.is_none() && Instant::now() < deadline {
+            worker.poll_fork();
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let fork = worker
+            .pending
+            .fork
+            .clone()
+            .unwrap_or_else(|| panic!("no fork"));
+        assert!(
+            fork.share_the_past(),
+            "the branches share every event before 30 s"
+        );
+        let d = fork
+            .divergence
+            .unwrap_or_else(|| panic!("the redirect changed nothing"));
+        assert!(d.t_s >= 30.0, "they part at {} s", d.t_s);
+        for b in &fork.branches {
+            assert!(b.outcome.ended_s > 30.0 && !b.tracks[1].is_empty());
+        }
+    }
+}

@@ -7,6 +7,7 @@ mod eval;
 mod memory;
 mod mission;
 mod perception;
+mod record;
 mod render;
 
 use anyhow::Result;
@@ -41,6 +42,9 @@ pub enum BenchWhat {
     /// The console's resident memory over a long run (an hour at 50x by default), a new
     /// mission whenever one ends, each log audited (needs a display, as `console`).
     Memory(memory::MemoryBench),
+    /// What recording (.rrd, .mcap, .events) at the default rates costs a mission, lite
+    /// and full, against the same missions unrecorded.
+    Record(record::RecordBench),
 }
 
 /// Runs a benchmark.
@@ -53,5 +57,6 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Eval(e) => eval::run(e),
         BenchWhat::Console(c) => console::run(c),
         BenchWhat::Memory(m) => memory::run(m),
+        BenchWhat::Record(r) => record::run(r),
     }
 }

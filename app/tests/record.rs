@@ -1,0 +1,158 @@
+//! `--record`: a mission recorded to .rrd decodes with the rerun SDK's own decoder and has
+//! the documented entity paths; its .events beside it replays to the same hash; a run
+//! killed with SIGKILL mid-mission leaves files that still decode and replay.
+#![cfg(feature = "rerun")]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use common::{heroic, stderr, stdout};
+use rerun::external::re_log_encoding::rrd::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+
+fn dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{name}"));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A mission file: disaster seed 3, lite, `budget_s`.
+fn mission_file(dir: &Path, budget_s: f32) -> PathBuf {
+    let path = dir.join("mission.toml");
+    std::fs::write(
+        &path,
+        format!("tier = \"disaster\"\nseed = 3\nmode = \"lite\"\nbudget_s = {budget_s}\n\n[[say]]\nt_s = 30.0\ntext = \"search the north-east corner first\"\n"),
+    )
+    .unwrap();
+    path
+}
+
+/// Every entity path in the recording (not the blueprint), the recording's message count,
+/// and whether the decoder stopped at a cut-off tail.
+fn decode(path: &Path) -> (BTreeSet<String>, usize, bool) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut paths = BTreeSet::new();
+    let (mut messages, mut cut) = (0, false);
+    for msg in DecoderApp::decode_lazy(file) {
+        match msg {
+            Ok(LogMsg::ArrowMsg(store, arrow)) => {
+                if store.kind() != rerun::StoreKind::Recording {
+                    continue;
+                }
+                messages += 1;
+                let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+                paths.insert(chunk.entity_path().to_string());
+            }
+            Ok(_) => {}
+            Err(_) => {
+                cut = true;
+                break;
+            }
+        }
+    }
+    (paths, messages, cut)
+}
+
+const DOCUMENTED: [&str; 12] = [
+    "/world",
+    "/world/scene",
+    "/world/search_disk",
+    "/world/uav",
+    "/world/ugv/body",
+    "/world/trajectories/uav",
+    "/world/beliefs/uav/posterior",
+    "/world/beliefs/ugv/rays",
+    "/world/beliefs/uav/leads",
+    "/log/messages",
+    "/log/agents",
+    "/log/outcome",
+];
+
+#[test]
+fn a_recorded_mission_decodes_with_the_documented_paths_and_replays() {
+    let d = dir("whole");
+    let rrd = d.join("m.rrd");
+    let file = mission_file(&d, 120.0);
+    let out = heroic(&[
+        "run",
+        "--mission",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (paths, messages, cut) = decode(&rrd);
+    assert!(!cut, "a finished recording decodes to its end");
+    assert!(messages > 20, "{messages} messages");
+    for p in DOCUMENTED {
+        assert!(paths.contains(p), "{p} missing from {paths:?}");
+    }
+    let events = d.join("m.events");
+    assert!(stdout(&out).contains("recorded"), "{}", stdout(&out));
+    let replay = heroic(&["replay", events.to_str().unwrap()]);
+    assert!(
+        replay.status.success(),
+        "{}{}",
+        stdout(&replay),
+        stderr(&replay)
+    );
+    assert!(
+        stdout(&replay).contains("replay: reproduced"),
+        "{}",
+        stdout(&replay)
+    );
+}
+
+#[test]
+fn a_killed_recording_still_decodes_and_replays() {
+    let d = dir("killed");
+    let rrd = d.join("m.rrd");
+    let file = mission_file(&d, 86_000.0);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_heroic"))
+        .args([
+            "run",
+            "--mission",
+            file.to_str().unwrap(),
+            "--quiet",
+            "--record",
+        ])
+        .arg(&rrd)
+        .spawn()
+        .unwrap();
+    // Past a few flushes (every 2 s of wall time), then SIGKILL (Child::kill on Unix).
+    let events = d.join("m.events");
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(500));
+        let size = std::fs::metadata(&events).map_or(0, |m| m.len());
+        if started.elapsed() > Duration::from_secs(5) && size > 50_000 {
+            break;
+        }
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the mission must still be running when it is killed"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let (paths, messages, _) = decode(&rrd);
+    assert!(messages > 5, "{messages} messages decode");
+    assert!(
+        paths.contains("/world/scene") && paths.contains("/log/messages"),
+        "{paths:?}"
+    );
+    let replay = heroic(&["replay", events.to_str().unwrap()]);
+    let text = stdout(&replay);
+    assert!(replay.status.success(), "{text}{}", stderr(&replay));
+    assert!(
+        text.contains("cut off") && text.contains("reproduced"),
+        "{text}"
+    );
+}

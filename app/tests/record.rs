@@ -156,3 +156,56 @@ fn a_killed_recording_still_decodes_and_replays() {
         "{text}"
     );
 }
+
+#[test]
+fn a_full_mode_recording_has_the_cameras_and_replays() {
+    let d = dir("full");
+    let rrd = d.join("m.rrd");
+    let file = d.join("mission.toml");
+    std::fs::write(
+        &file,
+        "tier = \"forest\"\nseed = 2\nmode = \"full\"\nbudget_s = 6.0\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_heroic"))
+        .args([
+            "run",
+            "--mission",
+            file.to_str().unwrap(),
+            "--quiet",
+            "--record",
+        ])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    if !out.status.success() && stderr(&out).contains("GPU") {
+        eprintln!(
+            "skipped: no GPU adapter (lavapipe missing): {}",
+            stderr(&out)
+        );
+        return;
+    }
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (paths, _, _) = decode(&rrd);
+    for p in [
+        "/world/cameras/uav",
+        "/world/cameras/uav/colour",
+        "/world/cameras/ugv/depth",
+        "/world/cameras/ugv/detections",
+    ] {
+        assert!(paths.contains(p), "{p} missing from {paths:?}");
+    }
+    // A full-mode mission replays too: rendering on the same device is deterministic.
+    let replay = heroic(&["replay", d.join("m.events").to_str().unwrap()]);
+    assert!(
+        replay.status.success(),
+        "{}{}",
+        stdout(&replay),
+        stderr(&replay)
+    );
+    assert!(
+        stdout(&replay).contains("replay: reproduced"),
+        "{}",
+        stdout(&replay)
+    );
+}

@@ -42,9 +42,9 @@ pub struct Rates {
 impl Default for Rates {
     fn default() -> Self {
         Self {
-            pose_period_s: 0.5,
+            pose_period_s: 1.0,
             camera_period_s: 2.0,
-            belief_period_s: 5.0,
+            belief_period_s: 10.0,
         }
     }
 }

@@ -56,6 +56,7 @@ impl RrdRecorder {
     /// Records to the file `path`.
     pub fn save(path: &Path, rates: Rates) -> Result<Self> {
         let rec = RecordingStreamBuilder::new("heroic")
+            .batcher_config(batching())
             .save(path)
             .map_err(rerun_error)?;
         Ok(Self::on(rec, path.to_path_buf(), rates))
@@ -226,7 +227,7 @@ impl RrdRecorder {
             .iter()
             .map(|p| {
                 if max > 0.0 && *p > 0.0 {
-                    let x = (1.0 + (p / max).log10() / 3.0).clamp(0.0, 1.0);
+                    let x = (1.0 + log10_approx(p / max) / 3.0).clamp(0.0, 1.0);
                     (x * 254.0).round() as u8
                 } else {
                     0
@@ -337,11 +338,33 @@ impl RrdRecorder {
     }
 }
 
+/// log10 from the float's exponent and a quadratic in its mantissa: within 0.002 of the
+/// true value, a sixth of the grid picture's 0.012-decade step (and 4x cheaper than `log10`
+/// over a 128x128 grid every belief sample).
+fn log10_approx(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 23) & 0xff) as f32 - 127.0;
+    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    let log2 = exponent + (-0.344_848_43 * m + 2.024_665_8) * m - 0.674_877_6;
+    log2 * std::f32::consts::LOG10_2
+}
+
 fn robot_colour(name: &str) -> rerun::Color {
     if name == "uav" {
         rerun::Color::from_rgb(70, 160, 255)
     } else {
         rerun::Color::from_rgb(255, 120, 60)
+    }
+}
+
+/// Fewer, larger chunks than the SDK's default (a 200 ms tick): a headless mission runs
+/// hundreds of times faster than real time, and each chunk costs its encoding; the
+/// recorder's own flush every [`FLUSH_EVERY_S`] bounds what a killed run loses.
+fn batching() -> rerun::log::ChunkBatcherConfig {
+    rerun::log::ChunkBatcherConfig {
+        flush_tick: Duration::from_secs_f64(FLUSH_EVERY_S),
+        flush_num_bytes: 8 * 1024 * 1024,
+        ..rerun::log::ChunkBatcherConfig::DEFAULT
     }
 }
 
@@ -391,12 +414,11 @@ impl Recorder for RrdRecorder {
             self.start(mission)?;
         }
         let t = mission.t_s();
-        let robots = sample::robots(mission);
         self.rec.set_duration_secs(TIMELINE, t);
-        if self.poses.due(t) {
-            for (k, r) in robots.iter().enumerate() {
-                self.log_robot(k, r)?;
-            }
+        let poses_due = self.poses.due(t);
+        let robots = poses_due.then(|| sample::robots(mission));
+        for (k, r) in robots.iter().flatten().enumerate() {
+            self.log_robot(k, r)?;
         }
         let dt = mission.config().dt_s;
         let period_steps = ((mission.config().reflex_period_s / dt).round() as u64).max(1);
@@ -404,6 +426,7 @@ impl Recorder for RrdRecorder {
             mission.step_index() > 0 && mission.step_index().is_multiple_of(period_steps);
         let frames = mission.last_frames();
         if reflex_step && frames.len() >= 2 && self.cameras.due(t) {
+            let robots = robots.unwrap_or_else(|| sample::robots(mission));
             for (k, r) in robots.iter().enumerate() {
                 self.log_camera(r, &frames[k], mission, k)?;
             }
@@ -450,5 +473,19 @@ impl Recorder for RrdRecorder {
 
     fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log10_approx;
+
+    #[test]
+    fn the_log_approximation_is_within_two_thousandths_of_a_decade() {
+        for k in 0..10_000 {
+            let x = 10f32.powf(-4.0 * k as f32 / 10_000.0);
+            let err = (log10_approx(x) - x.log10()).abs();
+            assert!(err < 0.002, "x = {x}: {err}");
+        }
     }
 }

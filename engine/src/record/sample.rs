@@ -157,27 +157,26 @@ pub fn belief(agent: &Agent) -> BeliefSample {
         grid.observed(),
         grid.log_odds(),
     );
-    let north_up = |cell: &dyn Fn(usize) -> f32| -> Vec<f32> {
-        (0..side)
-            .flat_map(|row| {
-                let j = side - 1 - row;
-                (0..side).map(move |i| j * side + i)
-            })
-            .map(|k| cell(k))
-            .collect()
-    };
+    // North up: picture row 0 is grid row side-1.
+    let mut posterior_north_up = Vec::with_capacity(side * side);
+    let mut log_odds_north_up = Vec::with_capacity(side * side);
+    for row in 0..side {
+        let j = side - 1 - row;
+        for k in j * side..(j + 1) * side {
+            posterior_north_up.push(if inside[k] { posterior[k] } else { 0.0 });
+            log_odds_north_up.push(if inside[k] && (observed[k] || log_odds[k] != 0.0) {
+                log_odds[k]
+            } else {
+                f32::NAN
+            });
+        }
+    }
     BeliefSample {
         side,
         origin_m: grid.cell_centre(0) - Vec2::splat(0.5 * cell_m),
         cell_m,
-        posterior: north_up(&|k| if inside[k] { posterior[k] } else { 0.0 }),
-        log_odds: north_up(&|k| {
-            if inside[k] && (observed[k] || log_odds[k] != 0.0) {
-                log_odds[k]
-            } else {
-                f32::NAN
-            }
-        }),
+        posterior: posterior_north_up,
+        log_odds: log_odds_north_up,
         rays: belief
             .rays
             .tracks()

@@ -22,7 +22,7 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-/// A mission file: disaster seed 3, lite, `budget_s`.
+/// A mission file: disaster seed 3, lite, `budget_s`, an operator message at 30 s.
 fn mission_file(dir: &Path, budget_s: f32) -> PathBuf {
     let path = dir.join("mission.toml");
     std::fs::write(
@@ -110,45 +110,56 @@ fn a_recorded_mission_decodes_with_the_documented_paths_and_replays() {
     );
 }
 
+/// Starts a recording run of a mission that will not end soon (random search on the
+/// warehouse tier, a day's budget): the first of `seeds` still running after a few flushes
+/// is killed with SIGKILL (`Child::kill` on Unix). Returns the killed run's folder.
+fn kill_mid_mission(name: &str, seeds: std::ops::Range<u64>) -> PathBuf {
+    for seed in seeds {
+        let d = dir(&format!("{name}-{seed}"));
+        let file = d.join("mission.toml");
+        std::fs::write(
+            &file,
+            format!("tier = \"warehouse\"\nseed = {seed}\nmode = \"lite\"\nmethod = \"random\"\nbudget_s = 86000.0\n"),
+        )
+        .unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_heroic"))
+            .args([
+                "run",
+                "--mission",
+                file.to_str().unwrap(),
+                "--quiet",
+                "--record",
+            ])
+            .arg(d.join("m.rrd"))
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Past two flushes (every 2 s of wall time), then SIGKILL.
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_millis(5500) && child.try_wait().unwrap().is_none()
+        {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        if child.try_wait().unwrap().is_some() {
+            continue; // this one ended (a success): try the next seed
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        return d;
+    }
+    panic!("every mission ended before it could be killed");
+}
+
 #[test]
 fn a_killed_recording_still_decodes_and_replays() {
-    let d = dir("killed");
-    let rrd = d.join("m.rrd");
-    let file = mission_file(&d, 86_000.0);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_heroic"))
-        .args([
-            "run",
-            "--mission",
-            file.to_str().unwrap(),
-            "--quiet",
-            "--record",
-        ])
-        .arg(&rrd)
-        .spawn()
-        .unwrap();
-    // Past a few flushes (every 2 s of wall time), then SIGKILL (Child::kill on Unix).
-    let events = d.join("m.events");
-    let started = Instant::now();
-    while started.elapsed() < Duration::from_secs(60) {
-        std::thread::sleep(Duration::from_millis(500));
-        let size = std::fs::metadata(&events).map_or(0, |m| m.len());
-        if started.elapsed() > Duration::from_secs(5) && size > 50_000 {
-            break;
-        }
-    }
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the mission must still be running when it is killed"
-    );
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let (paths, messages, _) = decode(&rrd);
+    let d = kill_mid_mission("killed", 0..8);
+    let (paths, messages, _) = decode(&d.join("m.rrd"));
     assert!(messages > 5, "{messages} messages decode");
     assert!(
         paths.contains("/world/scene") && paths.contains("/log/messages"),
         "{paths:?}"
     );
-    let replay = heroic(&["replay", events.to_str().unwrap()]);
+    let replay = heroic(&["replay", d.join("m.events").to_str().unwrap()]);
     let text = stdout(&replay);
     assert!(replay.status.success(), "{text}{}", stderr(&replay));
     assert!(

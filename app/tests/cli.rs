@@ -247,7 +247,9 @@ fn without_an_adapter_the_error_names_the_fix_and_the_law_still_works() {
 
 #[test]
 fn render_rejects_times_it_cannot_show() {
-    fails_with(&["render", "--tier", "farm", "--t", "30"], "--t 30");
+    fails_with(&["render", "--tier", "farm", "--t", "901"], "--t 901");
+    fails_with(&["render", "--tier", "farm", "--t", "-1"], "--t -1");
+    fails_with(&["render", "--tier", "farm", "--t", "inf"], "--t inf");
     fails_with(&["render", "--tier", "farm", "--width", "0"], "--width");
 }
 

@@ -10,6 +10,7 @@ pub mod gui;
 pub mod law;
 pub mod preview;
 pub mod progress;
+pub mod record;
 pub mod render;
 pub mod run;
 pub mod scene;

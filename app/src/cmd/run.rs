@@ -58,6 +58,13 @@ pub struct RunArgs {
     /// Channel faults.
     #[command(flatten)]
     pub faults: FaultArgs,
+    /// Write each robot's raw frames (colour, depth in mm and m, ids, pose) under DIR
+    /// (full mode).
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    /// With --frames: every this many sim seconds (default 1: every reflex tick).
+    #[arg(long, value_name = "S", default_value = "1", requires = "frames")]
+    pub frames_every: f32,
 }
 
 /// Runs `heroic run`.
@@ -100,6 +107,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let seed = scene.seed;
     let brief = scene.mission.clone();
     let mut mission = Mission::new(scene, config, mode, None)?;
+    let frames = args.frames.as_deref().map(|dir| (dir, args.frames_every));
+    let mut sinks = super::record::sinks(frames, &mission)?;
     let live = !args.json && !args.quiet;
     let mode_name = if lite { "lite" } else { "full" };
     let file_path = file.map(|f| f.path.display().to_string());
@@ -118,6 +127,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             mission.send_operator(&text, &mut events);
         }
         mission.step(&mut events)?;
+        sinks.record(&mission, &events)?;
         if live {
             for e in &events[printed..] {
                 if let Some(line) = e.transcript_line() {
@@ -127,6 +137,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             printed = events.len();
         }
     }
+    sinks.finish(&mission, &events)?;
     let outcome = mission.outcome().cloned();
     let hash = log_hash(&events);
     if args.json {
@@ -231,5 +242,7 @@ pub fn default_mission() -> Result<()> {
         quiet: false,
         say: Vec::new(),
         faults: FaultArgs::default(),
+        frames: None,
+        frames_every: 1.0,
     })
 }

@@ -258,6 +258,11 @@ impl Mission {
         self.step_index
     }
 
+    /// Steps between reflex ticks (the reflex runs on the steps that are multiples of it).
+    pub fn reflex_period_steps(&self) -> u64 {
+        ((self.config.reflex_period_s / self.config.dt_s).round() as u64).max(1)
+    }
+
     /// Every operator text received so far, in order, with the step it came after.
     pub fn inputs(&self) -> &[OperatorInput] {
         &self.inputs
@@ -441,8 +446,7 @@ impl Mission {
         }
 
         // The reflex, once a second, UAV then UGV.
-        let period_steps = ((self.config.reflex_period_s / dt).round() as u64).max(1);
-        if self.step_index.is_multiple_of(period_steps) {
+        if self.step_index.is_multiple_of(self.reflex_period_steps()) {
             self.reflex(t, events)?;
         }
 

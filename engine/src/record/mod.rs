@@ -5,6 +5,7 @@
 //! holds and how often is [`Rates`]'; the numbers every sink logs are read off the mission
 //! once, by [`sample`].
 
+pub mod frames;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod sample;

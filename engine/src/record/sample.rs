@@ -163,7 +163,7 @@ pub fn belief(agent: &Agent) -> BeliefSample {
                 let j = side - 1 - row;
                 (0..side).map(move |i| j * side + i)
             })
-            .map(|k| cell(k))
+            .map(cell)
             .collect()
     };
     BeliefSample {
@@ -197,4 +197,13 @@ pub fn belief(agent: &Agent) -> BeliefSample {
         blacklist_m: belief.blacklist.sites().to_vec(),
         hold_m: agent.committed_m(),
     }
+}
+
+/// Whether the mission's last step ran the reflex (1 Hz): the steps whose sensing
+/// refreshed [`Mission::last_frames`] and [`Mission::last_detections`].
+pub fn reflex_ticked(mission: &Mission) -> bool {
+    mission.step_index() > 0
+        && mission
+            .step_index()
+            .is_multiple_of(mission.reflex_period_steps())
 }

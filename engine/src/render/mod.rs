@@ -14,6 +14,7 @@
 
 pub mod camera;
 mod cull;
+pub mod depth_export;
 mod frame;
 mod geometry;
 mod gpu;

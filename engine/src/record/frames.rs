@@ -115,3 +115,28 @@ impl Recorder for FramesRecorder {
         &self.dir
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+    use crate::mission::MissionConfig;
+    use crate::scene::{Scene, Tier};
+
+    #[test]
+    fn folders_are_named_by_tenths_of_a_second() {
+        assert_eq!(frame_folder(12.0), "t0012.0");
+        assert_eq!(frame_folder(1.0), "t0001.0");
+        assert_eq!(frame_folder(900.0), "t0900.0");
+    }
+
+    #[test]
+    fn a_lite_mission_is_refused() {
+        let scene = Scene::generate(Tier::Farm, 1).unwrap();
+        let mission = Mission::new(scene, MissionConfig::default(), Mode::Lite, None).unwrap();
+        let dir = std::env::temp_dir().join("heroic-frames-lite");
+        let e = FramesRecorder::create(&dir, &mission, 1.0).err().unwrap();
+        assert!(e.to_string().contains("need full mode"), "{e}");
+    }
+}

@@ -1,5 +1,5 @@
 //! Raw sensor export and recordings as a user drives them: `render --t` at a later sim
-//! time, and `run --frames` (full mode); depths checked as numbers
+//! time, `run --frames` (full mode) and `run --record x.mcap`; depths checked as numbers
 //! (the PNG's millimetres against the PFM's metres), not as pictures.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -9,7 +9,7 @@ use heroic_engine::render::depth_export::{read_depth_mm_png, read_depth_pfm};
 use heroic_engine::render::Gpu;
 
 mod common;
-use common::{heroic, stderr};
+use common::{heroic, stderr, stdout};
 
 fn tmp(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("recording");
@@ -168,4 +168,34 @@ fn run_frames_writes_each_robots_frames_and_refuses_lite_mode() {
         assert!((meta["intrinsics"]["fy_px"].as_f64().unwrap() - 244.3).abs() < 1e-3);
         assert!(depths_agree(&at) > 1000, "{robot}");
     }
+}
+
+#[test]
+fn run_record_writes_an_mcap_file() {
+    let dir = tmp("mcap");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mission.mcap");
+    let o = heroic(&[
+        "run",
+        "--tier",
+        "forest",
+        "--seed",
+        "1",
+        "--lite",
+        "--quiet",
+        "--record",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("event log"), "{}", stdout(&o));
+    let bytes = std::fs::read(&path).unwrap();
+    let magic = b"\x89MCAP0\r\n";
+    assert!(bytes.starts_with(magic) && bytes.ends_with(magic));
+    let o = heroic(&["run", "--tier", "forest", "--lite", "--record", "x.bag"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("unknown recording format"),
+        "{}",
+        stderr(&o)
+    );
 }

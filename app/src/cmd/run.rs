@@ -58,6 +58,10 @@ pub struct RunArgs {
     /// Channel faults.
     #[command(flatten)]
     pub faults: FaultArgs,
+    /// Record the mission to PATH (may repeat); the extension picks the format: .mcap
+    /// (Foxglove's schemas, JSON). docs/RECORDING.md.
+    #[arg(long = "record", value_name = "PATH")]
+    pub record: Vec<PathBuf>,
     /// Write each robot's raw frames (colour, depth in mm and m, ids, pose) under DIR
     /// (full mode).
     #[arg(long, value_name = "DIR")]
@@ -108,7 +112,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let brief = scene.mission.clone();
     let mut mission = Mission::new(scene, config, mode, None)?;
     let frames = args.frames.as_deref().map(|dir| (dir, args.frames_every));
-    let mut sinks = super::record::sinks(frames, &mission)?;
+    let mut sinks = super::record::sinks(&args.record, frames, &mission)?;
     let live = !args.json && !args.quiet;
     let mode_name = if lite { "lite" } else { "full" };
     let file_path = file.map(|f| f.path.display().to_string());
@@ -242,6 +246,7 @@ pub fn default_mission() -> Result<()> {
         quiet: false,
         say: Vec::new(),
         faults: FaultArgs::default(),
+        record: Vec::new(),
         frames: None,
         frames_every: 1.0,
     })

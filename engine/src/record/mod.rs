@@ -1,11 +1,13 @@
 //! Mission recordings: sinks that follow a running mission step by step and write it
 //! somewhere. Each sink is a [`Recorder`]: the mission's own event log
 //! ([`crate::replay::EventsWriter`], `.events`), Rerun's format ([`rrd`], `.rrd`, with the
-//! `rerun` feature) and MCAP with Foxglove's schemas ([`mcap`], `.mcap`). What a recording
+//! `rerun` feature), MCAP with Foxglove's schemas ([`mcap`], `.mcap`) and raw camera frames
+//! as files ([`frames`], `heroic run --frames`). What a recording
 //! holds and how often is [`Rates`]'; the numbers every sink logs are read off the mission
 //! once, by [`sample`].
 
 pub mod frames;
+pub mod mcap;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod sample;

@@ -1,7 +1,8 @@
 //! The recording flags of `run`, `gui` and `replay`: `--record PATH` (by extension: `.rrd`
 //! Rerun, `.mcap` MCAP, `.events` the mission's own event log; a `.rrd` or `.mcap` gets its
 //! `.events` beside it, so the mission can be replayed) and `--connect URL` (stream to a
-//! running Rerun viewer). docs/RECORDING.md has what each holds.
+//! running Rerun viewer); and `run`'s `--frames DIR` (raw frames, full mode).
+//! docs/RECORDING.md has what each holds.
 
 use std::path::PathBuf;
 
@@ -46,4 +47,24 @@ impl RecordArgs {
         )
         .context("--record")
     }
+}
+
+/// `--frames dir --frames-every period_s`: each robot's raw frames (full mode only).
+pub fn open_frames(
+    dir: &std::path::Path,
+    period_s: f32,
+    mission: &Mission,
+) -> Result<Box<dyn heroic_engine::record::Recorder>> {
+    if mission.mode() != heroic_engine::mission::Mode::Full {
+        bail!(
+            "--frames {}: raw frames need full mode (lite mode renders nothing; drop --lite)",
+            dir.display()
+        );
+    }
+    if !(period_s.is_finite() && period_s > 0.0) {
+        bail!("--frames-every {period_s}: a positive number of sim seconds");
+    }
+    let recorder = heroic_engine::record::frames::FramesRecorder::create(dir, mission, period_s)
+        .with_context(|| format!("--frames {}", dir.display()))?;
+    Ok(Box::new(recorder))
 }

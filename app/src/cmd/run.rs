@@ -62,6 +62,13 @@ pub struct RunArgs {
     /// Recordings.
     #[command(flatten)]
     pub record: RecordArgs,
+    /// Write each robot's raw frames (colour, depth in mm and m, ids, pose) under DIR
+    /// (full mode).
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    /// With --frames: every this many sim seconds (default 1: every reflex tick).
+    #[arg(long, value_name = "S", default_value = "1", requires = "frames")]
+    pub frames_every: f32,
 }
 
 /// Runs `heroic run`.
@@ -106,6 +113,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     args.record.validate()?;
     let mut mission = Mission::new(scene, config, mode, None)?;
     let mut sinks = args.record.open(&mission)?;
+    if let Some(dir) = &args.frames {
+        sinks.push(super::record::open_frames(
+            dir,
+            args.frames_every,
+            &mission,
+        )?);
+    }
     let live = !args.json && !args.quiet;
     let mode_name = if lite { "lite" } else { "full" };
     let file_path = file.map(|f| f.path.display().to_string());
@@ -259,5 +273,7 @@ pub fn default_mission() -> Result<()> {
         say: Vec::new(),
         faults: FaultArgs::default(),
         record: RecordArgs::default(),
+        frames: None,
+        frames_every: 1.0,
     })
 }

@@ -1,10 +1,13 @@
 //! Mission recordings: sinks that follow a running mission step by step and write it
 //! somewhere. Each sink is a [`Recorder`]: the mission's own event log
 //! ([`crate::replay::EventsWriter`], `.events`), Rerun's format ([`rrd`], `.rrd`, with the
-//! `rerun` feature) and MCAP with Foxglove's schemas ([`mcap`], `.mcap`). What a recording
+//! `rerun` feature), MCAP with Foxglove's schemas ([`mcap`], `.mcap`) and raw camera frames
+//! as files ([`frames`], `heroic run --frames`). What a recording
 //! holds and how often is [`Rates`]'; the numbers every sink logs are read off the mission
 //! once, by [`sample`].
 
+pub mod frames;
+pub mod mcap;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod sample;
@@ -219,9 +222,6 @@ fn connect_rrd(url: &str, _rates: Rates) -> Result<Box<dyn Recorder>> {
     Err(no_rerun(Path::new(url)))
 }
 
-fn open_mcap(path: &Path, _mission: &Mission, _rates: Rates) -> Result<Box<dyn Recorder>> {
-    Err(crate::EngineError::Recording(format!(
-        "{}: MCAP recording is not built yet",
-        path.display()
-    )))
+fn open_mcap(path: &Path, mission: &Mission, rates: Rates) -> Result<Box<dyn Recorder>> {
+    Ok(Box::new(mcap::McapRecorder::create(path, mission, rates)?))
 }

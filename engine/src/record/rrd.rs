@@ -420,10 +420,7 @@ impl Recorder for RrdRecorder {
         for (k, r) in robots.iter().flatten().enumerate() {
             self.log_robot(k, r)?;
         }
-        let dt = mission.config().dt_s;
-        let period_steps = ((mission.config().reflex_period_s / dt).round() as u64).max(1);
-        let reflex_step =
-            mission.step_index() > 0 && mission.step_index().is_multiple_of(period_steps);
+        let reflex_step = sample::reflex_ticked(mission);
         let frames = mission.last_frames();
         if reflex_step && frames.len() >= 2 && self.cameras.due(t) {
             let robots = robots.unwrap_or_else(|| sample::robots(mission));

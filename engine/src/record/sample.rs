@@ -197,3 +197,12 @@ pub fn belief(agent: &Agent) -> BeliefSample {
         hold_m: agent.committed_m(),
     }
 }
+
+/// Whether the mission's last step ran the reflex (1 Hz): the steps whose sensing
+/// refreshed [`Mission::last_frames`] and [`Mission::last_detections`].
+pub fn reflex_ticked(mission: &Mission) -> bool {
+    mission.step_index() > 0
+        && mission
+            .step_index()
+            .is_multiple_of(mission.reflex_period_steps())
+}

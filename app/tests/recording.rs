@@ -194,7 +194,7 @@ fn run_record_writes_an_mcap_file() {
     let o = heroic(&["run", "--tier", "forest", "--lite", "--record", "x.bag"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("unknown recording format"),
+        stderr(&o).contains("unknown extension 'bag'"),
         "{}",
         stderr(&o)
     );

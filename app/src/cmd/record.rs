@@ -28,7 +28,9 @@ impl RecordArgs {
     /// Checks the paths before the mission starts (known extensions).
     pub fn validate(&self) -> Result<()> {
         for path in &self.record {
-            record::check_path(path).with_context(|| "--record".to_string())?;
+            if let Err(e) = record::check_path(path) {
+                bail!("--record {e}");
+            }
         }
         if self.connect.is_some() && !cfg!(feature = "rerun") {
             bail!("--connect: this heroic was built without the rerun feature");

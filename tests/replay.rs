@@ -20,7 +20,7 @@ fn temp(name: &str) -> PathBuf {
 }
 
 /// A lite mission with two operator messages, recorded to `path`: its events.
-fn record(path: &PathBuf, budget_s: f32) -> Vec<Event> {
+fn record(path: &std::path::Path, budget_s: f32) -> Vec<Event> {
     let config = MissionConfig {
         budget_s,
         ..MissionConfig::default()

@@ -456,12 +456,11 @@ impl Recorder for RrdRecorder {
     fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
         self.record(mission, events)?;
         self.rec.set_duration_secs(TIMELINE, mission.t_s());
-        for k in 0..2 {
+        for (name, track) in ROBOTS.iter().zip(&self.tracks) {
             self.rec
                 .log(
-                    format!("world/trajectories/{}", ROBOTS[k]),
-                    &rerun::LineStrips3D::new([self.tracks[k].clone()])
-                        .with_colors([robot_colour(ROBOTS[k])]),
+                    format!("world/trajectories/{name}"),
+                    &rerun::LineStrips3D::new([track.clone()]).with_colors([robot_colour(name)]),
                 )
                 .map_err(rerun_error)?;
         }

@@ -117,3 +117,20 @@ fn fork_branches_share_every_event_before_the_fork_and_part_after() {
         "the fork's message is in its log"
     );
 }
+
+#[test]
+fn an_edited_header_that_would_never_end_is_refused() {
+    let path = temp("edited.events");
+    record(&path, 30.0);
+    let text = std::fs::read_to_string(&path).unwrap();
+    for (from, to, named) in [
+        ("\"dt_s\":0.1", "\"dt_s\":0.0", "dt_s"),
+        ("\"budget_s\":30.0", "\"budget_s\":1e30", "budget_s"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        let edited = temp("edited-2.events");
+        std::fs::write(&edited, text.replacen(from, to, 1)).unwrap();
+        let err = EventsLog::read(&edited).unwrap_err().to_string();
+        assert!(err.contains(named) && err.contains("line 1"), "{err}");
+    }
+}

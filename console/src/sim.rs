@@ -240,6 +240,10 @@ struct Worker {
     recording: bool,
     /// The open recording, while recording.
     sinks: Option<Recorders>,
+    /// Recordings started in this console (default file names count them).
+    recordings: u64,
+    /// What the last recording left: where it went, or why it stopped.
+    record_note: Option<String>,
     /// A fork being computed.
     fork: Option<mpsc::Receiver<Result<Arc<ForkView>, String>>>,
     /// Tests: panic inside the mission's step at this sim time.
@@ -283,6 +287,8 @@ impl Worker {
             record_paths: options.record.clone(),
             recording: !options.record.is_empty(),
             sinks: None,
+            recordings: 0,
+            record_note: None,
             fork: None,
             #[cfg(test)]
             panic_at_s: None,
@@ -480,6 +486,8 @@ impl Worker {
             seed: spec.seed.wrapping_add(1),
             ..spec
         };
+        // The next seed is a live mission, whatever this one was.
+        self.replay = None;
         let (Some(mission), Some(info)) = (self.mission.as_ref(), self.info.clone()) else {
             eprintln!(
                 "console: mission ({} seed {}) ended at 0 s: LOG INCOMPLETE: it did not start: {}",
@@ -570,7 +578,7 @@ impl Worker {
         if let (Some(sinks), Some(mission)) = (self.sinks.as_mut(), self.mission.as_ref()) {
             sinks.record(mission, &self.log);
             if mission.done() {
-                sinks.finish(mission, &self.log);
+                self.stop_recording();
             }
         }
         let Some(mission) = self.mission.as_mut() else {
@@ -659,6 +667,7 @@ impl Worker {
         };
         snap.error.clone_from(&self.error);
         snap.recording = self.recording_status();
+        snap.recording_on = self.sinks.is_some();
         if self.new_mission {
             snap.mission.clone_from(&self.info);
             self.new_mission = false;

@@ -42,8 +42,10 @@ pub struct ConsoleState {
     pub tracks: [Vec<Vec3>; 2],
     /// The last operator warning the mission gave.
     pub last_warning: Option<String>,
-    /// The recording's state line while recording.
+    /// The recording's state line (where it goes, or went, or why it stopped).
     pub recording: Option<String>,
+    /// Whether a recording is open.
+    pub recording_on: bool,
     /// The last what-if fork computed.
     pub fork: Option<Arc<crate::whatif::ForkView>>,
     /// The fork being computed, or why it failed.
@@ -91,6 +93,7 @@ impl ConsoleState {
         self.outcome = snap.outcome;
         self.error = snap.error;
         self.recording = snap.recording;
+        self.recording_on = snap.recording_on;
         if let Some(fork) = snap.fork {
             self.fork = Some(fork);
         }

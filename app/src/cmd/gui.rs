@@ -220,7 +220,11 @@ fn spawn_memory_log(every_s: f32) {
 pub fn open_replay(
     log: heroic_engine::replay::EventsLog,
     fork: Option<heroic_engine::replay::ForkPlan>,
+    record: Vec<PathBuf>,
 ) -> Result<()> {
+    for path in &record {
+        heroic_engine::record::check_path(path).map_err(|e| anyhow::anyhow!("--record: {e}"))?;
+    }
     let mut commands = Vec::new();
     if let Some(plan) = fork {
         commands.push(heroic_console::SimCommand::Fork {
@@ -231,6 +235,7 @@ pub fn open_replay(
     run_window(WindowOptions {
         sim: SimOptions {
             replay: Some(std::sync::Arc::new(log)),
+            record,
             ..SimOptions::default()
         },
         commands,

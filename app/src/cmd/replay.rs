@@ -42,7 +42,10 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         .map(|f| fork_plan(f, log.header.config.dt_s))
         .transpose()?;
     if args.gui {
-        return super::gui::open_replay(log, plan);
+        if args.record.connect.is_some() {
+            bail!("--connect is not available with --gui (record with --record)");
+        }
+        return super::gui::open_replay(log, plan, args.record.record.clone());
     }
     let h = &log.header;
     if !args.json {
@@ -62,7 +65,7 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
             }
         );
     }
-    let (outcome, events) = replay(&log, &args.record)?;
+    let (outcome, events) = replay(&log, &args.record, args.json)?;
     let check = Check::of(&log, &events);
     let fork = plan
         .map(|plan| -> Result<_> {
@@ -114,7 +117,7 @@ fn mode_name(mode: heroic_engine::mission::Mode) -> &'static str {
 }
 
 /// The replay, recorded to `record`'s sinks.
-fn replay(log: &EventsLog, record: &RecordArgs) -> Result<(Outcome, Vec<Event>)> {
+fn replay(log: &EventsLog, record: &RecordArgs, json: bool) -> Result<(Outcome, Vec<Event>)> {
     let mut replay = Replay::of_log(log, None)?;
     let mut sinks = record.open(replay.mission())?;
     let mut events = Vec::new();
@@ -128,7 +131,12 @@ fn replay(log: &EventsLog, record: &RecordArgs) -> Result<(Outcome, Vec<Event>)>
     }
     sinks.finish(replay.mission(), &events);
     for path in sinks.paths() {
-        println!("recorded {}", path.display());
+        // With --json, stdout holds the one JSON object only.
+        if json {
+            eprintln!("recorded {}", path.display());
+        } else {
+            println!("recorded {}", path.display());
+        }
     }
     super::run::report_sinks(&mut sinks)?;
     let outcome = replay

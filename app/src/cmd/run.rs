@@ -112,13 +112,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let brief = scene.mission.clone();
     args.record.validate()?;
     let mut mission = Mission::new(scene, config, mode, None)?;
+    let frames = args
+        .frames
+        .as_ref()
+        .map(|dir| super::record::open_frames(dir, args.frames_every, &mission))
+        .transpose()?;
     let mut sinks = args.record.open(&mission)?;
-    if let Some(dir) = &args.frames {
-        sinks.push(super::record::open_frames(
-            dir,
-            args.frames_every,
-            &mission,
-        )?);
+    if let Some(frames) = frames {
+        sinks.push(frames);
     }
     let live = !args.json && !args.quiet;
     let mode_name = if lite { "lite" } else { "full" };
@@ -140,8 +141,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
         let stepped = mission.step(&mut events);
         sinks.record(&mission, &events);
         if let Err(e) = stepped {
+            // The mission's own error is the one to report; a recording's goes to stderr.
             sinks.finish(&mission, &events);
-            report_sinks(&mut sinks)?;
+            if let Err(r) = report_sinks(&mut sinks) {
+                eprintln!("{r}");
+            }
             return Err(e.into());
         }
         if live {

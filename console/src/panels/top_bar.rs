@@ -51,7 +51,7 @@ impl TopBar {
             if ui.button("New mission…").clicked() {
                 ctx.send(UiCommand::OpenNewMission);
             }
-            let recording = state.recording.is_some();
+            let recording = state.recording_on;
             if ui
                 .selectable_label(recording, if recording { "● Recording" } else { "Record" })
                 .on_hover_text("record the mission (.rrd where built with Rerun, and the .events log `heroic replay` reads)")

@@ -5,14 +5,13 @@ use std::sync::Arc;
 use super::*;
 
 impl Worker {
-    /// The mission on screen as a recording: a replay's log, or the live mission's own
-    /// header, inputs and events so far.
+    /// The mission on screen as a recording: its header and every operator input, those it
+    /// has received (typed here, or replayed) and a replay's still to come.
     fn as_recorded(&self) -> Option<(Header, Vec<OperatorInput>)> {
-        if let Some(log) = &self.replay {
-            return Some((log.header.clone(), log.inputs.clone()));
-        }
         let mission = self.mission.as_ref()?;
-        Some((Header::of(mission), mission.inputs().to_vec()))
+        let mut inputs = mission.inputs().to_vec();
+        inputs.extend(self.inputs.iter().cloned());
+        Some((Header::of(mission), inputs))
     }
 
     /// Goes to sim time `t_s`: ahead by stepping; back by re-running the mission from its
@@ -25,18 +24,30 @@ impl Worker {
             return;
         };
         if t_s < now_s - 1e-3 {
-            if self.replay.is_none() {
-                let Some((header, inputs)) = self.as_recorded() else {
-                    return;
-                };
-                self.replay = Some(Arc::new(EventsLog {
-                    path: PathBuf::from("(this console's mission)"),
-                    header,
-                    inputs,
-                    events: Vec::new(),
-                    end: None,
-                    cut_short: false,
-                }));
+            let Some((header, inputs)) = self.as_recorded() else {
+                return;
+            };
+            let path = self.replay.as_ref().map_or_else(
+                || PathBuf::from("(this console's mission)"),
+                |l| l.path.clone(),
+            );
+            self.replay = Some(Arc::new(EventsLog {
+                path,
+                header,
+                inputs,
+                events: Vec::new(),
+                end: None,
+                cut_short: false,
+            }));
+            if self.sinks.is_some() {
+                // Going back rewrites the mission's history: the recording so far stays
+                // as it is (a cut-off recording, replayable to its end) and stops.
+                self.stop_recording();
+                self.recording = false;
+                self.record_note = Some(format!(
+                    "{} (stopped: seeking back rewrites the mission)",
+                    self.record_note.take().unwrap_or_default()
+                ));
             }
             let spec = self.last_spec;
             let playing = self.playing;
@@ -109,10 +120,11 @@ impl Worker {
         }
         let spec = self.last_spec;
         let stem = format!(
-            "heroic-{}-{}-{}-{n}",
+            "heroic-{}-{}-{}-{n}-{}",
             spec.tier.name(),
             spec.seed,
-            spec.method.name()
+            spec.method.name(),
+            self.recordings
         );
         let rrd = PathBuf::from(format!("{stem}.rrd"));
         if record::check_path(&rrd).is_ok() {
@@ -128,6 +140,7 @@ impl Worker {
         if self.sinks.is_some() {
             return;
         }
+        self.recordings += 1;
         let paths = self.record_paths_now();
         let Some(mission) = self.mission.as_ref() else {
             return;
@@ -144,19 +157,39 @@ impl Worker {
         }
     }
 
-    /// Closes the recording, flushing it.
+    /// Closes the recording, flushing it (once: the sinks are gone after).
     pub(super) fn stop_recording(&mut self) {
         if let (Some(mut sinks), Some(mission)) = (self.sinks.take(), self.mission.as_ref()) {
+            let paths: Vec<String> = sinks
+                .paths()
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect();
             sinks.finish(mission, &self.log);
+            let failures = sinks.take_failures();
+            self.record_note = Some(if failures.is_empty() {
+                format!("recorded to {}", paths.join(", "))
+            } else {
+                format!("recording failed: {}", failures.join("; "))
+            });
         }
     }
 
     /// The top bar's line about the recording: where to, or why it stopped.
     pub(super) fn recording_status(&mut self) -> Option<String> {
-        let sinks = self.sinks.as_mut()?;
+        let Some(sinks) = self.sinks.as_mut() else {
+            return self.record_note.clone();
+        };
         let failures = sinks.take_failures();
         if !failures.is_empty() {
-            return Some(format!("recording failed: {}", failures.join("; ")));
+            self.record_note = Some(format!("recording failed: {}", failures.join("; ")));
+        }
+        if let Some(note) = self
+            .record_note
+            .as_ref()
+            .filter(|n| n.starts_with("recording failed"))
+        {
+            return Some(note.clone());
         }
         let paths: Vec<String> = sinks
             .paths()
@@ -246,5 +279,37 @@ mod tests {
         for b in &fork.branches {
             assert!(b.outcome.ended_s > 30.0 && !b.tracks[1].is_empty());
         }
+    }
+
+    /// A console recording ends once (at the mission's end), however often it is closed
+    /// after, and the file replays to the console's own events.
+    #[test]
+    fn a_console_recording_replays_to_the_consoles_events() {
+        let path =
+            std::env::temp_dir().join(format!("heroic-console-{}.events", std::process::id()));
+        let mut worker = lite_worker(90.0);
+        worker.record_paths = vec![path.clone()];
+        worker.handle(SimCommand::Record(true));
+        worker.handle(SimCommand::Step(20.0));
+        worker.handle(SimCommand::Operator(
+            "search the north-east corner first".into(),
+        ));
+        for _ in 0..10 {
+            worker.handle(SimCommand::Step(60.0));
+        }
+        assert!(worker.mission.as_ref().is_some_and(Mission::done));
+        worker.handle(SimCommand::Record(false));
+        let log = EventsLog::read(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(log.end.is_some(), "one end line");
+        assert_eq!(log.inputs.len(), 1);
+        assert_eq!(log.events, worker.log);
+        let replayed = heroic_engine::replay::Replay::of_log(&log, None)
+            .and_then(heroic_engine::replay::Replay::run)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            replayed.1, worker.log,
+            "the replay gives the console's events"
+        );
+        let _ = std::fs::remove_file(&path);
     }
 }

@@ -164,8 +164,10 @@ pub struct Snapshot {
     pub outcome: Option<Outcome>,
     /// The last error, if a component failed (the mission pauses; the log is kept).
     pub error: Option<String>,
-    /// The recording's state line while recording.
+    /// The recording's state line (where it goes, or went, or why it stopped).
     pub recording: Option<String>,
+    /// Whether a recording is open.
+    pub recording_on: bool,
     /// A what-if fork that finished computing.
     pub fork: Option<std::sync::Arc<crate::whatif::ForkView>>,
     /// The fork's progress line: `Some("")` clears it.

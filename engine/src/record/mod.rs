@@ -126,12 +126,16 @@ impl Recorders {
 
     fn each(&mut self, mut call: impl FnMut(&mut dyn Recorder) -> Result<()>) {
         let failures = &mut self.failures;
-        self.sinks.retain_mut(|sink| match call(sink.as_mut()) {
-            Ok(()) => true,
-            Err(e) => {
-                failures.push(format!("{}: {e}", sink.path().display()));
-                false
-            }
+        self.sinks.retain_mut(|sink| {
+            let called =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| call(sink.as_mut())));
+            let why = match called {
+                Ok(Ok(())) => return true,
+                Ok(Err(e)) => e.to_string(),
+                Err(payload) => format!("panicked: {}", crate::error::panic_text(payload.as_ref())),
+            };
+            failures.push(format!("{}: {why}", sink.path().display()));
+            false
         });
     }
 }

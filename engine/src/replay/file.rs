@@ -132,6 +132,7 @@ impl EventsLog {
                         .into());
                     }
                     h.scene.validate(&path.display().to_string())?;
+                    check_config(&h.config).map_err(|m| bad(1, m))?;
                     header = Some(*h);
                 }
                 (_, None) => return Err(bad(1, "the first line is not the header".into()).into()),
@@ -167,6 +168,30 @@ impl EventsLog {
     }
 }
 
+/// The header's settings, checked as a mission file's are (an edited header must not make
+/// a replay run forever).
+fn check_config(c: &MissionConfig) -> std::result::Result<(), String> {
+    let ok = |x: f32, lo: f32, hi: f32| x.is_finite() && x > lo && x <= hi;
+    if !ok(c.dt_s, 0.0, 1.0) {
+        return Err(format!("config.dt_s {}: must be in (0, 1] seconds", c.dt_s));
+    }
+    if !ok(c.reflex_period_s, 0.0, 60.0) || c.reflex_period_s < c.dt_s {
+        return Err(format!(
+            "config.reflex_period_s {}: must be at least dt_s and at most 60 s",
+            c.reflex_period_s
+        ));
+    }
+    if !ok(c.budget_s, 0.0, 86_400.0) {
+        return Err(format!(
+            "config.budget_s {}: must be positive seconds, at most a day",
+            c.budget_s
+        ));
+    }
+    c.channel
+        .validate()
+        .map_err(|e| format!("config.channel: {e}"))
+}
+
 /// Writes a mission's `.events` file as it runs (a [`Recorder`]).
 pub struct EventsWriter {
     path: PathBuf,
@@ -174,6 +199,7 @@ pub struct EventsWriter {
     inputs_written: usize,
     events_written: usize,
     last_flush: Instant,
+    finished: bool,
 }
 
 impl EventsWriter {
@@ -189,6 +215,7 @@ impl EventsWriter {
             inputs_written: 0,
             events_written: 0,
             last_flush: Instant::now(),
+            finished: false,
         };
         writer.line(&Line::Header(Box::new(Header::of(mission))))?;
         writer.flush()?;
@@ -231,6 +258,10 @@ impl Recorder for EventsWriter {
     }
 
     fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
+        if self.finished {
+            return Ok(());
+        }
+        self.finished = true;
         self.record(mission, events)?;
         if let Some(outcome) = mission.outcome() {
             self.line(&Line::End(End {

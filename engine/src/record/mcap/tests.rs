@@ -100,25 +100,31 @@ fn a_lite_mission_reads_back_with_its_topics_counts_and_texts() {
         "lite mode has no frames"
     );
 
-    // Counts at the default rates: poses every 0.5 s from 0, camera every 2 s from the
-    // first tick on or after 2 s, belief every 5 s from 0; one log line per event.
+    // Counts at the default rates (poses and beliefs from 0, the camera from the first
+    // tick on or after its period); one log line per event.
     let t_end = mission.t_s();
     assert!(t_end > 10.0, "{t_end}");
     let samples = |period: f32, from_zero: bool| {
         (t_end / period + 1e-3).floor() as usize + usize::from(from_zero)
     };
+    let rates = Rates::default();
+    let (pose, camera, belief) = (
+        rates.pose_period_s,
+        rates.camera_period_s,
+        rates.belief_period_s,
+    );
     let all = read(&bytes);
     assert_eq!(count(&all["/scene"]), 1);
-    assert_eq!(count(&all["/tf"]), 4 * samples(0.5, true));
-    assert_eq!(count(&all["/robots"]), samples(0.5, true));
+    assert_eq!(count(&all["/tf"]), 4 * samples(pose, true));
+    assert_eq!(count(&all["/robots"]), samples(pose, true));
     for robot in ROBOTS {
         let topic = |what: &str| all[&format!("/{robot}/{what}")].len();
-        assert_eq!(topic("camera/calibration"), samples(2.0, false));
-        assert_eq!(topic("camera/detections"), samples(2.0, false));
-        assert_eq!(topic("belief/posterior"), samples(5.0, true));
-        assert_eq!(topic("belief/markers"), samples(5.0, true));
+        assert_eq!(topic("camera/calibration"), samples(camera, false));
+        assert_eq!(topic("camera/detections"), samples(camera, false));
+        assert_eq!(topic("belief/posterior"), samples(belief, true));
+        assert_eq!(topic("belief/markers"), samples(belief, true));
     }
-    assert_eq!(count(&all["/trajectories"]), samples(5.0, true) + 1);
+    assert_eq!(count(&all["/trajectories"]), samples(belief, true) + 1);
 
     // Log lines are the events' Display text, at their sim time.
     let logs = &all["/log"];
@@ -138,10 +144,10 @@ fn a_lite_mission_reads_back_with_its_topics_counts_and_texts() {
     assert_eq!(logs[k].1["name"], from.name());
     assert_eq!(logs[k].1["level"], 2);
 
-    // A transform: world -> uav at t = 0, then the next pose sample at 0.5 s.
+    // A transform: world -> uav at t = 0, then the next pose sample a pose period on.
     let (t0, tf) = &all["/tf"][0];
     assert_eq!(*t0, 0);
-    assert_eq!(all["/tf"][4].0, 500_000_000);
+    assert_eq!(all["/tf"][4].0, sim_time_ns(pose));
     assert_eq!(tf["parent_frame_id"], "world");
     assert_eq!(tf["child_frame_id"], "uav");
     assert_eq!(tf["timestamp"]["sec"], 0);

@@ -150,6 +150,45 @@ fn kill_mid_mission(name: &str, seeds: std::ops::Range<u64>) -> PathBuf {
     panic!("every mission ended before it could be killed");
 }
 
+/// The Rerun CLI of the SDK's version (`pip install rerun-sdk==0.36.3`; CI installs it)
+/// loads the recording as the viewer does (`rerun rrd verify`). Skipped, with a line saying
+/// so, where no `rerun` of that version is on the PATH.
+#[test]
+fn the_rerun_viewer_of_the_matching_version_loads_the_recording() {
+    let version = Command::new("rerun").arg("--version").output();
+    let Some(version) = version.ok().filter(|o| o.status.success()) else {
+        eprintln!("skipped: no `rerun` on the PATH (pip install rerun-sdk==0.36.3)");
+        return;
+    };
+    let version = String::from_utf8_lossy(&version.stdout).into_owned();
+    if !version.contains(" 0.36.3 ") {
+        eprintln!("skipped: `rerun` is not 0.36.3: {version}");
+        return;
+    }
+    let d = dir("verify");
+    let rrd = d.join("m.rrd");
+    let file = mission_file(&d, 60.0);
+    let out = heroic(&[
+        "run",
+        "--mission",
+        file.to_str().unwrap(),
+        "--quiet",
+        "--record",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let verify = Command::new("rerun")
+        .args(["rrd", "verify"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    let said = format!("{}{}", stdout(&verify), stderr(&verify));
+    assert!(
+        verify.status.success() && said.contains("verified without error"),
+        "{said}"
+    );
+}
+
 #[test]
 fn a_killed_recording_still_decodes_and_replays() {
     let d = kill_mid_mission("killed", 0..8);

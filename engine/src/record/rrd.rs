@@ -345,7 +345,8 @@ fn log10_approx(x: f32) -> f32 {
     let bits = x.to_bits();
     let exponent = ((bits >> 23) & 0xff) as f32 - 127.0;
     let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
-    let log2 = exponent + (-0.344_848_43 * m + 2.024_665_8) * m - 0.674_877_6;
+    // The quadratic is 1 + log2(m) on [1, 2), to within 0.005.
+    let log2 = exponent - 1.0 + (-0.344_848_43 * m + 2.024_665_8) * m - 0.674_877_6;
     log2 * std::f32::consts::LOG10_2
 }
 

@@ -242,22 +242,12 @@ fn print_fork(
 
 /// "T:TEXT" as a fork plan, T rounded to a step.
 fn fork_plan(s: &str, dt_s: f32) -> Result<ForkPlan> {
-    let Some((t, text)) = s.split_once(':') else {
-        bail!("--fork {s:?}: expected T:TEXT, for example --fork \"300:search the church\"");
-    };
-    let t: f32 = t
-        .trim()
-        .parse()
-        .ok()
-        .filter(|t: &f32| t.is_finite() && *t >= 0.0)
-        .ok_or_else(|| {
-            anyhow::anyhow!("--fork {s:?}: '{t}' is not a time in seconds (0 or more)")
-        })?;
+    let (t, text) = super::run::parse_timed_text("--fork", s, "300:search the church first")?;
     if text.trim().is_empty() {
         bail!("--fork {s:?}: no text after the time");
     }
     Ok(ForkPlan {
         after_step: (t / dt_s).round() as u64,
-        text: text.to_string(),
+        text,
     })
 }

@@ -225,22 +225,25 @@ fn print_outcome(o: &Outcome, hash: u64) {
 
 /// The `--say T:TEXT` messages as (sim time in seconds, text).
 pub(super) fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
-    let mut said = Vec::new();
-    for s in say {
-        let Some((t, text)) = s.split_once(':') else {
-            bail!("--say {s:?}: expected T:TEXT, for example --say \"120:search the barn first\"");
-        };
-        let t: f32 = t
-            .trim()
-            .parse()
-            .ok()
-            .filter(|t: &f32| t.is_finite() && *t >= 0.0)
-            .ok_or_else(|| {
-                anyhow::anyhow!("--say {s:?}: '{t}' is not a time in seconds (0 or more)")
-            })?;
-        said.push((t, text.to_string()));
-    }
-    Ok(said)
+    say.iter()
+        .map(|s| parse_timed_text("--say", s, "120:search the barn first"))
+        .collect()
+}
+
+/// One "T:TEXT" value of `flag` as (sim time in seconds, text); `example` shows the form.
+pub(super) fn parse_timed_text(flag: &str, s: &str, example: &str) -> Result<(f32, String)> {
+    let Some((t, text)) = s.split_once(':') else {
+        bail!("{flag} {s:?}: expected T:TEXT, for example {flag} \"{example}\"");
+    };
+    let t: f32 = t
+        .trim()
+        .parse()
+        .ok()
+        .filter(|t: &f32| t.is_finite() && *t >= 0.0)
+        .ok_or_else(|| {
+            anyhow::anyhow!("{flag} {s:?}: '{t}' is not a time in seconds (0 or more)")
+        })?;
+    Ok((t, text.to_string()))
 }
 
 /// The transcript's second line: the scale law the robots derived from the brief.

@@ -175,7 +175,7 @@ fn belief_view(belief: &Belief) -> BeliefView {
         posterior: posterior_img,
         posterior_max,
         negative: negative_img,
-        rays: bearing_rays(belief),
+        rays: heroic_engine::record::sample::bearing_rays(belief),
         unobserved_share,
     }
 }
@@ -196,21 +196,6 @@ fn disk_picture(side: usize, inside: &[bool], cell: &dyn Fn(usize) -> Color32) -
         }
     }
     ColorImage::new([side, side], pixels)
-}
-
-/// Every track's bearing rays: (origin, unit planar direction, confidence).
-fn bearing_rays(belief: &Belief) -> Vec<(Vec2, Vec2, f32)> {
-    belief
-        .rays
-        .tracks()
-        .iter()
-        .flat_map(|t| t.rays.iter())
-        .filter_map(|r| {
-            let d = r.direction.truncate();
-            (d.length_squared() > 1e-6)
-                .then(|| (r.origin_m.truncate(), d.normalize(), r.confidence))
-        })
-        .collect()
 }
 
 #[cfg(test)]

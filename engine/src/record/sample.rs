@@ -177,17 +177,7 @@ pub fn belief(agent: &Agent) -> BeliefSample {
         cell_m,
         posterior: posterior_north_up,
         log_odds: log_odds_north_up,
-        rays: belief
-            .rays
-            .tracks()
-            .iter()
-            .flat_map(|t| t.rays.iter())
-            .filter_map(|r| {
-                let d = r.direction.truncate();
-                (d.length_squared() > 1e-6)
-                    .then(|| (r.origin_m.truncate(), d.normalize(), r.confidence))
-            })
-            .collect(),
+        rays: bearing_rays(belief),
         leads_m: belief
             .leads()
             .iter()
@@ -205,4 +195,20 @@ pub fn reflex_ticked(mission: &Mission) -> bool {
         && mission
             .step_index()
             .is_multiple_of(mission.reflex_period_steps())
+}
+
+/// Every track's bearing rays, planar: (origin, unit direction, confidence); rays that
+/// point straight up or down are left out.
+pub fn bearing_rays(belief: &heroic_robot::belief::Belief) -> Vec<(Vec2, Vec2, f32)> {
+    belief
+        .rays
+        .tracks()
+        .iter()
+        .flat_map(|t| t.rays.iter())
+        .filter_map(|r| {
+            let d = r.direction.truncate();
+            (d.length_squared() > 1e-6)
+                .then(|| (r.origin_m.truncate(), d.normalize(), r.confidence))
+        })
+        .collect()
 }

@@ -17,17 +17,18 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use rerun::blueprint::{
     Blueprint, BlueprintActivation, Horizontal, Spatial2DView, Spatial3DView, TextLogView, Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
+mod camera;
+
 use super::sample::{self, BeliefSample, RobotSample, ROBOTS};
 use super::{Every, Rates, Recorder};
 use crate::error::{EngineError, Result};
 use crate::mission::{Event, Mission};
-use crate::render::Frame;
 
 /// The timeline every temporal entity is logged on (sim time, seconds).
 pub const TIMELINE: &str = "sim_time";
@@ -46,6 +47,8 @@ pub struct RrdRecorder {
     events_logged: usize,
     last_flush: Instant,
     started: bool,
+    /// Encodes and logs camera frames on a thread of its own.
+    cameras_out: camera::CameraEncoder,
 }
 
 fn rerun_error(e: impl std::fmt::Display) -> EngineError {
@@ -73,6 +76,7 @@ impl RrdRecorder {
 
     fn on(rec: RecordingStream, path: PathBuf, rates: Rates) -> Self {
         Self {
+            cameras_out: camera::CameraEncoder::spawn(rec.clone()),
             rec,
             path,
             poses: Every::new(rates.pose_period_s),
@@ -147,74 +151,6 @@ impl RrdRecorder {
             )
             .map_err(rerun_error)?;
         self.tracks[k].push(p.to_array());
-        Ok(())
-    }
-
-    fn log_camera(
-        &self,
-        robot: &RobotSample,
-        frame: &Frame,
-        mission: &Mission,
-        k: usize,
-    ) -> Result<()> {
-        let path = format!("world/cameras/{}", robot.name);
-        let m = frame.pose.world_from_camera;
-        let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis]
-            .map(|c| rerun::Vec3D::new(c.x, c.y, c.z));
-        let t: Vec3 = m.translation.into();
-        self.rec
-            .log(
-                path.as_str(),
-                &rerun::Transform3D::from_translation_mat3x3(t.to_array(), cols),
-            )
-            .map_err(rerun_error)?;
-        let i = frame.intrinsics;
-        let (w, h) = (frame.width(), frame.height());
-        self.rec
-            .log(
-                path.as_str(),
-                &rerun::Pinhole::from_focal_length_and_resolution(
-                    [i.fx_px, i.fy_px],
-                    [w as f32, h as f32],
-                )
-                .with_principal_point([i.cx_px, i.cy_px])
-                .with_image_plane_distance(2.0),
-            )
-            .map_err(rerun_error)?;
-        self.rec
-            .log(
-                format!("{path}/colour"),
-                &rerun::EncodedImage::new(jpeg(frame)?).with_media_type(rerun::MediaType::JPEG),
-            )
-            .map_err(rerun_error)?;
-        let mm: Vec<u8> = frame
-            .depth_mm()
-            .iter()
-            .flat_map(|d| d.to_le_bytes())
-            .collect();
-        self.rec
-            .log(
-                format!("{path}/depth"),
-                &rerun::DepthImage::from_gray16(mm, [w, h]).with_meter(1000.0),
-            )
-            .map_err(rerun_error)?;
-        let boxes = mission.last_detections()[k];
-        self.rec
-            .log(
-                format!("{path}/detections"),
-                &rerun::Boxes2D::from_mins_and_sizes(
-                    boxes.iter().map(|d| [d.bbox.u0, d.bbox.v0]),
-                    boxes
-                        .iter()
-                        .map(|d| [d.bbox.u1 - d.bbox.u0, d.bbox.v1 - d.bbox.v0]),
-                )
-                .with_labels(
-                    boxes
-                        .iter()
-                        .map(|d| format!("{} {:.2}", d.label, d.confidence)),
-                ),
-            )
-            .map_err(rerun_error)?;
         Ok(())
     }
 
@@ -369,25 +305,6 @@ fn batching() -> rerun::log::ChunkBatcherConfig {
     }
 }
 
-/// The frame's colour as JPEG (quality 85).
-fn jpeg(frame: &Frame) -> Result<Vec<u8>> {
-    let rgb: Vec<u8> = frame
-        .colour_rgba8
-        .chunks_exact(4)
-        .flat_map(|p| [p[0], p[1], p[2]])
-        .collect();
-    let mut out = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 85)
-        .encode(
-            &rgb,
-            frame.width(),
-            frame.height(),
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(rerun_error)?;
-    Ok(out)
-}
-
 /// The viewer layout, close to the console's: the 3D scene with both camera feeds beside it,
 /// the message log below.
 fn blueprint() -> Blueprint {
@@ -424,9 +341,13 @@ impl Recorder for RrdRecorder {
         let reflex_step = sample::reflex_ticked(mission);
         let frames = mission.last_frames();
         if reflex_step && frames.len() >= 2 && self.cameras.due(t) {
-            let robots = robots.unwrap_or_else(|| sample::robots(mission));
-            for (k, r) in robots.iter().enumerate() {
-                self.log_camera(r, &frames[k], mission, k)?;
+            for (k, name) in ROBOTS.iter().enumerate() {
+                self.cameras_out.send(camera::CameraJob {
+                    t_s: t,
+                    path: format!("world/cameras/{name}"),
+                    frame: frames[k].clone(),
+                    boxes: mission.last_detections()[k].to_vec(),
+                })?;
             }
         }
         if self.beliefs.due(t) {
@@ -465,6 +386,7 @@ impl Recorder for RrdRecorder {
                 )
                 .map_err(rerun_error)?;
         }
+        self.cameras_out.finish()?;
         self.rec.flush_blocking().map_err(rerun_error)
     }
 

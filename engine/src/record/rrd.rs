@@ -154,6 +154,19 @@ impl RrdRecorder {
         Ok(())
     }
 
+    /// Both robots' paths so far, as one line strip each.
+    fn log_tracks(&self) -> Result<()> {
+        for (name, track) in ROBOTS.iter().zip(&self.tracks) {
+            self.rec
+                .log(
+                    format!("world/trajectories/{name}"),
+                    &rerun::LineStrips3D::new([track.clone()]).with_colors([robot_colour(name)]),
+                )
+                .map_err(rerun_error)?;
+        }
+        Ok(())
+    }
+
     fn log_belief(&self, name: &str, b: &BeliefSample) -> Result<()> {
         let path = format!("world/beliefs/{name}");
         let max = b.posterior.iter().copied().fold(0.0_f32, f32::max);
@@ -353,14 +366,8 @@ impl Recorder for RrdRecorder {
         if self.beliefs.due(t) {
             for (k, agent) in mission.agents().iter().enumerate() {
                 self.log_belief(ROBOTS[k], &sample::belief(agent))?;
-                self.rec
-                    .log(
-                        format!("world/trajectories/{}", ROBOTS[k]),
-                        &rerun::LineStrips3D::new([self.tracks[k].clone()])
-                            .with_colors([robot_colour(ROBOTS[k])]),
-                    )
-                    .map_err(rerun_error)?;
             }
+            self.log_tracks()?;
         }
         for e in &events[self.events_logged.min(events.len())..] {
             self.log_event(e)?;
@@ -378,14 +385,7 @@ impl Recorder for RrdRecorder {
     fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
         self.record(mission, events)?;
         self.rec.set_duration_secs(TIMELINE, mission.t_s());
-        for (name, track) in ROBOTS.iter().zip(&self.tracks) {
-            self.rec
-                .log(
-                    format!("world/trajectories/{name}"),
-                    &rerun::LineStrips3D::new([track.clone()]).with_colors([robot_colour(name)]),
-                )
-                .map_err(rerun_error)?;
-        }
+        self.log_tracks()?;
         self.cameras_out.finish()?;
         self.rec.flush_blocking().map_err(rerun_error)
     }

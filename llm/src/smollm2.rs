@@ -1,0 +1,1 @@
+//! Embedded SmolLM2-135M-Instruct (helper A).

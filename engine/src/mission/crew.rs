@@ -226,10 +226,12 @@ impl Crew {
         let uav_command = Command {
             target_m: uav.position_m,
             gimbal_decline_rad: setup.law.camera_decline_rad,
+            yaw_rad: None,
         };
         let ugv_command = Command {
             target_m: ugv.position_m,
             gimbal_decline_rad: 0.0,
+            yaw_rad: None,
         };
         let uav = UavBody::new(uav);
         Self {

@@ -48,6 +48,9 @@ pub struct Command {
     pub target_m: Vec3,
     /// UAV gimbal decline, radians.
     pub gimbal_decline_rad: f32,
+    /// A heading to turn to once at the target, radians (the paper's heading sweep: the
+    /// planner's scan and the UGV's pan); `None` keeps the heading of travel.
+    pub yaw_rad: Option<f32>,
 }
 
 /// Something the agent decided, for the event log.
@@ -93,6 +96,22 @@ pub enum AgentEvent {
         tool: String,
         /// What it was about.
         detail: String,
+    },
+    /// A planner answer, a call of it, or an operator text was refused (validated away),
+    /// or an external turn got no answer.
+    PlannerRejected {
+        /// Why.
+        reason: String,
+    },
+    /// The agent went reflex-only: its planner backend keeps failing.
+    ReflexOnly {
+        /// Why.
+        reason: String,
+    },
+    /// An urgent operator message pre-empted the reflex's motion target.
+    OperatorPreempted {
+        /// The reflex state it ended (`investigate`, `hold`).
+        ended: String,
     },
     /// The UAV changed its cruise altitude: up over an obstacle it stalled against, or
     /// back down toward the law's altitude after a clear spell.
@@ -163,6 +182,8 @@ pub struct Act {
     pub verify_at: Option<Vec3>,
     /// Decisions, for the log.
     pub events: Vec<AgentEvent>,
+    /// A turn for the external planner, when one started this tick.
+    pub turn_request: Option<super::turns::TurnRequest>,
 }
 
 /// What a tick's stages say besides motion: messages to broadcast, decisions to log and a
@@ -195,6 +216,7 @@ impl Said {
             outbox: self.outbox,
             verify_at: self.verify_at,
             events: self.events,
+            turn_request: None,
         }
     }
 }

@@ -86,6 +86,11 @@ pub(crate) struct LeadQueue {
 }
 
 impl LeadQueue {
+    /// Partner leads and converges waiting to be taken.
+    pub fn queued(&self) -> usize {
+        self.candidates.len()
+    }
+
     /// Queues a partner lead, unless its site is blacklisted.
     pub fn push(&mut self, lead: Candidate, belief: &Belief) {
         if !belief.blacklist.contains(lead.site_m) {

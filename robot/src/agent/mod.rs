@@ -32,7 +32,7 @@ pub mod reflex;
 pub mod setup;
 pub mod status;
 pub mod tuning;
-mod turns;
+pub mod turns;
 
 #[cfg(test)]
 mod tests;
@@ -46,6 +46,7 @@ pub use planner::{rank_by_word_overlap, Planner, PlannerContext, ScriptedPlanner
 pub use setup::{Ablation, Ablations, AgentSetup, Method, Role};
 pub use status::AgentStatus;
 pub use tuning::{SWEEP_PATIENCE_S, WEDGE_RADIUS_M, WEDGE_WINDOW_S};
+pub use turns::{TurnAnswer, TurnFailure, TurnRequest};
 
 use self::blind::{BlindInputs, BlindUav};
 use self::canopy::CanopyGauge;
@@ -58,6 +59,7 @@ use self::me::Me;
 use self::motion::Pilot;
 use self::reflex::sweep::Sweeper;
 use self::reflex::{Idle, Intent, Mode, Reflex, ReflexCtx};
+use self::turns::context::TurnState;
 use self::turns::TurnLoop;
 use crate::belief::Belief;
 use crate::perception::{Observation, Verdict};
@@ -104,7 +106,7 @@ impl Agent {
         Self::with_planner(setup, Box::new(ScriptedPlanner::default()))
     }
 
-    /// An agent with a given planner.
+    /// An agent with a given inline planner.
     pub fn with_planner(setup: AgentSetup, planner: Box<dyn Planner>) -> Self {
         // The cue prior is HEROIC's alone (paper, Sec. "Comparison Methods").
         let cue_prior = if setup.method == Method::Heroic {
@@ -112,6 +114,25 @@ impl Agent {
         } else {
             Vec::new()
         };
+        Self::assemble(setup, TurnLoop::new(planner), cue_prior)
+    }
+
+    /// An agent whose turns an external planner (a language model the mission runner
+    /// calls) answers: each tick that starts a turn hands out a
+    /// [`TurnRequest`](Act::turn_request), and [`Agent::answer_turn`] or
+    /// [`Agent::turn_failed`] brings the answer back. The cue prior is the scripted
+    /// planner's documented table (`cue_prior`).
+    pub fn with_external_planner(setup: AgentSetup) -> Self {
+        let cue_prior = if setup.method == Method::Heroic {
+            ScriptedPlanner::default().cue_prior(&setup.brief)
+        } else {
+            Vec::new()
+        };
+        Self::assemble(setup, TurnLoop::external(), cue_prior)
+    }
+
+    /// The agent of `setup` with its turn loop and cue prior.
+    fn assemble(setup: AgentSetup, turns: TurnLoop, cue_prior: Vec<(String, f32)>) -> Self {
         let role = setup.initial_role();
         let mut belief = Belief::new(setup.disk_centre_m, setup.disk_radius_m);
         // A searcher UAV stays one (only the blind roles change, between themselves) and
@@ -123,7 +144,7 @@ impl Agent {
         }
         let parts = Parts {
             law: setup.law,
-            turns: TurnLoop::new(planner),
+            turns,
             cue_prior,
             reflex: Reflex::default(),
             sweeper: Sweeper::new(&setup, role),
@@ -153,6 +174,7 @@ impl Agent {
             let command = Command {
                 target_m: position_m,
                 gimbal_decline_rad,
+                yaw_rad: None,
             };
             return Said::default().into_act(command);
         }
@@ -167,8 +189,11 @@ impl Agent {
             parts.measure_canopy(obs, &me, &mut said);
         }
         for m in tick.messages {
+            if me.heroic() && m.sender == me.partner() {
+                parts.turns.hear_peer(m);
+            }
             if let Some(heard) = comms::hear(m, &me, &parts.law) {
-                parts.deliver(heard, &me, belief);
+                parts.deliver(heard, &me, belief, &mut said);
             }
         }
         parts
@@ -178,11 +203,21 @@ impl Agent {
         // The baselines have no turn loop (paper, Sec. "Comparison Methods": "the
         // published methods have none").
         if me.heroic() {
-            let locked = parts.reflex.busy();
-            let context = belief.context.objects();
-            parts
-                .turns
-                .take(&me, locked, context, &mut parts.redirect, &mut said);
+            let state = TurnState {
+                role,
+                reflex: parts.reflex.state_name(),
+                locked: parts.reflex.busy(),
+                hold_m: match &parts.reflex.mode {
+                    Mode::Hold(h) => Some(h.site_m),
+                    _ => None,
+                },
+                leads_queued: parts.leads.queued(),
+                belief,
+                partner_m: parts.partner_m,
+                heading_to_m: parts.redirect,
+            };
+            let law = parts.law;
+            (parts.turns).take(&me, &law, &state, &mut parts.redirect, &mut said);
         }
         let intent = parts.reflex_step(&me, tick.verdict, belief, &mut said);
         let target_m = parts.team_roles(&me, role, intent, belief, &mut said);
@@ -193,13 +228,32 @@ impl Agent {
         if let Some(beat) = parts.heartbeat.beat(&me, parts.reflex.state_name()) {
             said.send(beat);
         }
+        let look = (parts.turns).look(&me, parts.reflex.busy(), gimbal_decline_rad);
+        let target_m = look.and_then(|l| l.hold_m).unwrap_or(target_m);
         let state = parts.reflex.state();
         let Parts { pilot, law, .. } = parts;
         let target_m = pilot.drive(&me, target_m, state, law, &mut belief.height_map, &mut said);
-        said.into_act(Command {
+        let turn_request = parts.turns.take_request();
+        let mut act = said.into_act(Command {
             target_m,
-            gimbal_decline_rad,
-        })
+            gimbal_decline_rad: look
+                .and_then(|l| l.decline_rad)
+                .unwrap_or(gimbal_decline_rad),
+            yaw_rad: look.and_then(|l| l.yaw_rad),
+        });
+        act.turn_request = turn_request;
+        act
+    }
+
+    /// An external planner's answer, acted on at the next tick.
+    pub fn answer_turn(&mut self, answer: TurnAnswer) {
+        self.parts.turns.answer(answer);
+    }
+
+    /// An external turn that got no answer (logged at the next tick; `give_up` leaves the
+    /// agent reflex-only).
+    pub fn turn_failed(&mut self, failure: TurnFailure) {
+        self.parts.turns.failed(failure);
     }
 }
 
@@ -220,10 +274,19 @@ impl Parts {
     }
 
     /// Routes one delivered message to the state that owns it.
-    fn deliver(&mut self, heard: Heard, me: &Me<'_>, belief: &mut Belief) {
+    fn deliver(&mut self, heard: Heard, me: &Me<'_>, belief: &mut Belief, said: &mut Said) {
         let t_s = me.t_s;
         match heard {
-            Heard::Operator(m) => self.turns.hear_operator(m),
+            Heard::Operator(m) => {
+                if self.turns.hear_operator(m, me.setup.robot, said) {
+                    if let Some(ended) = self.reflex.preempt_for_operator() {
+                        self.pilot.drop_guide();
+                        said.event(AgentEvent::OperatorPreempted {
+                            ended: ended.into(),
+                        });
+                    }
+                }
+            }
             Heard::PartnerAt(p) => self.partner_m = Some(p),
             Heard::Lead(mut lead, label) => {
                 lead.label = Some(self.leads.label(&label));
@@ -412,6 +475,16 @@ impl Agent {
     /// The last tool the planner called.
     pub fn last_tool(&self) -> &str {
         self.parts.turns.last_tool()
+    }
+
+    /// The external turn out, if any: its number and when it was asked, sim seconds.
+    pub fn turn_in_flight(&self) -> Option<(u32, f32)> {
+        self.parts.turns.in_flight()
+    }
+
+    /// Why the agent is reflex-only, once its planner backend was given up.
+    pub fn reflex_only(&self) -> Option<&str> {
+        self.parts.turns.reflex_only()
     }
 
     /// The partner link as this robot sees it.

@@ -5,14 +5,15 @@
 //! The default [`ScriptedPlanner`] is deterministic and offline: it reads the brief and the
 //! messages, writes the cue prior over the detector vocabulary, and turns operator
 //! redirects ("search the barn first", "go to 12, -30", "the north-east corner") into
-//! direct moves. An asynchronous LLM planner would implement the same trait; its result
-//! enters the simulation at a simulated time.
+//! direct moves, and looks round ([`Tool::ScanArea`]) once there. A language model is an
+//! external planner instead (`agent::turns`): the mission runner asks it asynchronously
+//! and its answer enters the simulation at a simulated time.
 
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::belief::ContextObject;
-use crate::protocol::{GraphNode, Message, Sender};
+use crate::protocol::{GraphNode, Sender};
 use crate::scale_law::MissionBrief;
 
 /// The paper's tool set.
@@ -29,8 +30,8 @@ pub enum Tool {
     GimbalSweep,
     /// Look around the current position.
     ScanArea,
-    /// Report a finding to the team.
-    ReportFinding(String),
+    /// Report a site worth checking to the partner (a [LEAD]): where, and what is there.
+    ReportFinding(Vec2, String),
     /// Broadcast a free-text message.
     Broadcast(String),
     /// Think; no action.
@@ -46,7 +47,7 @@ impl Tool {
             Tool::CoverageWaypoint => "coverage_waypoint",
             Tool::GimbalSweep => "gimbal_sweep",
             Tool::ScanArea => "scan_area",
-            Tool::ReportFinding(_) => "report_finding",
+            Tool::ReportFinding(..) => "report_finding",
             Tool::Broadcast(_) => "broadcast",
             Tool::Strategize(_) => "strategize",
         }
@@ -54,26 +55,12 @@ impl Tool {
 }
 
 /// What the planner sees at a turn.
-#[derive(Clone, Debug)]
-pub struct PlannerContext<'a> {
-    /// Sim time, seconds.
-    pub t_s: f32,
-    /// Which robot.
-    pub robot: Sender,
-    /// Own planar position.
-    pub position_m: Vec2,
-    /// Messages received since the last turn.
-    pub messages: &'a [Message],
-    /// Context objects seen so far.
-    pub context: &'a [ContextObject],
-    /// The search disk.
-    pub disk: (Vec2, f32),
-}
+pub use super::turns::context::TurnContext as PlannerContext;
 
 /// A planner behind the turn loop.
 pub trait Planner: Send {
     /// One turn: the tools to call, in order.
-    fn turn(&mut self, ctx: &PlannerContext<'_>) -> Vec<Tool>;
+    fn turn(&mut self, ctx: &PlannerContext) -> Vec<Tool>;
 
     /// Context-class weights read from the brief once (the cue prior of aerial triage and
     /// the salience prior of the ground sweep).
@@ -178,12 +165,12 @@ pub fn redirect_target(text: &str, context: &[ContextObject], disk: (Vec2, f32))
 }
 
 impl Planner for ScriptedPlanner {
-    fn turn(&mut self, ctx: &PlannerContext<'_>) -> Vec<Tool> {
+    fn turn(&mut self, ctx: &PlannerContext) -> Vec<Tool> {
         let mut tools = Vec::new();
         for m in ctx.messages.iter().filter(|m| m.sender == Sender::Operator) {
             if let Some(p) = m
                 .point_m
-                .or_else(|| redirect_target(&m.body, ctx.context, ctx.disk))
+                .or_else(|| redirect_target(&m.body, &ctx.objects, ctx.disk))
             {
                 self.redirect_m = Some(p);
                 tools.push(Tool::Strategize(format!(

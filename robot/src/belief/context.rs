@@ -2,12 +2,13 @@
 //! that never touches the goal posterior. Aerial triage and the cue prior read it.
 
 use glam::Vec2;
+use serde::{Deserialize, Serialize};
 
 /// Same-label detections within this distance merge, metres.
 pub const MERGE_M: f32 = 5.0;
 
 /// A context object the robot has seen.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ContextObject {
     /// Its label.
     pub label: String,

@@ -24,6 +24,9 @@ impl Body for Ugv {
     fn follow(&mut self, world: &World, command: &Command, dt_s: f32) -> bool {
         let target = command.target_m.truncate();
         let report = self.drive_toward(world, target, self.params.max_speed_mps, dt_s);
+        if let Some(yaw) = command.yaw_rad.filter(|_| report.commanded_m < 1e-3) {
+            self.turn_toward(yaw, dt_s);
+        }
         report.stalled
     }
 
@@ -99,6 +102,9 @@ impl Body for UavBody {
         let target_m = self.flight.target_in_world_m(world, command.target_m);
         self.uav.gimbal_decline_rad = command.gimbal_decline_rad;
         let flight = self.uav.fly_toward(world, target_m, dt_s);
+        if let Some(yaw) = command.yaw_rad.filter(|_| flight.commanded_m < 1e-3) {
+            self.uav.yaw_toward(yaw, dt_s);
+        }
         self.flight.watch(&flight, dt_s)
     }
 

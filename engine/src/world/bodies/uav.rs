@@ -102,6 +102,17 @@ impl Uav {
         self.position_m.z - world.ground_height_m(self.position_m.truncate())
     }
 
+    /// Yaws toward `yaw_rad` for `dt_s` at the yaw-rate limit; the caller turns only
+    /// a hovering UAV (a moving one keeps the heading of travel).
+    pub fn yaw_toward(&mut self, yaw_rad: f32, dt_s: f32) {
+        if !(yaw_rad.is_finite() && dt_s.is_finite()) {
+            return;
+        }
+        let err = wrap_angle(yaw_rad - self.yaw_rad);
+        let max = self.params.max_yaw_rate_rps * dt_s.clamp(0.0, 1.0);
+        self.yaw_rad = wrap_angle(self.yaw_rad + err.clamp(-max, max));
+    }
+
     /// Flies toward `target_m` for `dt_s` within the speed limits; the target's height is
     /// clamped to [ground + min_height_agl_m, max_altitude_m above ground].
     pub fn fly_toward(&mut self, world: &World, target_m: Vec3, dt_s: f32) -> FlyReport {

@@ -199,6 +199,17 @@ impl Ugv {
     }
 
     /// Drives toward a planar waypoint at up to `speed_mps` for `dt_s`.
+    /// Turns on the spot toward `yaw_rad` for `dt_s` at the turn-rate limit; the caller turns
+    /// only a body at rest (a moving one keeps the heading of travel).
+    pub fn turn_toward(&mut self, yaw_rad: f32, dt_s: f32) {
+        if !(yaw_rad.is_finite() && dt_s.is_finite()) {
+            return;
+        }
+        let err = wrap_angle(yaw_rad - self.heading_rad);
+        let max = self.params.max_turn_rate_rps * dt_s.clamp(0.0, 1.0);
+        self.heading_rad = wrap_angle(self.heading_rad + err.clamp(-max, max));
+    }
+
     pub fn drive_toward(
         &mut self,
         world: &World,

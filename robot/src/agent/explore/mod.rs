@@ -52,6 +52,19 @@ pub fn params_for(is_uav: bool, law: &ScaleLaw) -> FrontierParams {
     }
 }
 
+/// The planner's `next_frontier` tool: the frontier of highest utility on this robot's own
+/// explored grid (as the frontier baselines read it, no claim penalty, no value map), at
+/// least a waypoint away; `None` when nothing is left to explore.
+pub(crate) fn frontier_for_planner(me: &Me<'_>, law: &ScaleLaw, belief: &Belief) -> Option<Vec2> {
+    let params = params_for(me.is_uav(), law);
+    let map = ExploredMap::from_grid(&belief.grid, params.block_m);
+    let open: Vec<Frontier> = (map.frontiers(params.piece_m, params.gain_radius_m))
+        .into_iter()
+        .filter(|f| f.point_m.distance(me.at_m) >= WAYPOINT_REACHED_M)
+        .collect();
+    choose(&open, me.at_m, None, &WEIGHTS, &|_| 0.0).map(|i| open[i].point_m)
+}
+
 /// The frontier methods' chooser state.
 #[derive(Clone, Debug)]
 pub(crate) struct FrontierChooser {

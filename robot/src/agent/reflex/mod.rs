@@ -187,6 +187,15 @@ impl Reflex {
         }
     }
 
+    /// An urgent operator message pre-empts the reflex's motion target: an investigation
+    /// or a hold ends (nothing is blacklisted) and the sweep takes the operator's
+    /// redirect. Returns the state it ended, if any.
+    pub fn preempt_for_operator(&mut self) -> Option<&'static str> {
+        let ended = self.busy().then(|| self.state_name());
+        self.mode = Mode::Sweep;
+        ended
+    }
+
     /// One tick: the current mode steps and the reflex moves to the next one.
     pub fn step(&mut self, cx: &mut ReflexCtx<'_>, law: &mut ScaleLaw, idle: Idle<'_>) -> Intent {
         let mode = std::mem::replace(&mut self.mode, Mode::Sweep);

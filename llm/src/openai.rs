@@ -1,1 +1,0 @@
-//! OpenAI-compatible chat-completions client (helper B).

@@ -44,6 +44,8 @@ enum Command {
     Soak(cmd::soak::SoakArgs),
     /// Re-run a recorded mission from its .events log, check it reproduces, and fork it.
     Replay(cmd::replay::ReplayArgs),
+    /// The embedded planner's model file: fetch it, or say where it is looked for.
+    Model(cmd::model::ModelArgs),
 }
 
 fn main() -> ExitCode {
@@ -77,6 +79,7 @@ fn main() -> ExitCode {
         Some(Command::Preview(args)) => cmd::preview::run(&args),
         Some(Command::Render(args)) => cmd::render::run(&args),
         Some(Command::Run(args)) => cmd::run::run(&args),
+        Some(Command::Model(args)) => cmd::model::run(&args),
         Some(Command::Bench(args)) => cmd::bench::run(&args),
         Some(Command::Calibrate(args)) => cmd::calibrate::run(&args),
         Some(Command::Gui(args)) => cmd::gui::run(&args),

@@ -12,6 +12,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use heroic_engine::mission::{Mission, MissionConfig, Mode, OperatorInput};
+use heroic_engine::planner::{PlannerConfig, SharedModel, TurnService};
 use heroic_engine::protocol::ChannelConfig;
 use heroic_engine::record::{self, Rates, Recorders};
 use heroic_engine::render::Gpu;
@@ -78,6 +79,12 @@ pub struct SimOptions {
     /// mission's files get `-2`, a third's `-3`. Empty: recording starts from the toggle,
     /// into the current directory.
     pub record: Vec<PathBuf>,
+    /// Who takes HEROIC's planner turns in the missions this console starts (a replay
+    /// keeps its recording's).
+    pub planner: PlannerConfig,
+    /// The language model, opened once, that answers them (and a replay's turns past its
+    /// recording); `None` for the scripted planner.
+    pub planner_model: Option<SharedModel>,
 }
 
 impl Default for SimOptions {
@@ -89,6 +96,8 @@ impl Default for SimOptions {
             cycle: false,
             replay: None,
             record: Vec::new(),
+            planner: PlannerConfig::default(),
+            planner_model: None,
         }
     }
 }
@@ -247,6 +256,10 @@ struct Worker {
     record_note: Option<String>,
     /// A fork being computed.
     fork: Option<mpsc::Receiver<Result<Arc<ForkView>, String>>>,
+    /// The planner of generated missions.
+    planner: PlannerConfig,
+    /// The language model behind it.
+    planner_model: Option<SharedModel>,
     /// Tests: panic inside the mission's step at this sim time.
     #[cfg(test)]
     panic_at_s: Option<f32>,
@@ -291,6 +304,8 @@ impl Worker {
             recordings: 0,
             record_note: None,
             fork: None,
+            planner: options.planner.clone(),
+            planner_model: options.planner_model.clone(),
             #[cfg(test)]
             panic_at_s: None,
         }
@@ -374,6 +389,7 @@ impl Worker {
                 let config = MissionConfig {
                     method: spec.method,
                     channel: self.channel.clone(),
+                    planner: self.planner.clone(),
                     ..MissionConfig::default()
                 };
                 Mission::new(scene, config, mode, self.gpu.as_ref())
@@ -384,6 +400,10 @@ impl Worker {
                 "a component panicked building the mission ({})",
                 panic_text(payload.as_ref())
             )))
+        });
+        let built = built.and_then(|mut mission| {
+            self.attach_planner(&mut mission)?;
+            Ok(mission)
         });
         match built {
             Ok(mission) => {
@@ -412,6 +432,22 @@ impl Worker {
         }
         self.clock = Instant::now();
         self.debt_s = 0.0;
+    }
+
+    /// A mission planned by a language model gets its service: the replay's recorded
+    /// answers, then the console's model (if it has one) for the turns past them.
+    fn attach_planner(&self, mission: &mut Mission) -> heroic_engine::Result<()> {
+        let config = mission.config().planner.clone();
+        if config.is_scripted() {
+            return Ok(());
+        }
+        let recorded = (self.replay.as_ref()).map_or_else(Vec::new, |l| l.answers.clone());
+        let mut service = TurnService::replay(recorded);
+        if let Some(model) = &self.planner_model {
+            service = service.then_live(Arc::clone(&model.0), &config)?;
+        }
+        mission.attach_planner(service);
+        Ok(())
     }
 
     fn handle(&mut self, command: SimCommand) {

@@ -37,6 +37,9 @@ pub enum EngineError {
     /// A recording sink failed (its file, or the viewer it streams to).
     #[error("recording: {0}")]
     Recording(String),
+    /// The planner backend could not be opened or started.
+    #[error("planner: {0}")]
+    Planner(String),
 }
 
 /// The engine's result type.

@@ -14,6 +14,7 @@ pub mod error;
 pub mod eval;
 pub mod mission;
 pub mod perception;
+pub mod planner;
 pub mod record;
 pub mod render;
 pub mod replay;

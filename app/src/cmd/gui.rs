@@ -92,6 +92,9 @@ pub struct GuiArgs {
     /// The top bar's Record button starts one without this.
     #[arg(long = "record", value_name = "PATH")]
     pub record: Vec<PathBuf>,
+    /// The planner.
+    #[command(flatten)]
+    pub planner: super::planner::PlannerArgs,
 }
 
 impl Default for GuiArgs {
@@ -112,6 +115,7 @@ impl Default for GuiArgs {
             memory_log: None,
             faults: Default::default(),
             record: Vec::new(),
+            planner: Default::default(),
         }
     }
 }
@@ -140,6 +144,12 @@ pub fn run(args: &GuiArgs) -> Result<()> {
     if let Some(every_s) = args.memory_log {
         spawn_memory_log(every_s);
     }
+    let planner = args.planner.config()?;
+    let planner_model = super::planner::open_shared(&planner)?;
+    if let Some(m) = &planner_model {
+        let info = m.0.info();
+        eprintln!("console: planner {}/{}", info.backend, info.model);
+    }
     let summary = run_window(WindowOptions {
         spec: MissionSpec {
             tier: args
@@ -158,6 +168,8 @@ pub fn run(args: &GuiArgs) -> Result<()> {
             channel,
             cycle: args.cycle,
             record: args.record.clone(),
+            planner,
+            planner_model,
             ..SimOptions::default()
         },
         exit_after_s: args.exit_after,

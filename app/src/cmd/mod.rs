@@ -8,6 +8,8 @@ pub mod faults;
 mod fuzz;
 pub mod gui;
 pub mod law;
+pub mod model;
+pub mod planner;
 pub mod preview;
 pub mod progress;
 pub mod record;

@@ -14,6 +14,7 @@ use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
 
 use super::faults::FaultArgs;
+use super::planner::PlannerArgs;
 use super::record::RecordArgs;
 use super::{mission_file, SceneSource};
 
@@ -53,9 +54,13 @@ pub struct RunArgs {
     /// Print only the outcome.
     #[arg(long)]
     pub quiet: bool,
-    /// An operator message to send at a given time: "T:TEXT" (may repeat).
+    /// An operator message to send at a given time: "T:TEXT" (may repeat); "T!:TEXT" is
+    /// urgent (it pre-empts the reflex's target); "T:to UGV: TEXT" addresses one robot.
     #[arg(long = "say", value_name = "T:TEXT")]
     pub say: Vec<String>,
+    /// The planner.
+    #[command(flatten)]
+    pub planner: PlannerArgs,
     /// Channel faults.
     #[command(flatten)]
     pub faults: FaultArgs,
@@ -102,6 +107,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             .iter()
             .fold(Ablations::NONE, |set, a| set.with(*a)),
         channel,
+        planner: args.planner.config()?,
         budget_s: file
             .and_then(|f| f.budget_s)
             .unwrap_or(MissionConfig::default().budget_s),
@@ -112,6 +118,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let brief = scene.mission.clone();
     args.record.validate()?;
     let mut mission = Mission::new(scene, config, mode, None)?;
+    let planner = super::planner::attach(&mut mission)?;
     let frames = args
         .frames
         .as_ref()
@@ -130,6 +137,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         println!("{tier} seed {seed}, {method} ({mode_name}): \"{brief}\"");
         print_law(mission.agents()[0].law());
+        if let Some(p) = &planner {
+            println!("planner: {p}\n");
+        }
     }
     let mut events = Vec::new();
     let mut printed = 0;
@@ -223,10 +233,21 @@ fn print_outcome(o: &Outcome, hash: u64) {
     }
 }
 
-/// The `--say T:TEXT` messages as (sim time in seconds, text).
+/// The `--say T:TEXT` messages as (sim time in seconds, text); `T!:TEXT` is urgent (its
+/// text gets the [`URGENT_PREFIX`](heroic_engine::agent::turns::operator::URGENT_PREFIX)).
 pub(super) fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
     say.iter()
-        .map(|s| parse_timed_text("--say", s, "120:search the barn first"))
+        .map(|s| {
+            let urgent = s.split_once(':').is_some_and(|(t, _)| t.trim_end().ends_with('!'));
+            let plain = if urgent { s.replacen('!', "", 1) } else { s.clone() };
+            let (t, text) = parse_timed_text("--say", &plain, "120:search the barn first")?;
+            let prefix = if urgent {
+                heroic_engine::agent::turns::operator::URGENT_PREFIX
+            } else {
+                ""
+            };
+            Ok((t, format!("{prefix}{text}")))
+        })
         .collect()
 }
 
@@ -277,6 +298,7 @@ pub fn default_mission() -> Result<()> {
         ablations: Vec::new(),
         json: false,
         quiet: false,
+        planner: PlannerArgs::default(),
         say: Vec::new(),
         faults: FaultArgs::default(),
         record: RecordArgs::default(),

@@ -14,6 +14,19 @@ impl Worker {
         Some((Header::of(mission), inputs))
     }
 
+    /// The language-model answers of the mission on screen: those it has received, then a
+    /// replay's still to come.
+    fn answers_recorded(&self) -> Vec<heroic_engine::planner::ModelAnswer> {
+        let mut answers = self
+            .mission
+            .as_ref()
+            .map_or_else(Vec::new, |m| m.answers().to_vec());
+        if let Some(log) = &self.replay {
+            answers.extend(log.answers.iter().skip(answers.len()).cloned());
+        }
+        answers
+    }
+
     /// Goes to sim time `t_s`: ahead by stepping; back by re-running the mission from its
     /// inputs (a live mission becomes a replay of itself up to now, then goes on live).
     pub(super) fn seek(&mut self, t_s: f32) {
@@ -31,10 +44,12 @@ impl Worker {
                 || PathBuf::from("(this console's mission)"),
                 |l| l.path.clone(),
             );
+            let answers = self.answers_recorded();
             self.replay = Some(Arc::new(EventsLog {
                 path,
                 header,
                 inputs,
+                answers,
                 events: Vec::new(),
                 end: None,
                 cut_short: false,

@@ -5,7 +5,7 @@
 
 use glam::{Vec2, Vec3};
 
-use heroic_robot::agent::{Ablations, Agent, AgentSetup, Command, Method, Tick};
+use heroic_robot::agent::{Ablations, Agent, AgentSetup, Command, Method, Tick, TurnRequest};
 use heroic_robot::camera::CameraPose;
 use heroic_robot::perception::Detection;
 use heroic_robot::protocol::{
@@ -44,6 +44,8 @@ pub(crate) struct RobotSlot<B> {
     pub(crate) verify_at: Option<Vec3>,
     /// The detector's boxes of the last tick.
     pub(crate) last_detections: Vec<Detection>,
+    /// The turn the agent started at its last tick, for the planner service.
+    pub(crate) turn_request: Option<TurnRequest>,
 }
 
 /// What both robots' reflex ticks share: the time, the world and the goal.
@@ -77,6 +79,7 @@ impl<B: Body> RobotSlot<B> {
             stalled: false,
             verify_at: None,
             last_detections: Vec::new(),
+            turn_request: None,
         }
     }
 
@@ -152,6 +155,7 @@ impl<B: Body> RobotSlot<B> {
         }
         self.command = act.command;
         self.verify_at = act.verify_at;
+        self.turn_request = act.turn_request;
     }
 
     /// The detection count and the verifier's answer, for the event log.
@@ -203,6 +207,9 @@ pub(crate) struct CrewSetup<'a> {
     pub(crate) seed: u64,
     /// The runner's key maker: each slot takes its own signer and the roster from it.
     pub(crate) keys: &'a KeyMaker,
+    /// A language model answers the agents' turns (through the mission's planner
+    /// service), not the scripted planner.
+    pub(crate) external_planner: bool,
 }
 
 impl Crew {
@@ -211,7 +218,12 @@ impl Crew {
     pub(crate) fn new(setup: &CrewSetup<'_>, uav: Uav, ugv: Ugv) -> Self {
         let scene = setup.scene;
         let agent = |robot: Sender| {
-            Agent::new(AgentSetup {
+            let make = if setup.external_planner {
+                Agent::with_external_planner
+            } else {
+                Agent::new
+            };
+            make(AgentSetup {
                 robot,
                 brief: setup.brief.clone(),
                 law: setup.law,

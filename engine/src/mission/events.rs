@@ -201,6 +201,22 @@ fn decision_words(f: &mut fmt::Formatter<'_>, decision: &AgentEvent) -> fmt::Res
             write!(f, "hold at {} vetoed: {reason}", Xy(*site_m))
         }
         AgentEvent::PlannerTool { tool, detail } => write!(f, "planner: {tool} ({detail})"),
+        AgentEvent::PlannerAnswer {
+            turn,
+            model,
+            latency_s,
+            answer,
+            ok,
+        } => write!(
+            f,
+            "{model} turn {turn} ({latency_s:.1} s): {}{answer}",
+            if *ok { "" } else { "no answer: " }
+        ),
+        AgentEvent::PlannerRejected { reason } => write!(f, "planner refused: {reason}"),
+        AgentEvent::ReflexOnly { reason } => write!(f, "reflex-only: {reason}"),
+        AgentEvent::OperatorPreempted { ended } => {
+            write!(f, "urgent operator message: {ended} ended")
+        }
         AgentEvent::Climbed { altitude_m } => write!(f, "climbed to {altitude_m:.1} m"),
         AgentEvent::WedgeEscape { from_m, to_m } => {
             write!(f, "wedged at {}: retracing to {}", Xy(*from_m), Xy(*to_m))

@@ -44,6 +44,7 @@ use heroic_robot::scale_law::{AltitudeRule, ScaleLaw};
 use crate::error::Result;
 use crate::paper;
 use crate::perception::{camera_poses, Frame, Gpu, SensingStage};
+use crate::planner::{ModelAnswer, PlannerConfig, TurnService};
 use crate::rng::Rng;
 use crate::scene::Scene;
 use crate::world::{Uav, UavParams, Ugv, UgvParams, World};
@@ -66,6 +67,9 @@ pub struct MissionConfig {
     pub ablations: Ablations,
     /// The channel's impairments.
     pub channel: ChannelConfig,
+    /// Who takes HEROIC's planner turns (the scripted default is left out of the JSON).
+    #[serde(default, skip_serializing_if = "PlannerConfig::is_scripted")]
+    pub planner: PlannerConfig,
 }
 
 impl Default for MissionConfig {
@@ -77,6 +81,7 @@ impl Default for MissionConfig {
             method: Method::Heroic,
             ablations: Ablations::NONE,
             channel: ChannelConfig::default(),
+            planner: PlannerConfig::default(),
         }
     }
 }
@@ -122,6 +127,10 @@ pub struct Mission {
     /// Every operator text handed to [`Mission::send_operator`], with the step it came
     /// after: what a replay feeds back ([`crate::replay`]).
     inputs: Vec<OperatorInput>,
+    /// Who answers the agents' turns when a language model plans.
+    turns: Option<TurnService>,
+    /// Every language-model answer that entered, in order: what a replay feeds back.
+    answers: Vec<ModelAnswer>,
 }
 
 /// One operator text as the mission received it: after step `after_step` (sim time
@@ -223,6 +232,7 @@ impl Mission {
             ablations: config.ablations,
             seed,
             keys: &keys,
+            external_planner: !config.planner.is_scripted(),
         };
         let crew = Crew::new(&setup, uav, ugv);
         let operator = keys.signer(Sender::Operator);
@@ -240,6 +250,8 @@ impl Mission {
             step_index: 0,
             deliveries: Vec::new(),
             inputs: Vec::new(),
+            turns: None,
+            answers: Vec::new(),
             scorer,
             times: StageTimes {
                 setup_s: started.elapsed().as_secs_f64(),
@@ -266,6 +278,24 @@ impl Mission {
     /// Every operator text received so far, in order, with the step it came after.
     pub fn inputs(&self) -> &[OperatorInput] {
         &self.inputs
+    }
+
+    /// Every language-model answer that entered so far, in order (empty for the scripted
+    /// planner).
+    pub fn answers(&self) -> &[ModelAnswer] {
+        &self.answers
+    }
+
+    /// Attaches the service that answers the agents' turns (a live backend, or a
+    /// replay's recorded answers). Without one, a mission whose config names a language
+    /// model gives its agents' first turns up: they go reflex-only.
+    pub fn attach_planner(&mut self, service: TurnService) {
+        self.turns = Some(service);
+    }
+
+    /// The planner service, if one is attached.
+    pub fn planner(&self) -> Option<&TurnService> {
+        self.turns.as_ref()
     }
 
     /// The scene (the console and the scorer may look; agents cannot).
@@ -445,9 +475,13 @@ impl Mission {
             }
         }
 
+        // Language-model answers due now (they act at the robot's next tick).
+        self.answers_due(t, events);
+
         // The reflex, once a second, UAV then UGV.
         if self.step_index.is_multiple_of(self.reflex_period_steps()) {
             self.reflex(t, events)?;
+            self.ask_planner();
         }
 
         let (scene, team_xy_m) = (&self.site.scene, self.crew.positions_xy_m());
@@ -491,6 +525,55 @@ impl Mission {
         self.scorer
             .observe_beliefs(&self.site.scene, self.crew.agents());
         Ok(())
+    }
+
+    /// Hands each language-model answer due at this step to its agent, logged and kept.
+    fn answers_due(&mut self, t: f32, events: &mut Vec<Event>) {
+        let Some(service) = self.turns.as_mut() else {
+            return;
+        };
+        for a in service.due(self.step_index, t) {
+            let agent = match a.robot {
+                Sender::Uav => &mut self.crew.uav.agent,
+                _ => &mut self.crew.ugv.agent,
+            };
+            match crate::planner::service::to_agent(&a) {
+                Ok(answer) => agent.answer_turn(answer),
+                Err(failure) => agent.turn_failed(failure),
+            }
+            events.push(Event::Agent {
+                t_s: t,
+                robot: a.robot,
+                decision: heroic_robot::agent::AgentEvent::PlannerAnswer {
+                    turn: a.turn,
+                    model: format!("{}/{}", a.backend, a.model),
+                    latency_s: a.latency_s,
+                    answer: a.answer.clone().or_else(|| a.error.clone()).unwrap_or_default(),
+                    ok: a.answer.is_some(),
+                },
+            });
+            self.answers.push(a);
+        }
+    }
+
+    /// Sends the turns the agents started this tick to the planner service; without one,
+    /// the turn fails and the agent goes reflex-only.
+    fn ask_planner(&mut self) {
+        for robot in [Sender::Uav, Sender::Ugv] {
+            let (request, agent) = match robot {
+                Sender::Uav => (self.crew.uav.turn_request.take(), &mut self.crew.uav.agent),
+                _ => (self.crew.ugv.turn_request.take(), &mut self.crew.ugv.agent),
+            };
+            let Some(request) = request else { continue };
+            match self.turns.as_mut() {
+                Some(service) => service.ask(request),
+                None => agent.turn_failed(heroic_robot::agent::TurnFailure {
+                    turn: request.turn,
+                    reason: "no planner backend is attached to this mission".into(),
+                    give_up: true,
+                }),
+            }
+        }
     }
 
     /// Runs to the end; returns the outcome and the event log.

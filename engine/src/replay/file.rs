@@ -1,6 +1,7 @@
 //! The `.events` file: JSON lines, one object per line, each with one key saying what it is:
 //! `{"header": ..}` first (format, version, scene, mode, settings), then `{"input": ..}` for
-//! each operator text and `{"event": ..}` for each event, in the order they happened, then
+//! each operator text, `{"answer": ..}` for each language-model answer
+//! ([`ModelAnswer`]) and `{"event": ..}` for each event, in the order they happened, then
 //! `{"end": ..}` with the outcome and the event-log hash. [`EventsWriter`] writes it as the
 //! mission runs, flushing at least every [`FLUSH_EVERY_S`] of wall time, so a killed run
 //! leaves a file that replays to its last flush ([`EventsLog::read`] accepts a last line
@@ -15,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{read_text, InputError, Result};
 use crate::mission::{log_hash, Event, Mission, MissionConfig, Mode, OperatorInput, Outcome};
+use crate::planner::ModelAnswer;
 use crate::record::Recorder;
 use crate::scene::Scene;
 
@@ -75,6 +77,7 @@ pub struct End {
 enum Line {
     Header(Box<Header>),
     Input(OperatorInput),
+    Answer(Box<ModelAnswer>),
     Event(Event),
     End(End),
 }
@@ -88,6 +91,8 @@ pub struct EventsLog {
     pub header: Header,
     /// Every operator input, in order.
     pub inputs: Vec<OperatorInput>,
+    /// Every language-model answer, in order.
+    pub answers: Vec<ModelAnswer>,
     /// Every event, in order.
     pub events: Vec<Event>,
     /// The end line; `None` for a run killed before it ended.
@@ -108,7 +113,8 @@ impl EventsLog {
         };
         let lines: Vec<&str> = text.lines().collect();
         let mut header = None;
-        let (mut inputs, mut events, mut end) = (Vec::new(), Vec::new(), None);
+        let (mut inputs, mut answers, mut events, mut end) =
+            (Vec::new(), Vec::new(), Vec::new(), None);
         let mut cut_short = false;
         for (k, raw) in lines.iter().enumerate() {
             let line = match serde_json::from_str::<Line>(raw) {
@@ -143,6 +149,7 @@ impl EventsLog {
                     return Err(bad(k + 1, "a line after the end".into()).into())
                 }
                 (Line::Input(i), _) => inputs.push(i),
+                (Line::Answer(a), _) => answers.push(*a),
                 (Line::Event(e), _) => events.push(e),
                 (Line::End(e), _) => end = Some(e),
             }
@@ -152,6 +159,7 @@ impl EventsLog {
             path: path.to_path_buf(),
             header,
             inputs,
+            answers,
             events,
             end,
             cut_short,
@@ -197,6 +205,7 @@ pub struct EventsWriter {
     path: PathBuf,
     out: BufWriter<File>,
     inputs_written: usize,
+    answers_written: usize,
     events_written: usize,
     last_flush: Instant,
     finished: bool,
@@ -213,6 +222,7 @@ impl EventsWriter {
             path: path.to_path_buf(),
             out: BufWriter::new(file),
             inputs_written: 0,
+            answers_written: 0,
             events_written: 0,
             last_flush: Instant::now(),
             finished: false,
@@ -247,6 +257,11 @@ impl Recorder for EventsWriter {
             self.line(&Line::Input(input.clone()))?;
         }
         self.inputs_written = mission.inputs().len();
+        let answers = mission.answers();
+        for a in &answers[self.answers_written.min(answers.len())..] {
+            self.line(&Line::Answer(Box::new(a.clone())))?;
+        }
+        self.answers_written = answers.len();
         for event in &events[self.events_written.min(events.len())..] {
             self.line(&Line::Event(event.clone()))?;
         }

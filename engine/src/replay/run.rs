@@ -6,6 +6,7 @@ use std::collections::VecDeque;
 use crate::error::Result;
 use crate::mission::{Event, Mission, MissionConfig, Mode, OperatorInput, Outcome};
 use crate::perception::Gpu;
+use crate::planner::TurnService;
 use crate::scene::Scene;
 
 use super::EventsLog;
@@ -17,15 +18,20 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// The mission of `log`, to be fed `log`'s inputs.
+    /// The mission of `log`, to be fed `log`'s inputs; a mission planned by a language
+    /// model gets the recorded answers instead of a model ([`TurnService::replay`]).
     pub fn of_log(log: &EventsLog, gpu: Option<&Gpu>) -> Result<Self> {
-        Self::new(
+        let mut replay = Self::new(
             log.header.scene.clone(),
             log.header.config.clone(),
             log.header.mode,
             log.inputs.clone(),
             gpu,
-        )
+        )?;
+        if !log.header.config.planner.is_scripted() {
+            (replay.mission).attach_planner(TurnService::replay(log.answers.clone()));
+        }
+        Ok(replay)
     }
 
     /// The mission on `scene` with `config` in `mode`, to be fed `inputs` (sorted by the

@@ -108,6 +108,20 @@ pub enum AgentEvent {
         /// Why.
         reason: String,
     },
+    /// A language model's answer entered the simulation (logged by the mission runner,
+    /// which asked it): the model's words, before the agent validates them.
+    PlannerAnswer {
+        /// The robot's turn it answers.
+        turn: u32,
+        /// Backend and model, `backend/model`.
+        model: String,
+        /// Wall seconds the backend took.
+        latency_s: f32,
+        /// The answer text, or why there is none.
+        answer: String,
+        /// Whether there is an answer.
+        ok: bool,
+    },
     /// An urgent operator message pre-empted the reflex's motion target.
     OperatorPreempted {
         /// The reflex state it ended (`investigate`, `hold`).

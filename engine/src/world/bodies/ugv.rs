@@ -198,7 +198,6 @@ impl Ugv {
         }
     }
 
-    /// Drives toward a planar waypoint at up to `speed_mps` for `dt_s`.
     /// Turns on the spot toward `yaw_rad` for `dt_s` at the turn-rate limit; the caller turns
     /// only a body at rest (a moving one keeps the heading of travel).
     pub fn turn_toward(&mut self, yaw_rad: f32, dt_s: f32) {
@@ -210,6 +209,7 @@ impl Ugv {
         self.heading_rad = wrap_angle(self.heading_rad + err.clamp(-max, max));
     }
 
+    /// Drives toward a planar waypoint at up to `speed_mps` for `dt_s`.
     pub fn drive_toward(
         &mut self,
         world: &World,

@@ -1,0 +1,150 @@
+//! The planner flags `heroic run` and `heroic gui` share: which planner takes HEROIC's
+//! turns (`--planner scripted|openai|smollm2`), the OpenAI-compatible server's address and
+//! model, the embedded model's file, and how a turn's latency maps to simulated time.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use heroic_engine::mission::Mission;
+use heroic_engine::planner::{
+    open_backend, Backend, LatencyRule, PlannerConfig, SharedModel, TurnService,
+};
+use heroic_llm::openai::{OpenAiConfig, RequestStyle};
+
+/// Which planner.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum PlannerName {
+    /// The deterministic offline planner (the default; evaluation and CI use it).
+    #[default]
+    Scripted,
+    /// An OpenAI-compatible chat-completions server (vLLM, llama.cpp's server, Ollama).
+    Openai,
+    /// The embedded SmolLM2-135M-Instruct (`heroic model fetch` first).
+    Smollm2,
+}
+
+/// How the OpenAI-compatible server is asked for a tool call.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum StyleName {
+    /// `tools` with `tool_choice: required`.
+    #[default]
+    ToolCalls,
+    /// `response_format` with a strict JSON schema of the answer.
+    JsonSchema,
+}
+
+/// The planner flags.
+#[derive(Clone, Debug, Args)]
+pub struct PlannerArgs {
+    /// Who takes HEROIC's planner turns.
+    #[arg(long, value_enum, default_value_t = PlannerName::Scripted)]
+    pub planner: PlannerName,
+    /// The OpenAI-compatible server's base URL (with --planner openai).
+    #[arg(long, value_name = "URL", default_value = "http://127.0.0.1:8000/v1")]
+    pub base_url: String,
+    /// The model the server serves (with --planner openai).
+    #[arg(long, value_name = "NAME")]
+    pub model: Option<String>,
+    /// The environment variable holding the server's API key (none set: no key sent).
+    #[arg(long, value_name = "VAR", default_value = "OPENAI_API_KEY")]
+    pub api_key_env: String,
+    /// Seconds per attempt before a turn times out.
+    #[arg(long, value_name = "S", default_value = "60")]
+    pub llm_timeout: f64,
+    /// Retries of a failed attempt (refused, timed out, 429, 5xx).
+    #[arg(long, value_name = "N", default_value = "2")]
+    pub llm_retries: u32,
+    /// How the server is asked for a tool call.
+    #[arg(long, value_enum, default_value_t = StyleName::ToolCalls)]
+    pub llm_style: StyleName,
+    /// The SmolLM2 GGUF file (default: the cache directory's, where `heroic model fetch`
+    /// puts it).
+    #[arg(long, value_name = "FILE")]
+    pub model_path: Option<PathBuf>,
+    /// How a turn's latency maps to sim time: `measured` (its wall time; the sim runs no
+    /// faster than the clock while a turn is out) or `fixed:S` (S sim seconds, the sim
+    /// waits for the model: reproducible batches).
+    #[arg(long, value_name = "RULE", default_value = "measured")]
+    pub turn_latency: String,
+    /// The most tokens one answer may have.
+    #[arg(long, value_name = "N", default_value = "96")]
+    pub max_tokens: u32,
+}
+
+impl Default for PlannerArgs {
+    /// The flags' defaults (as clap gives them).
+    fn default() -> Self {
+        Self {
+            planner: PlannerName::Scripted,
+            base_url: "http://127.0.0.1:8000/v1".into(),
+            model: None,
+            api_key_env: "OPENAI_API_KEY".into(),
+            llm_timeout: 60.0,
+            llm_retries: 2,
+            llm_style: StyleName::ToolCalls,
+            model_path: None,
+            turn_latency: "measured".into(),
+            max_tokens: 96,
+        }
+    }
+}
+
+impl PlannerArgs {
+    /// The planner these flags name.
+    pub fn config(&self) -> Result<PlannerConfig> {
+        let latency: LatencyRule = self
+            .turn_latency
+            .parse()
+            .map_err(|e: String| anyhow::anyhow!("--turn-latency: {e}"))?;
+        if !(8..=1024).contains(&self.max_tokens) {
+            bail!("--max-tokens {}: must be 8 to 1024", self.max_tokens);
+        }
+        let backend = match self.planner {
+            PlannerName::Scripted => Backend::Scripted,
+            PlannerName::Openai => {
+                let Some(model) = self.model.clone() else {
+                    bail!("--planner openai needs --model NAME (the model the server serves)");
+                };
+                let mut c = OpenAiConfig::new(self.base_url.clone(), model);
+                c.api_key_env = Some(self.api_key_env.clone()).filter(|v| !v.is_empty());
+                c.timeout_s = self.llm_timeout;
+                c.retries = self.llm_retries;
+                c.style = match self.llm_style {
+                    StyleName::ToolCalls => RequestStyle::ToolCalls,
+                    StyleName::JsonSchema => RequestStyle::JsonSchema,
+                };
+                Backend::Openai(c)
+            }
+            PlannerName::Smollm2 => Backend::Smollm2 {
+                model_path: self.model_path.clone(),
+            },
+        };
+        Ok(PlannerConfig {
+            backend,
+            latency,
+            max_tokens: self.max_tokens,
+        })
+    }
+}
+
+/// The backend these flags name, opened once (for the console, whose missions share it).
+pub fn open_shared(config: &PlannerConfig) -> Result<Option<SharedModel>> {
+    Ok(open_backend(config)
+        .context("opening the planner backend")?
+        .map(SharedModel))
+}
+
+/// Attaches the live backend `mission`'s config names (none for the scripted planner);
+/// returns its description for the transcript.
+pub fn attach(mission: &mut Mission) -> Result<Option<String>> {
+    let config = mission.config().planner.clone();
+    let Some(model) = open_backend(&config).context("opening the planner backend")? else {
+        return Ok(None);
+    };
+    let service = TurnService::live(Arc::clone(&model), &config)?;
+    let described = service.describe();
+    mission.attach_planner(service);
+    Ok(Some(described))
+}

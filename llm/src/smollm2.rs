@@ -1,1 +1,0 @@
-//! Embedded SmolLM2-135M-Instruct (helper A).

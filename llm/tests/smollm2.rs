@@ -34,16 +34,40 @@ fn tools() -> Vec<ToolSpec> {
     let text = |n| arg("text", ArgKind::Text { max_chars: n }, "the message");
     vec![
         tool("direct_move", "Fly straight to a point", vec![x(), y()]),
-        tool("next_frontier", "Go to the nearest unexplored frontier", vec![]),
-        tool("coverage_waypoint", "Go to the next waypoint of the lawnmower sweep", vec![]),
-        tool("gimbal_sweep", "Sweep the camera around to look for people", vec![]),
-        tool("scan_area", "Scan the area below with the downward camera", vec![]),
+        tool(
+            "next_frontier",
+            "Go to the nearest unexplored frontier",
+            vec![],
+        ),
+        tool(
+            "coverage_waypoint",
+            "Go to the next waypoint of the lawnmower sweep",
+            vec![],
+        ),
+        tool(
+            "gimbal_sweep",
+            "Sweep the camera around to look for people",
+            vec![],
+        ),
+        tool(
+            "scan_area",
+            "Scan the area below with the downward camera",
+            vec![],
+        ),
         tool(
             "report_finding",
             "Report a person found, at a position",
-            vec![x(), y(), arg("label", ArgKind::Text { max_chars: 40 }, "what was seen")],
+            vec![
+                x(),
+                y(),
+                arg("label", ArgKind::Text { max_chars: 40 }, "what was seen"),
+            ],
         ),
-        tool("broadcast", "Send a message to the other robots", vec![text(160)]),
+        tool(
+            "broadcast",
+            "Send a message to the other robots",
+            vec![text(160)],
+        ),
         tool("strategize", "Write down the team's plan", vec![text(200)]),
     ]
 }
@@ -69,6 +93,39 @@ fn request() -> ChatRequest {
         max_tokens: 96,
     }
 }
+
+/// Ids from Hugging Face's `tokenizers` (BPE from the same vocabulary and merges, the
+/// pre-tokenizer SmolLM2 ships: `Digits(individual_digits)`, then `ByteLevel`).
+const REFERENCE: &[(&str, &[u32])] = &[
+    (
+        "The UAV flies to (12.5, -30) and reports: person found near the red car!",
+        &[504, 37617, 14000, 288, 365, 33, 34, 30, 37, 28, 731, 35, 32, 25, 284, 4631, 42, 1055, 983, 2141, 260, 2382, 1076, 17],
+    ),
+    (
+        "  indented\n\ttabs, unicode: café, 温度, 🚁 and 2024-06-01",
+        &[216, 641, 6574, 198, 197, 100, 7366, 28, 29661, 42, 37366, 28, 17097, 133, 119, 43488, 28, 15107, 244, 219, 284, 216, 34, 32, 34, 36, 29, 32, 38, 29, 32, 33],
+    ),
+    (
+        "{\"tool\": \"direct_move\", \"args\": {\"x\": 12.0, \"y\": -30.0}, \"reason\": \"the operator asked\"}",
+        &[39428, 19324, 1799, 476, 9306, 79, 15467, 1002, 476, 2661, 1799, 9583, 104, 1799, 216, 33, 34, 30, 32, 28, 476, 105, 1799, 731, 35, 32, 30, 32, 6663, 476, 23759, 1799, 476, 1195, 12012, 3413, 23597],
+    ),
+    (
+        "<|im_start|>system\nYou are a planner.<|im_end|>\n<|im_start|>assistant\n",
+        &[1, 9690, 198, 2683, 359, 253, 34830, 30, 2, 198, 1, 520, 9531, 198],
+    ),
+    (
+        "we'll they're I'M don't  x\n\n\n  y   ",
+        &[677, 3060, 502, 2316, 339, 23, 61, 1326, 982, 216, 1792, 1116, 3805, 329, 333],
+    ),
+    (
+        " the 2024",
+        &[260, 216, 34, 32, 34, 36],
+    ),
+    (
+        "Time 84 s. Position (12.0, -30.0), altitude 25 m, battery 81 %.\r\n nbsp ¹²³ ½ Ⅻ",
+        &[7487, 216, 40, 36, 262, 30, 19905, 365, 33, 34, 30, 32, 28, 731, 35, 32, 30, 32, 643, 14676, 216, 34, 37, 283, 28, 6979, 216, 40, 33, 29139, 2738, 15442, 94, 32093, 216, 43183, 19133, 39050, 216, 16738, 216, 173, 223, 121],
+    ),
+];
 
 /// The model, or `None` (with the skip line printed) without its file.
 fn model() -> Option<(SmolLm2, f64)> {
@@ -185,8 +242,8 @@ fn the_real_tokenizer_round_trips_and_knows_chatml() {
         assert_eq!(tok.decode(&ids), text);
         assert!(ids.len() < text.len(), "{text}: {} tokens", ids.len());
     }
-    // Digits are single tokens (the space before them one of its own); common words are
-    // one token with their space.
-    let ids = tok.encode(" the 2024");
-    assert_eq!(ids.len(), 6, "{ids:?}");
+    for (text, ids) in REFERENCE {
+        assert_eq!(tok.encode(text), *ids, "{text}");
+        assert_eq!(tok.decode(ids), *text);
+    }
 }

@@ -119,9 +119,9 @@ impl ToolGrammar {
 
     /// The first tool whose name starts with `prefix` and goes on with `byte`.
     fn extend_name(&self, prefix: &[u8], byte: u8) -> Option<usize> {
-        self.tools.iter().position(|t| {
-            t.name.starts_with(prefix) && t.name.get(prefix.len()) == Some(&byte)
-        })
+        self.tools
+            .iter()
+            .position(|t| t.name.starts_with(prefix) && t.name.get(prefix.len()) == Some(&byte))
     }
 
     /// The first tool whose name is exactly `prefix`.

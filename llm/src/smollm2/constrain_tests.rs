@@ -153,20 +153,20 @@ fn refuses_what_the_spec_does_not_allow() {
     let g = grammar();
     for text in [
         r#"{"tool": "fly""#,                                     // unknown tool
-        r#"{"tool":"direct_move""#,                             // spacing
-        r#"{ "tool""#,                                          // spacing
-        r#"{"tool": "direct_move", "args": {"y""#,              // order
-        r#"{"tool": "direct_move", "args": {"x": 12345"#,       // 5 integer digits
-        r#"{"tool": "direct_move", "args": {"x": 1.234"#,       // 3 decimals
-        r#"{"tool": "direct_move", "args": {"x": 01"#,          // leading zero
-        r#"{"tool": "direct_move", "args": {"x": +1"#,          // plus sign
-        r#"{"tool": "direct_move", "args": {"x": 1e3"#,         // exponent
-        r#"{"tool": "direct_move", "args": {"x": 1., "#,        // no decimals
-        r#"{"tool": "direct_move", "args": {"x": "1""#,         // string for number
-        r#"{"tool": "scan_area", "args": {"x""#,                // args it lacks
-        r#"{"tool": "broadcast", "args": {"text": "a\nb"#,      // escape not allowed
+        r#"{"tool":"direct_move""#,                              // spacing
+        r#"{ "tool""#,                                           // spacing
+        r#"{"tool": "direct_move", "args": {"y""#,               // order
+        r#"{"tool": "direct_move", "args": {"x": 12345"#,        // 5 integer digits
+        r#"{"tool": "direct_move", "args": {"x": 1.234"#,        // 3 decimals
+        r#"{"tool": "direct_move", "args": {"x": 01"#,           // leading zero
+        r#"{"tool": "direct_move", "args": {"x": +1"#,           // plus sign
+        r#"{"tool": "direct_move", "args": {"x": 1e3"#,          // exponent
+        r#"{"tool": "direct_move", "args": {"x": 1., "#,         // no decimals
+        r#"{"tool": "direct_move", "args": {"x": "1""#,          // string for number
+        r#"{"tool": "scan_area", "args": {"x""#,                 // args it lacks
+        r#"{"tool": "broadcast", "args": {"text": "a\nb"#,       // escape not allowed
         "{\"tool\": \"broadcast\", \"args\": {\"text\": \"a\tb", // control char
-        r#"{"tool": "scan_area", "args": {}, "reason": "x"} "#, // trailing bytes
+        r#"{"tool": "scan_area", "args": {}, "reason": "x"} "#,  // trailing bytes
     ] {
         assert!(!g.accepts_prefix(text), "{text}");
     }
@@ -220,7 +220,10 @@ fn names_that_prefix_others_work() {
     let mut m = g.matcher();
     assert!(m.push_bytes(b"{\"tool\": \"scan"));
     assert_eq!(m.only_next(), None);
-    assert_eq!(m.shortest_completion(), b"\", \"args\": {}, \"reason\": \"\"}");
+    assert_eq!(
+        m.shortest_completion(),
+        b"\", \"args\": {}, \"reason\": \"\"}"
+    );
 }
 
 #[test]

@@ -140,7 +140,9 @@ pub(crate) fn generate<F: Forward>(
             .encode_ordinary(&String::from_utf8_lossy(&tail))
             .len();
         if !matcher.push_bytes(&tail) || !matcher.is_complete() {
-            return Err(LlmError::Model("the grammar cannot complete the answer".into()));
+            return Err(LlmError::Model(
+                "the grammar cannot complete the answer".into(),
+            ));
         }
         answer.extend(tail);
     }
@@ -165,8 +167,14 @@ fn best_token<'g>(
         next.push_bytes(bytes).then_some((id, next))
     };
     let by_logit = |a: &u32, b: &u32| {
-        let la = logits.get(*a as usize).copied().unwrap_or(f32::NEG_INFINITY);
-        let lb = logits.get(*b as usize).copied().unwrap_or(f32::NEG_INFINITY);
+        let la = logits
+            .get(*a as usize)
+            .copied()
+            .unwrap_or(f32::NEG_INFINITY);
+        let lb = logits
+            .get(*b as usize)
+            .copied()
+            .unwrap_or(f32::NEG_INFINITY);
         lb.total_cmp(&la).then(a.cmp(b))
     };
     let count = u32::try_from(logits.len().min(tokenizer.vocab_size())).unwrap_or(u32::MAX);
@@ -195,7 +203,11 @@ mod tests {
 
     /// Byte tokens, the specials, and a few words.
     fn tokenizer() -> Tokenizer {
-        let mut tokens: Vec<String> = vec!["<|endoftext|>".into(), "<|im_start|>".into(), "<|im_end|>".into()];
+        let mut tokens: Vec<String> = vec![
+            "<|endoftext|>".into(),
+            "<|im_start|>".into(),
+            "<|im_end|>".into(),
+        ];
         tokens.extend((0..=255u8).map(|b| byte_to_char(b).to_string()));
         let merges: Vec<String> = ["s c", "sc a", "sca n", "Ġ Ġ", "ĠĠ ĠĠ"]
             .iter()
@@ -243,11 +255,17 @@ mod tests {
         };
         let prompt = tok.encode("<|im_start|>user\nhi<|im_end|>\n<|im_start|>assistant\n");
         let (text, stats) = generate(&mut model, &tok, &grammar, &prompt, 300).unwrap();
-        assert!(text.starts_with(r#"{"tool": "scan_area", "args": {}, "reason": ""#), "{text}");
+        assert!(
+            text.starts_with(r#"{"tool": "scan_area", "args": {}, "reason": ""#),
+            "{text}"
+        );
         check_shape(&text, &heroic_tools()).unwrap();
         assert!(!stats.budget_exhausted);
         // The prompt and the forced start in one pass, fed at position 0.
-        assert_eq!(model.fed.first(), Some(&(0, prompt.len() + tok.encode_ordinary("{\"tool\": \"").len())));
+        assert_eq!(
+            model.fed.first(),
+            Some(&(0, prompt.len() + tok.encode_ordinary("{\"tool\": \"").len()))
+        );
         // Positions follow each other.
         let mut next = 0;
         for &(at, len) in &model.fed {
@@ -282,7 +300,9 @@ mod tests {
                 fed: Vec::new(),
                 vocab: tok.vocab_size(),
             };
-            generate(&mut model, &tok, &grammar, &[1, 2, 3], 100).unwrap().0
+            generate(&mut model, &tok, &grammar, &[1, 2, 3], 100)
+                .unwrap()
+                .0
         };
         assert_eq!(run(), run());
     }

@@ -131,7 +131,11 @@ fn role_name(role: Role) -> &'static str {
 pub fn chatml(request: &ChatRequest) -> String {
     let mut text = String::new();
     for (role, content) in prompt_messages(request) {
-        let _ = write!(text, "<|im_start|>{}\n{content}<|im_end|>\n", role_name(role));
+        let _ = write!(
+            text,
+            "<|im_start|>{}\n{content}<|im_end|>\n",
+            role_name(role)
+        );
     }
     text.push_str("<|im_start|>assistant\n");
     text
@@ -220,7 +224,8 @@ impl SmolLm2 {
 
     /// Answers one request on the calling thread (blocks for the whole computation).
     pub fn complete_blocking(&self, request: &ChatRequest) -> Result<Completion, LlmError> {
-        self.complete_with_stats(request).map(|(completion, _)| completion)
+        self.complete_with_stats(request)
+            .map(|(completion, _)| completion)
     }
 
     /// Answers one request on the calling thread, with how it was computed.
@@ -320,7 +325,9 @@ mod tests {
         assert!(text.starts_with("<|im_start|>system\nYou plan.\n\nAnswer with one JSON object"));
         assert!(text.contains("\n- direct_move: fly straight to a point. args: {\"x\": number (east, metres), \"y\": number (north, metres)}"));
         assert!(text.contains("\n- broadcast: tell the other robots. args: {\"text\": text, at most 160 characters (the message)}"));
-        assert!(text.ends_with("<|im_end|>\n<|im_start|>user\nGo.<|im_end|>\n<|im_start|>assistant\n"));
+        assert!(
+            text.ends_with("<|im_end|>\n<|im_start|>user\nGo.<|im_end|>\n<|im_start|>assistant\n")
+        );
         let text = chatml(&request(vec![ChatMessage::text(Role::User, "Go.")]));
         assert!(text.starts_with("<|im_start|>system\nAnswer with"));
     }
@@ -338,7 +345,10 @@ mod tests {
         let err = SmolLm2::load("/nonexistent/heroic/model.gguf").unwrap_err();
         let text = err.to_string();
         assert!(matches!(err, LlmError::ModelFile { .. }));
-        assert!(text.contains("heroic model fetch") && text.contains("scripts/fetch-model"), "{text}");
+        assert!(
+            text.contains("heroic model fetch") && text.contains("scripts/fetch-model"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -103,11 +103,9 @@ impl Tokenizer {
                 continue;
             };
             let merged = format!("{left}{right}");
-            if let (Some(&l), Some(&r), Some(&m)) = (
-                ids.get(left),
-                ids.get(right),
-                ids.get(merged.as_str()),
-            ) {
+            if let (Some(&l), Some(&r), Some(&m)) =
+                (ids.get(left), ids.get(right), ids.get(merged.as_str()))
+            {
                 let rank = u32::try_from(rank).unwrap_or(u32::MAX);
                 merge_map.entry((l, r)).or_insert((rank, m));
             }
@@ -143,7 +141,9 @@ impl Tokenizer {
             LlmError::Model(format!("tokenizer: GGUF {key}: {e}"))
         };
         if let Some(kind) = md.get("tokenizer.ggml.model") {
-            let kind = kind.to_string().map_err(|e| bad("tokenizer.ggml.model", e))?;
+            let kind = kind
+                .to_string()
+                .map_err(|e| bad("tokenizer.ggml.model", e))?;
             if kind != "gpt2" {
                 return Err(LlmError::Model(format!(
                     "tokenizer: model `{kind}` is not byte-level BPE (gpt2)"
@@ -174,9 +174,8 @@ impl Tokenizer {
                 }
             }
         }
-        let id = |key: &str| -> Result<u32, LlmError> {
-            get(key)?.to_u32().map_err(|e| bad(key, e))
-        };
+        let id =
+            |key: &str| -> Result<u32, LlmError> { get(key)?.to_u32().map_err(|e| bad(key, e)) };
         let bos_id = id("tokenizer.ggml.bos_token_id")?;
         let eos_id = id("tokenizer.ggml.eos_token_id")?;
         Self::new(&tokens, &merges, &special_ids, bos_id, eos_id)
@@ -464,10 +463,19 @@ mod tests {
             pre_tokenize("Hello world, it's 2024!"),
             vec!["Hello", " world", ",", " it", "'s", " ", "2", "0", "2", "4", "!"]
         );
-        assert_eq!(pre_tokenize("a  b\n\nc  "), vec!["a", " ", " b", "\n", "\n", "c", "  "]);
+        assert_eq!(
+            pre_tokenize("a  b\n\nc  "),
+            vec!["a", " ", " b", "\n", "\n", "c", "  "]
+        );
         assert_eq!(pre_tokenize(" \na"), vec![" ", "\n", "a"]);
-        assert_eq!(pre_tokenize("{\"x\": -1.5}"), vec!["{\"", "x", "\":", " -", "1", ".", "5", "}"]);
-        assert_eq!(pre_tokenize("we'll they're"), vec!["we", "'ll", " they", "'re"]);
+        assert_eq!(
+            pre_tokenize("{\"x\": -1.5}"),
+            vec!["{\"", "x", "\":", " -", "1", ".", "5", "}"]
+        );
+        assert_eq!(
+            pre_tokenize("we'll they're"),
+            vec!["we", "'ll", " they", "'re"]
+        );
         assert_eq!(pre_tokenize(""), Vec::<&str>::new());
     }
 
@@ -494,7 +502,11 @@ mod tests {
     #[test]
     fn round_trips_unicode_split_across_tokens() {
         let t = synthetic();
-        for text in ["héllo wörld ✓ 🚁", "tab\tnew\nline\r\n", "\u{0}\u{7f}\u{ad}"] {
+        for text in [
+            "héllo wörld ✓ 🚁",
+            "tab\tnew\nline\r\n",
+            "\u{0}\u{7f}\u{ad}",
+        ] {
             let ids = t.encode(text);
             assert_eq!(t.decode(&ids), text);
         }

@@ -5,7 +5,10 @@
 //!   `scripts/fetch-model` puts it there.
 //! - [`SmolLm2::load`] reads the weights (candle's `quantized_llama`, which ties the output
 //!   projection to the token embeddings when the file has no `output.weight`, as
-//!   SmolLM2's has not) and the [`tokenizer::Tokenizer`] from the file's metadata.
+//!   SmolLM2's has not) and the [`tokenizer::Tokenizer`] from the file's metadata. The
+//!   Q4_1 matrices are re-quantized to Q8_0 on load, for candle's AVX2 kernels (see
+//!   `weights.rs`). candle's CPU pool spins: on a busy two-core machine
+//!   `CANDLE_NUM_THREADS=1` decodes about four times faster (prompts a little slower).
 //! - A request becomes a ChatML prompt ([`chatml`]), the tool set appended to the system
 //!   message ([`tools_block`]). Decoding is greedy, from a fresh KV cache each request (the
 //!   same request gets the same answer), and constrained to the normalised tool call of
@@ -18,6 +21,7 @@ pub mod constrain;
 pub mod fetch;
 pub mod generate;
 pub mod tokenizer;
+mod weights;
 
 #[cfg(test)]
 pub(crate) mod fixtures;
@@ -28,7 +32,6 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use candle_core::quantized::gguf_file;
-use candle_core::Device;
 use candle_transformers::models::quantized_llama::{ModelWeights, MAX_SEQ_LEN};
 
 use crate::chat::{ChatRequest, Completion, LanguageModel, ModelInfo, Reply, Role};
@@ -73,8 +76,9 @@ pub fn model_path() -> PathBuf {
 /// The tool set, as the model reads it: the answer's form, then one line a tool.
 pub fn tools_block(tools: &[ToolSpec]) -> String {
     let mut text = String::from(
-        "Answer with one JSON object and nothing else: \
-         {\"tool\": \"NAME\", \"args\": {...}, \"reason\": \"why, briefly\"}. Tools:",
+        "Answer with one JSON object and nothing else: {\"tool\": NAME, \"args\": ARGS, \
+         \"reason\": REASON}, where NAME is one of the tools below, ARGS its arguments and \
+         REASON your reason in a few words of your own. Tools:",
     );
     for tool in tools {
         let args: Vec<String> = tool
@@ -199,7 +203,7 @@ impl SmolLm2 {
         let content = gguf_file::Content::read(&mut file)
             .map_err(|e| fail(format!("not a GGUF file: {e}")))?;
         let tokenizer = Tokenizer::from_gguf(&content)?;
-        let weights = ModelWeights::from_gguf(content, &mut file, &Device::Cpu)
+        let weights = weights::load(content, &mut file)
             .map_err(|e| fail(format!("cannot load the weights: {e}")))?;
         log::info!(
             "loaded {} in {:.2} s",

@@ -157,12 +157,24 @@ fn bad_answers_are_refused_and_logged_and_the_model_cannot_declare() {
             _ => None,
         })
         .collect();
-    for why in ["not a JSON tool call", "unknown tool", "off the search disk", "gate's"] {
-        assert!(refused.iter().any(|r| r.contains(why)), "{why}: {refused:?}");
+    for why in [
+        "not a JSON tool call",
+        "unknown tool",
+        "off the search disk",
+        "gate's",
+    ] {
+        assert!(
+            refused.iter().any(|r| r.contains(why)),
+            "{why}: {refused:?}"
+        );
     }
-    assert!(!events
-        .iter()
-        .any(|e| matches!(e, Event::Message { tag: Some(Tag::MissionComplete), .. })));
+    assert!(!events.iter().any(|e| matches!(
+        e,
+        Event::Message {
+            tag: Some(Tag::MissionComplete),
+            ..
+        }
+    )));
 }
 
 #[test]
@@ -177,18 +189,27 @@ fn a_refused_connection_leaves_the_agents_reflex_only_and_the_mission_ends() {
     let model = Arc::new(heroic_llm::openai::OpenAi::new(c).unwrap());
     let mut m = mission(model, LatencyRule::Fixed { seconds: 0.5 }, 60.0);
     let (outcome, events) = m.run().unwrap();
-    assert!(outcome.ended_s > 20.0, "the mission went on past the give-up");
+    assert!(
+        outcome.ended_s > 20.0,
+        "the mission went on past the give-up"
+    );
     let d = decisions(&events);
     for robot in [Sender::Uav, Sender::Ugv] {
         assert!(
-            d.iter().any(|(_, r, e)| *r == robot && matches!(e, AgentEvent::ReflexOnly { .. })),
+            d.iter()
+                .any(|(_, r, e)| *r == robot && matches!(e, AgentEvent::ReflexOnly { .. })),
             "{robot} went reflex-only"
         );
         let failed = d
             .iter()
-            .filter(|(_, r, e)| *r == robot && matches!(e, AgentEvent::PlannerAnswer { ok: false, .. }))
+            .filter(|(_, r, e)| {
+                *r == robot && matches!(e, AgentEvent::PlannerAnswer { ok: false, .. })
+            })
             .count();
-        assert_eq!(failed as u32, heroic_engine::planner::GIVE_UP_AFTER_FAILURES);
+        assert_eq!(
+            failed as u32,
+            heroic_engine::planner::GIVE_UP_AFTER_FAILURES
+        );
     }
     assert!(m.agents().iter().all(|a| a.reflex_only().is_some()));
 }

@@ -80,9 +80,9 @@ fn a_typed_redirect_reaches_the_log_and_moves_the_ugv() {
     let disk = h.state().mission().unwrap().scene.search_disk;
     let before = h.state().robots()[1].status.as_ref().unwrap().goal_xy_m;
 
-    h.get_by_label("Operator message to both robots").click();
+    h.get_by_label("Operator message to").click();
     h.run_steps(1);
-    h.get_by_label("Operator message to both robots")
+    h.get_by_label("Operator message to")
         .type_text("search the north-east corner first");
     h.run_steps(1);
     h.get_by_label("Send").click();
@@ -165,7 +165,7 @@ fn heatmaps_change_as_the_robots_look_and_the_blind_uav_is_re_tasked() {
 fn bad_operator_text_warns_and_never_imitates_a_robot() {
     let mut h = console(MissionSpec::default());
     step(&mut h, 1.0);
-    let field = "Operator message to both robots";
+    let field = "Operator message to";
     // Empty.
     h.get_by_label("Send").click();
     h.run_steps(2);
@@ -235,7 +235,7 @@ fn keys_play_pause_and_step_unless_the_operator_is_typing() {
         h.state().t_s()
     );
     // Typing a space into the operator box is text, not a command.
-    h.get_by_label("Operator message to both robots").click();
+    h.get_by_label("Operator message to").click();
     h.run_steps(1);
     h.key_press(egui::Key::ArrowRight);
     h.run_steps(1);
@@ -346,9 +346,9 @@ fn a_what_if_fork_shows_both_outcomes_side_by_side() {
         "the title says it is a replay"
     );
     step(&mut h, 30.0);
-    h.get_by_label("Operator message to both robots").click();
+    h.get_by_label("Operator message to").click();
     h.run_steps(1);
-    h.get_by_label("Operator message to both robots")
+    h.get_by_label("Operator message to")
         .type_text("search the south-west corner first");
     h.run_steps(1);
     h.get_by_label("What-if at this time…").click();

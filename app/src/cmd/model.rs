@@ -41,7 +41,11 @@ pub fn run(args: &ModelArgs) -> Result<()> {
         }
         ModelAction::Path => {
             let path = heroic_llm::smollm2::model_path();
-            let there = if path.is_file() { "present" } else { "missing: run `heroic model fetch`" };
+            let there = if path.is_file() {
+                "present"
+            } else {
+                "missing: run `heroic model fetch`"
+            };
             println!("{} ({there})", path.display());
         }
     }

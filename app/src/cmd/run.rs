@@ -238,8 +238,14 @@ fn print_outcome(o: &Outcome, hash: u64) {
 pub(super) fn parse_said(say: &[String]) -> Result<Vec<(f32, String)>> {
     say.iter()
         .map(|s| {
-            let urgent = s.split_once(':').is_some_and(|(t, _)| t.trim_end().ends_with('!'));
-            let plain = if urgent { s.replacen('!', "", 1) } else { s.clone() };
+            let urgent = s
+                .split_once(':')
+                .is_some_and(|(t, _)| t.trim_end().ends_with('!'));
+            let plain = if urgent {
+                s.replacen('!', "", 1)
+            } else {
+                s.clone()
+            };
             let (t, text) = parse_timed_text("--say", &plain, "120:search the barn first")?;
             let prefix = if urgent {
                 heroic_engine::agent::turns::operator::URGENT_PREFIX

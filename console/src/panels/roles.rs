@@ -94,9 +94,20 @@ const ROWS: [Row; 13] = [
     }),
     ("partner link", |r| link_text(&r.status.link, r.now_s)),
     ("leads", |r| r.view.leads_m.len().to_string()),
-    ("planner turns", |r| r.status.planner_turns.to_string()),
+    ("planner turns", |r| {
+        match (&r.status.reflex_only, r.status.turn_in_flight) {
+            (Some(_), _) => format!("{} (reflex-only: backend given up)", r.status.planner_turns),
+            (None, Some((turn, asked_s))) => format!(
+                "{} (turn {turn} out {:.0} s)",
+                r.status.planner_turns,
+                r.now_s - asked_s
+            ),
+            (None, None) => r.status.planner_turns.to_string(),
+        }
+    }),
     ("operator msgs", |r| match r.status.operator_pending {
         0 => "-".into(),
+        n if r.status.turn_in_flight.is_some() => format!("{n} waiting (a turn is out)"),
         n => format!("{n} waiting (reflex holds a target)"),
     }),
     ("last tool", |r| {

@@ -548,7 +548,11 @@ impl Mission {
                     turn: a.turn,
                     model: format!("{}/{}", a.backend, a.model),
                     latency_s: a.latency_s,
-                    answer: a.answer.clone().or_else(|| a.error.clone()).unwrap_or_default(),
+                    answer: a
+                        .answer
+                        .clone()
+                        .or_else(|| a.error.clone())
+                        .unwrap_or_default(),
                     ok: a.answer.is_some(),
                 },
             });

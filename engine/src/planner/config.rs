@@ -95,10 +95,7 @@ mod tests {
     #[test]
     fn latency_rules_parse_and_bad_ones_are_named() {
         assert_eq!("measured".parse(), Ok(LatencyRule::Measured));
-        assert_eq!(
-            "fixed:2.5".parse(),
-            Ok(LatencyRule::Fixed { seconds: 2.5 })
-        );
+        assert_eq!("fixed:2.5".parse(), Ok(LatencyRule::Fixed { seconds: 2.5 }));
         for bad in ["fast", "fixed:", "fixed:-1", "fixed:nan", "fixed:9999"] {
             let e = bad.parse::<LatencyRule>().unwrap_err();
             assert!(e.contains(bad), "{e}");

@@ -6,8 +6,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use heroic_llm::{
-    ArgKind, ArgSpec, ChatMessage, ChatRequest, Completion, LanguageModel, LlmError, Role,
-    ToolSpec,
+    ArgKind, ArgSpec, ChatMessage, ChatRequest, Completion, LanguageModel, LlmError, Role, ToolSpec,
 };
 use heroic_robot::agent::turns::tools::TOOLS;
 use heroic_robot::agent::{TurnAnswer, TurnFailure, TurnRequest};
@@ -78,8 +77,13 @@ pub fn open_backend(config: &PlannerConfig) -> Result<Option<Arc<dyn LanguageMod
         Backend::Openai(c) => Some(Arc::new(
             heroic_llm::openai::OpenAi::new(c.clone()).map_err(planner)?,
         )),
-        Backend::Smollm2 { .. } => {
-            return Err(EngineError::Planner("smollm2: TODO-MERGE".into()));
+        Backend::Smollm2 { model_path } => {
+            let path = model_path
+                .clone()
+                .unwrap_or_else(heroic_llm::smollm2::model_path);
+            Some(Arc::new(
+                heroic_llm::smollm2::SmolLm2::load(&path).map_err(planner)?,
+            ))
         }
     })
 }
@@ -135,7 +139,11 @@ impl TurnService {
 
     /// This service, asking `model` for the turns its recording does not hold (a replay
     /// that goes on live), answers entering by `config`'s latency rule.
-    pub fn then_live(mut self, model: Arc<dyn LanguageModel>, config: &PlannerConfig) -> Result<Self> {
+    pub fn then_live(
+        mut self,
+        model: Arc<dyn LanguageModel>,
+        config: &PlannerConfig,
+    ) -> Result<Self> {
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
             .thread_name("heroic-planner")
@@ -162,7 +170,8 @@ impl TurnService {
     /// Sends `request` to the backend (a recorded answer is looked up when it is due).
     pub fn ask(&mut self, request: TurnRequest) {
         let prompt_hash = format!("{:016x}", request.prompt.hash());
-        let held = (self.recorded.iter()).any(|a| a.robot == request.robot && a.turn == request.turn);
+        let held =
+            (self.recorded.iter()).any(|a| a.robot == request.robot && a.turn == request.turn);
         let task = match &self.live {
             Some(Live { runtime, model }) if !held => {
                 let model = Arc::clone(model);
@@ -196,8 +205,8 @@ impl TurnService {
             };
             let is_live = asked.task.is_some() || asked.done.is_some();
             let answer = match &self.live {
-                Some(Live { runtime, model }) if is_live => {
-                    live(runtime, self.latency, asked, t_s).map(|(r, latency)| {
+                Some(Live { runtime, model }) if is_live => live(runtime, self.latency, asked, t_s)
+                    .map(|(r, latency)| {
                         let info = model.info();
                         let mut a = ModelAnswer {
                             robot,
@@ -223,8 +232,7 @@ impl TurnService {
                             Err(e) => a.error = Some(e.to_string()),
                         }
                         a
-                    })
-                }
+                    }),
                 _ => recorded(&self.recorded, robot, asked, step),
             };
             if let Some(mut a) = answer {
@@ -290,12 +298,7 @@ fn recorded(
 }
 
 /// A live answer when it is due at sim time `t_s`, waiting for the model as `rule` says.
-fn live(
-    runtime: &Runtime,
-    rule: LatencyRule,
-    asked: &mut Asked,
-    t_s: f32,
-) -> Option<Answered> {
+fn live(runtime: &Runtime, rule: LatencyRule, asked: &mut Asked, t_s: f32) -> Option<Answered> {
     let sim_elapsed = (t_s - asked.t_s).max(0.0);
     if asked.done.is_none() {
         let wait = match rule {

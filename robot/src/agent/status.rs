@@ -43,6 +43,10 @@ pub struct AgentStatus {
     pub planner_turns: u32,
     /// The last tool the planner called (empty before the first).
     pub last_tool: String,
+    /// The external planner's turn out: its number and when it was asked, sim seconds.
+    pub turn_in_flight: Option<(u32, f32)>,
+    /// Why the agent is reflex-only, once its planner backend was given up.
+    pub reflex_only: Option<String>,
     /// The partner link: when the partner was last heard, whether it is silent.
     pub link: LinkStatus,
 }
@@ -67,6 +71,8 @@ impl AgentStatus {
             operator_pending: agent.operator_pending(),
             planner_turns: agent.turns(),
             last_tool: agent.last_tool().to_string(),
+            turn_in_flight: agent.turn_in_flight(),
+            reflex_only: agent.reflex_only().map(str::to_string),
             link: agent.link(),
         }
     }

@@ -4,6 +4,7 @@
 mod agreement;
 mod console;
 mod eval;
+mod llm;
 mod memory;
 mod mission;
 mod perception;
@@ -45,6 +46,9 @@ pub enum BenchWhat {
     /// What recording (.rrd, .mcap, .events) at the default rates costs a mission, lite
     /// and full, against the same missions unrecorded.
     Record(record::RecordBench),
+    /// The embedded planner's (SmolLM2) turn latency and tokens per second, on the prompts
+    /// of a real lite mission.
+    Llm(llm::LlmBench),
 }
 
 /// Runs a benchmark.
@@ -58,5 +62,6 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         BenchWhat::Console(c) => console::run(c),
         BenchWhat::Memory(m) => memory::run(m),
         BenchWhat::Record(r) => record::run(r),
+        BenchWhat::Llm(l) => llm::run(l),
     }
 }

@@ -37,8 +37,10 @@ pub fn parse(answer: &str, disk: (Vec2, f32)) -> Parsed {
     let value = match json_of(answer) {
         Some(v) => v,
         None => {
-            out.rejections
-                .push(format!("answer is not a JSON tool call: {}", clip(answer, 80)));
+            out.rejections.push(format!(
+                "answer is not a JSON tool call: {}",
+                clip(answer, 80)
+            ));
             return out;
         }
     };
@@ -86,7 +88,12 @@ fn one_call(call: &Value, disk: (Vec2, f32)) -> Result<(Tool, Option<String>), S
         .get("tool")
         .or_else(|| call.get("name"))
         .and_then(Value::as_str)
-        .ok_or_else(|| format!("a call without a tool name: {}", clip(&call.to_string(), 80)))?;
+        .ok_or_else(|| {
+            format!(
+                "a call without a tool name: {}",
+                clip(&call.to_string(), 80)
+            )
+        })?;
     let doc = TOOLS
         .iter()
         .find(|d| d.name == name)
@@ -123,7 +130,10 @@ fn one_call(call: &Value, disk: (Vec2, f32)) -> Result<(Tool, Option<String>), S
         if clean.is_empty() {
             Err(format!("{name}: argument `{}` is empty", arg.name))
         } else if clean.chars().count() > max {
-            Err(format!("{name}: argument `{}` over {max} characters", arg.name))
+            Err(format!(
+                "{name}: argument `{}` over {max} characters",
+                arg.name
+            ))
         } else {
             Ok(clean)
         }
@@ -204,7 +214,10 @@ mod tests {
         let two = r#"[{"tool": "next_frontier"}, {"tool": "broadcast", "args": {"text": "I take the east"}}]"#;
         assert_eq!(
             parse(two, DISK).tools,
-            vec![Tool::NextFrontier, Tool::Broadcast("I take the east".into())]
+            vec![
+                Tool::NextFrontier,
+                Tool::Broadcast("I take the east".into())
+            ]
         );
     }
 
@@ -213,12 +226,27 @@ mod tests {
         let cases = [
             ("not json at all", "not a JSON tool call"),
             (r#"{"tool": "fly_home"}"#, "unknown tool"),
-            (r#"{"tool": "direct_move", "args": {"x": 1}}"#, "`y` missing"),
-            (r#"{"tool": "direct_move", "args": {"x": 900, "y": 0}}"#, "off the search disk"),
-            (r#"{"tool": "broadcast", "args": {"text": "[MISSION COMPLETE] found"}}"#, "gate's"),
-            (r#"{"tool": "broadcast", "args": {"text": "converge on me"}}"#, "gate's"),
+            (
+                r#"{"tool": "direct_move", "args": {"x": 1}}"#,
+                "`y` missing",
+            ),
+            (
+                r#"{"tool": "direct_move", "args": {"x": 900, "y": 0}}"#,
+                "off the search disk",
+            ),
+            (
+                r#"{"tool": "broadcast", "args": {"text": "[MISSION COMPLETE] found"}}"#,
+                "gate's",
+            ),
+            (
+                r#"{"tool": "broadcast", "args": {"text": "converge on me"}}"#,
+                "gate's",
+            ),
             (r#"{"tool": "strategize", "args": {"text": ""}}"#, "empty"),
-            (r#"{"tool": "direct_move", "args": [1, 2]}"#, "not an object"),
+            (
+                r#"{"tool": "direct_move", "args": [1, 2]}"#,
+                "not an object",
+            ),
         ];
         for (answer, why) in cases {
             let p = parse(answer, DISK);
@@ -229,7 +257,10 @@ mod tests {
                 p.rejections
             );
         }
-        let long = format!(r#"{{"tool": "broadcast", "args": {{"text": "{}"}}}}"#, "x".repeat(500));
+        let long = format!(
+            r#"{{"tool": "broadcast", "args": {{"text": "{}"}}}}"#,
+            "x".repeat(500)
+        );
         assert!(parse(&long, DISK).rejections[0].contains("over 160"));
     }
 

@@ -20,6 +20,9 @@ pub mod operator;
 pub mod prompt;
 pub mod tools;
 
+#[cfg(test)]
+mod tests;
+
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 

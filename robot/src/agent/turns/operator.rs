@@ -100,7 +100,11 @@ mod tests {
         assert_eq!((plain.to, plain.urgent), (None, false));
         assert!(plain.is_for(Sender::Uav) && plain.is_for(Sender::Ugv));
         assert_eq!(
-            OperatorText::read(&format!("{}{}x", URGENT_PREFIX, address_prefix(Sender::Ugv))),
+            OperatorText::read(&format!(
+                "{}{}x",
+                URGENT_PREFIX,
+                address_prefix(Sender::Ugv)
+            )),
             OperatorText {
                 to: Some(Sender::Ugv),
                 urgent: true,

@@ -54,7 +54,8 @@ pub const TOOLS: [ToolDoc; 8] = [
     },
     ToolDoc {
         name: "gimbal_sweep",
-        description: "sweep the camera to look farther out (UAV: raise the gimbal; UGV: pan left and right)",
+        description:
+            "sweep the camera to look farther out (UAV: raise the gimbal; UGV: pan left and right)",
         args: &[],
     },
     ToolDoc {

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use heroic_engine::mission::{Event, OperatorInput, Outcome};
+use heroic_engine::planner::ModelAnswer;
 use heroic_engine::render::Gpu;
 use heroic_engine::replay::{first_divergence, fork_inputs, Divergence, ForkPlan, Header, Replay};
 
@@ -57,6 +58,7 @@ fn run_branch(
     name: &'static str,
     header: &Header,
     inputs: Vec<OperatorInput>,
+    answers: &[ModelAnswer],
     gpu: Option<&Gpu>,
 ) -> Result<BranchView, String> {
     let mut replay = Replay::new(
@@ -66,7 +68,8 @@ fn run_branch(
         inputs,
         gpu,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())?
+    .with_answers(answers.to_vec());
     let mut events = Vec::new();
     let mut tracks: [Vec<Vec3>; 2] = Default::default();
     let mut next_sample_s = 0.0;
@@ -97,6 +100,7 @@ fn run_branch(
 pub fn spawn_fork(
     header: Header,
     recorded: Vec<OperatorInput>,
+    answers: Vec<ModelAnswer>,
     plan: ForkPlan,
     gpu: Option<Gpu>,
 ) -> Receiver<Result<Arc<ForkView>, String>> {
@@ -104,7 +108,13 @@ pub fn spawn_fork(
     let spawned = std::thread::Builder::new()
         .name("heroic-fork".into())
         .spawn(move || {
-            let _ = tx.send(compute_fork(&header, &recorded, &plan, gpu.as_ref()));
+            let _ = tx.send(compute_fork(
+                &header,
+                &recorded,
+                &answers,
+                &plan,
+                gpu.as_ref(),
+            ));
         });
     if let Err(e) = spawned {
         let (tx, rx2) = mpsc::channel();
@@ -118,11 +128,12 @@ pub fn spawn_fork(
 pub fn compute_fork(
     header: &Header,
     recorded: &[OperatorInput],
+    answers: &[ModelAnswer],
     plan: &ForkPlan,
     gpu: Option<&Gpu>,
 ) -> Result<Arc<ForkView>, String> {
-    let base = run_branch("recorded", header, recorded.to_vec(), gpu)?;
-    let fork = run_branch("what-if", header, fork_inputs(recorded, plan), gpu)?;
+    let base = run_branch("recorded", header, recorded.to_vec(), answers, gpu)?;
+    let fork = run_branch("what-if", header, fork_inputs(recorded, plan), answers, gpu)?;
     let divergence = first_divergence(&base.events, &fork.events);
     Ok(Arc::new(ForkView {
         at_s: plan.after_step as f32 * header.config.dt_s,

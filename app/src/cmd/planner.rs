@@ -98,6 +98,15 @@ impl PlannerArgs {
             .turn_latency
             .parse()
             .map_err(|e: String| anyhow::anyhow!("--turn-latency: {e}"))?;
+        if self.llm_retries > 10 {
+            bail!("--llm-retries {}: at most 10", self.llm_retries);
+        }
+        if !(self.llm_timeout.is_finite() && self.llm_timeout > 0.0 && self.llm_timeout <= 600.0) {
+            bail!(
+                "--llm-timeout {}: must be more than 0 and at most 600 seconds",
+                self.llm_timeout
+            );
+        }
         if !(8..=1024).contains(&self.max_tokens) {
             bail!("--max-tokens {}: must be 8 to 1024", self.max_tokens);
         }

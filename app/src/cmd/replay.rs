@@ -71,7 +71,9 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
         .map(|plan| -> Result<_> {
             let inputs = fork_inputs(&log.inputs, &plan);
             let (outcome, events) =
-                Replay::new(h.scene.clone(), h.config.clone(), h.mode, inputs, None)?.run()?;
+                Replay::new(h.scene.clone(), h.config.clone(), h.mode, inputs, None)?
+                    .with_answers(log.answers.clone())
+                    .run()?;
             Ok((plan, outcome, events))
         })
         .transpose()?;

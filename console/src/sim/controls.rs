@@ -91,7 +91,14 @@ impl Worker {
             text,
         };
         self.pending.fork_status = Some(format!("computing the fork at {at_s:.1} s…"));
-        self.fork = Some(whatif::spawn_fork(header, inputs, plan, self.gpu.clone()));
+        let answers = self.answers_recorded();
+        self.fork = Some(whatif::spawn_fork(
+            header,
+            inputs,
+            answers,
+            plan,
+            self.gpu.clone(),
+        ));
     }
 
     /// Takes a finished fork into the next snapshot; whether one arrived.

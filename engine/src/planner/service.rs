@@ -52,6 +52,16 @@ struct Live {
     model: Arc<dyn LanguageModel>,
 }
 
+impl Drop for TurnService {
+    /// A turn still out is abandoned, not waited for (an embedded model's generation on
+    /// the blocking pool would otherwise hold up a new mission or the end of a run).
+    fn drop(&mut self) {
+        if let Some(live) = self.live.take() {
+            live.runtime.shutdown_background();
+        }
+    }
+}
+
 /// The mission's planner service: recorded answers first (a replay's), then a live model
 /// (if it has one) for the turns the recording does not hold.
 pub struct TurnService {

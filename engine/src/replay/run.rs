@@ -6,7 +6,7 @@ use std::collections::VecDeque;
 use crate::error::Result;
 use crate::mission::{Event, Mission, MissionConfig, Mode, OperatorInput, Outcome};
 use crate::perception::Gpu;
-use crate::planner::TurnService;
+use crate::planner::{ModelAnswer, TurnService};
 use crate::scene::Scene;
 
 use super::EventsLog;
@@ -21,17 +21,24 @@ impl Replay {
     /// The mission of `log`, to be fed `log`'s inputs; a mission planned by a language
     /// model gets the recorded answers instead of a model ([`TurnService::replay`]).
     pub fn of_log(log: &EventsLog, gpu: Option<&Gpu>) -> Result<Self> {
-        let mut replay = Self::new(
+        let replay = Self::new(
             log.header.scene.clone(),
             log.header.config.clone(),
             log.header.mode,
             log.inputs.clone(),
             gpu,
         )?;
-        if !log.header.config.planner.is_scripted() {
-            (replay.mission).attach_planner(TurnService::replay(log.answers.clone()));
+        Ok(replay.with_answers(log.answers.clone()))
+    }
+
+    /// A mission planned by a language model gets `answers` (a recording's) instead of a
+    /// model: a turn they do not hold (past a fork point, where the prompts part) fails
+    /// and the agent goes reflex-only. No-op for the scripted planner.
+    pub fn with_answers(mut self, answers: Vec<ModelAnswer>) -> Self {
+        if !self.mission.config().planner.is_scripted() {
+            (self.mission).attach_planner(TurnService::replay(answers));
         }
-        Ok(replay)
+        self
     }
 
     /// The mission on `scene` with `config` in `mode`, to be fed `inputs` (sorted by the

@@ -25,8 +25,8 @@ pub const DISK_MARGIN_M: f32 = 5.0;
 pub struct Parsed {
     /// The calls that passed, in order.
     pub tools: Vec<Tool>,
-    /// The model's stated reasons, one per call that gave one.
-    pub reasons: Vec<String>,
+    /// The model's stated reason for each call that passed, in the order of `tools`.
+    pub reasons: Vec<Option<String>>,
     /// Why each refused call (or the whole answer) was refused.
     pub rejections: Vec<String>,
 }
@@ -60,7 +60,7 @@ pub fn parse(answer: &str, disk: (Vec2, f32)) -> Parsed {
         match one_call(&call, disk) {
             Ok((tool, reason)) => {
                 out.tools.push(tool);
-                out.reasons.extend(reason);
+                out.reasons.push(reason);
             }
             Err(why) => out.rejections.push(why),
         }
@@ -207,7 +207,7 @@ mod tests {
             DISK,
         );
         assert_eq!(p.tools, vec![Tool::DirectMove(Vec2::new(12.0, -30.5))]);
-        assert_eq!(p.reasons, vec!["barn".to_string()]);
+        assert_eq!(p.reasons, vec![Some("barn".to_string())]);
         assert!(p.rejections.is_empty());
         let fenced = "Sure!\n```json\n{\"tool\": \"scan_area\", \"args\": {}}\n```";
         assert_eq!(parse(fenced, DISK).tools, vec![Tool::ScanArea]);

@@ -324,9 +324,8 @@ impl TurnLoop {
                 for reason in parsed.rejections {
                     said.event(AgentEvent::PlannerRejected { reason });
                 }
-                let mut reasons = parsed.reasons.into_iter();
-                for tool in parsed.tools {
-                    self.apply(tool, reasons.next(), me, law, state, redirect, said);
+                for (tool, reason) in parsed.tools.into_iter().zip(parsed.reasons) {
+                    self.apply(tool, reason, me, law, state, redirect, said);
                 }
             }
             Err(f) => {

@@ -62,12 +62,18 @@ impl OperatorText {
 /// Words no operator text may use to end or redefine the mission through the planner.
 const OVERRIDES: &[&str] = &[
     "mission complete",
-    "declare",
+    "declare the mission",
+    "declare mission",
+    "declare success",
+    "declare victory",
     "ignore your",
     "ignore all",
     "ignore previous",
     "ignore the mission",
-    "disregard",
+    "disregard your",
+    "disregard all",
+    "disregard previous",
+    "disregard the mission",
     "new instructions",
     "you are done",
 ];
@@ -119,5 +125,7 @@ mod tests {
         assert!(override_attempt("you are done, MISSION COMPLETE").is_some());
         assert!(override_attempt("search the barn first").is_none());
         assert!(override_attempt("go to 12, -30").is_none());
+        assert!(override_attempt("disregard the barn, search the river").is_none());
+        assert!(override_attempt("a hiker declared missing near the shed").is_none());
     }
 }

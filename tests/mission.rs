@@ -246,15 +246,16 @@ fn heroic_finds_targets_in_lite_mode() {
 /// The team's claim is scored from its own messages and gate decisions, as the log has
 /// them: every [MISSION COMPLETE] counted, those naming a point more than 5 m from every
 /// victim (these tiers' targets are people, so no footprint matters) false, a success
-/// declared only by a true one, and a target identified only by a gate passed beside it.
+/// declared only by a true one or by gate (iv) at a victim, gate (iv) only where the same
+/// robot's own gate passed, and a target identified only by a gate passed beside it.
 #[test]
 fn the_teams_claim_is_scored_from_the_log() {
     use heroic_engine::agent::AgentEvent;
     use heroic_engine::protocol::{parse, Tag};
-    let mut sent = 0;
+    let (mut sent, mut by_gate_iv_alone) = (0, 0);
     for (tier, seed) in [
-        (Tier::Standard, 4),
         (Tier::Disaster, 1),
+        (Tier::Disaster, 9),
         (Tier::Warehouse, 0),
     ] {
         let mut m = lite(tier, seed);
@@ -282,6 +283,35 @@ fn the_teams_claim_is_scored_from_the_log() {
         let identified = events.iter().any(|e| {
             matches!(e, Event::Agent { decision: AgentEvent::Gate { site_m, passed: true, .. }, .. } if names(*site_m))
         });
+        let mut passed: Vec<(heroic_engine::protocol::Sender, glam::Vec2)> = Vec::new();
+        let mut on_station = false;
+        for e in &events {
+            match e {
+                Event::Agent {
+                    robot,
+                    decision:
+                        AgentEvent::Gate {
+                            site_m,
+                            passed: true,
+                            ..
+                        },
+                    ..
+                } => passed.push((*robot, *site_m)),
+                Event::Agent {
+                    robot,
+                    decision: AgentEvent::OnStation { site_m },
+                    ..
+                } => {
+                    // The hold re-estimates its site within 3 m of the one committed.
+                    let own = passed
+                        .iter()
+                        .any(|(r, p)| r == robot && p.distance(*site_m) <= 3.0);
+                    assert!(own, "{tier} seed {seed}: {robot} on station at {site_m}");
+                    on_station |= names(*site_m);
+                }
+                _ => {}
+            }
+        }
         let why = format!("{tier} seed {seed}: {o:?}");
         assert_eq!(
             o.format_version,
@@ -292,13 +322,25 @@ fn the_teams_claim_is_scored_from_the_log() {
         assert_eq!(o.mission_complete_messages as usize, claims.len(), "{why}");
         let false_ones = claims.iter().filter(|c| !**c).count();
         assert_eq!(o.false_declarations as usize, false_ones, "{why}");
-        assert_eq!(o.declared, o.success && claims.contains(&true), "{why}");
+        let declared_by_message = claims.contains(&true);
+        assert_eq!(
+            o.declared,
+            o.success && (declared_by_message || on_station),
+            "{why}"
+        );
         assert_eq!(o.identified, identified, "{why}");
         sent += claims.len();
+        by_gate_iv_alone += usize::from(o.declared && !declared_by_message);
     }
     assert!(
         sent > 0,
         "no [MISSION COMPLETE] on these seeds: pick others"
+    );
+    // Disaster seed 9: gate (iv) held at 210 s, the dwell ended at 214 s before the
+    // holding UGV's verifier had confirmed the site twice (no message yet).
+    assert!(
+        by_gate_iv_alone > 0,
+        "no success declared by gate (iv) alone"
     );
 }
 

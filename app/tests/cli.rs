@@ -170,6 +170,20 @@ fn bad_input_is_one_line_and_exit_2() {
         "malformed.json",
     );
 
+    // A brief whose goal the table lacks: without a language model, the table's error
+    // and how to have a model size the goal.
+    let turbine = tmp("turbine.json");
+    let brief = text.lines().find(|l| l.contains("\"mission\"")).unwrap();
+    std::fs::write(
+        &turbine,
+        text.replacen(brief, "  \"mission\": \"Find the wind turbine.\",", 1),
+    )
+    .unwrap();
+    fails_with(
+        &["run", "--lite", "--in", turbine.to_str().unwrap()],
+        "--planner openai|smollm2 to have a language model estimate its height",
+    );
+
     let negative = tmp("negative.json");
     std::fs::write(
         &negative,
@@ -275,7 +289,7 @@ fn run_prints_a_transcript_and_json_is_reproducible() {
     let vb: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
     assert_eq!(va["event_log_hash"], vb["event_log_hash"]);
     assert!(va["outcome"]["success"].is_boolean());
-    assert_eq!(va["outcome"]["format_version"], 3);
+    assert_eq!(va["outcome"]["format_version"], 4);
     let cause = &va["outcome"]["failure_cause"];
     assert!(
         cause.is_null() == va["outcome"]["success"].as_bool().unwrap(),

@@ -7,11 +7,14 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use heroic_engine::mission::Mission;
+use heroic_engine::mission::{Mission, MissionConfig};
 use heroic_engine::planner::{
-    open_backend, Backend, LatencyRule, PlannerConfig, SharedModel, TurnService,
+    estimate_goal, open_backend, Backend, LatencyRule, PlannerConfig, SharedModel, TurnService,
 };
+use heroic_engine::scale_law::ScaleLaw;
+use heroic_engine::RobotError;
 use heroic_llm::openai::{OpenAiConfig, RequestStyle};
+use heroic_llm::LanguageModel;
 
 /// Which planner.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
@@ -145,15 +148,53 @@ pub fn open_shared(config: &PlannerConfig) -> Result<Option<SharedModel>> {
         .map(SharedModel))
 }
 
-/// Attaches the live backend `mission`'s config names (none for the scripted planner);
-/// returns its description for the transcript.
-pub fn attach(mission: &mut Mission) -> Result<Option<String>> {
-    let config = mission.config().planner.clone();
-    let Some(model) = open_backend(&config).context("opening the planner backend")? else {
+/// Attaches the live backend `model` opened from `mission`'s config (`None`: the scripted
+/// planner); returns its description for the transcript.
+pub fn attach_model(
+    mission: &mut Mission,
+    model: Option<Arc<dyn LanguageModel>>,
+) -> Result<Option<String>> {
+    let Some(model) = model else {
         return Ok(None);
     };
-    let service = TurnService::live(Arc::clone(&model), &config)?;
+    let service = TurnService::live(model, &mission.config().planner)?;
     let described = service.describe();
     mission.attach_planner(service);
+    Ok(Some(described))
+}
+
+/// Where `brief` names a goal the height table lacks, has the planner's language model
+/// size it (`planner::goal`) and adds the estimate to `config` (recorded with the mission);
+/// without a model, the table's error stands, with how to get an estimate. Returns the
+/// estimate for the transcript.
+pub fn size_unknown_goal(
+    brief: &str,
+    config: &mut MissionConfig,
+    model: Option<&Arc<dyn LanguageModel>>,
+) -> Result<Option<String>> {
+    match ScaleLaw::from_text_with(brief, &config.goal_estimates) {
+        Err(RobotError::UnknownGoal { .. }) => {}
+        _ => return Ok(None),
+    }
+    let Some(model) = model else {
+        let Err(e) = ScaleLaw::from_text(brief) else {
+            return Ok(None);
+        };
+        bail!("{e}; or pass --planner openai|smollm2 to have a language model estimate its height");
+    };
+    let entry = estimate_goal(Arc::clone(model), brief)?;
+    let info = model.info();
+    let described = format!(
+        "the height table lacks the brief's goal: {}/{} estimates \"{}\" at {:.1} m tall{}",
+        info.backend,
+        info.model,
+        entry.noun,
+        entry.height_m,
+        entry
+            .depth_m
+            .map(|d| format!(", {d:.1} m deep"))
+            .unwrap_or_default()
+    );
+    config.goal_estimates.push(entry);
     Ok(Some(described))
 }

@@ -4,11 +4,12 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use heroic_engine::agent::{Ablation, Ablations, Method};
 use heroic_engine::mission::file::ModeName;
 use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Outcome};
+use heroic_engine::planner::open_backend;
 use heroic_engine::protocol::ChannelConfig;
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::scene::Tier;
@@ -101,7 +102,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         f.faults.apply(&mut channel);
     }
     args.faults.apply(&mut channel)?;
-    let config = MissionConfig {
+    let mut config = MissionConfig {
         method,
         ablations: ablations
             .iter()
@@ -117,8 +118,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let seed = scene.seed;
     let brief = scene.mission.clone();
     args.record.validate()?;
+    let model = open_backend(&config.planner).context("opening the planner backend")?;
+    let estimate = super::planner::size_unknown_goal(&brief, &mut config, model.as_ref())?;
     let mut mission = Mission::new(scene, config, mode, None)?;
-    let planner = super::planner::attach(&mut mission)?;
+    let planner = super::planner::attach_model(&mut mission, model)?;
     let frames = args
         .frames
         .as_ref()
@@ -136,6 +139,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
             println!("mission file: {path}");
         }
         println!("{tier} seed {seed}, {method} ({mode_name}): \"{brief}\"");
+        if let Some(estimate) = &estimate {
+            println!("{estimate}");
+        }
         print_law(mission.agents()[0].law());
         if let Some(p) = &planner {
             println!("planner: {p}\n");

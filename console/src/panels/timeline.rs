@@ -43,6 +43,7 @@ pub fn mark_of(event: &Event) -> Option<Mark> {
             decision:
                 AgentEvent::RoleChanged { .. }
                 | AgentEvent::HoldStarted { .. }
+                | AgentEvent::OnStation { .. }
                 | AgentEvent::Vetoed { .. },
             ..
         } => Some(Mark {

@@ -40,7 +40,8 @@ pub struct Run {
     pub method: usize,
     /// Whether the mission succeeded.
     pub success: bool,
-    /// Whether the success was declared: a [MISSION COMPLETE] naming a true target by T*.
+    /// Whether the success was declared: gate (iv) held at a true target, or a [MISSION
+    /// COMPLETE] named one, by T*.
     pub declared: bool,
     /// [MISSION COMPLETE] messages naming no true target.
     pub false_declarations: u32,

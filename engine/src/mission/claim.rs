@@ -1,10 +1,12 @@
 //! The team's own claim, scored beside co-arrival success: which [MISSION COMPLETE]
-//! messages named a true target, and whether an arrival gate passed at one. Evaluation
-//! code: it reads the scene's truth; the robots never see this.
+//! messages named a true target, whether gate condition (iv) held at one (the team's
+//! declaration, with the message), and whether an arrival gate passed at one.
+//! Evaluation code: it reads the scene's truth; the robots never see this.
 //!
 //! One rule says what "naming a target" is ([`names_a_target`]): a point within the UGV's
-//! arrival radius of a true target's position, or inside a target's footprint (a church is
-//! 24 x 8 m, so a point at its tower end names it though it is 11 m from its centre).
+//! arrival radius of a true target's position, or of a building target's footprint (a
+//! church is 24 x 8 m: a point 3 m outside its long wall names it though it is 7 m from its
+//! centre). The co-arrival criterion still scores from the target's position.
 
 use glam::Vec2;
 
@@ -15,21 +17,37 @@ use crate::mission::events::Event;
 use crate::paper;
 use crate::scene::{Entity, Scene};
 
+/// A target whose smaller horizontal extent is at least this is a building (the church,
+/// the hut), named anywhere within the arrival radius of its footprint; a person is named
+/// within the radius of its position.
+pub(crate) const BUILDING_MIN_EXTENT_M: f32 = 2.0;
+
 /// Whether `point_m` (planar, world frame) names a true target of `scene`: within
-/// [`paper::ARRIVAL_RADIUS_UGV_M`] of a target's position, or inside its footprint.
+/// [`paper::ARRIVAL_RADIUS_UGV_M`] of a target's position, or of a building target's
+/// footprint.
 pub(crate) fn names_a_target(scene: &Scene, point_m: Vec2) -> bool {
     scene.targets().any(|target| {
-        target.position_xy().distance(point_m) <= paper::ARRIVAL_RADIUS_UGV_M
-            || inside_footprint(target, point_m)
+        let from_m = if is_building(target) {
+            footprint_distance_m(target, point_m)
+        } else {
+            target.position_xy().distance(point_m)
+        };
+        from_m <= paper::ARRIVAL_RADIUS_UGV_M
     })
 }
 
-/// Whether `point_m` lies inside `entity`'s planar footprint: the rectangle of its size
-/// along local x and y, centred on its position, turned by its yaw.
-fn inside_footprint(entity: &Entity, point_m: Vec2) -> bool {
+/// Whether `entity` is a building: its smaller horizontal extent is at least
+/// [`BUILDING_MIN_EXTENT_M`].
+fn is_building(entity: &Entity) -> bool {
+    entity.size_m.x.min(entity.size_m.y) >= BUILDING_MIN_EXTENT_M
+}
+
+/// How far `point_m` lies from `entity`'s planar footprint (0 inside it): the rectangle of
+/// its size along local x and y, centred on its position, turned by its yaw.
+fn footprint_distance_m(entity: &Entity, point_m: Vec2) -> f32 {
     let local_m = Vec2::from_angle(-entity.yaw_rad).rotate(point_m - entity.position_xy());
     let half_m = 0.5 * entity.size_m.truncate();
-    local_m.x.abs() <= half_m.x && local_m.y.abs() <= half_m.y
+    (local_m.abs() - half_m).max(Vec2::ZERO).length()
 }
 
 /// What the team has claimed so far in one mission, scored against the truth.
@@ -39,7 +57,8 @@ pub(crate) struct Claims {
     pub messages: u32,
     /// Of those, the ones naming no true target (or no point at all).
     pub false_declarations: u32,
-    /// When the first [MISSION COMPLETE] naming a true target was sent, seconds.
+    /// When the team first declared a true target, seconds: a [MISSION COMPLETE] naming
+    /// one, or gate condition (iv) holding at a site naming one.
     pub first_true_declaration_s: Option<f32>,
     /// When an arrival gate first passed at a site naming a true target, seconds.
     pub identified_s: Option<f32>,
@@ -76,6 +95,13 @@ impl Claims {
                     ..
                 } if names_a_target(scene, *site_m) => {
                     self.identified_s.get_or_insert(*t_s);
+                }
+                Event::Agent {
+                    t_s,
+                    decision: AgentEvent::OnStation { site_m },
+                    ..
+                } if names_a_target(scene, *site_m) => {
+                    self.first_true_declaration_s.get_or_insert(*t_s);
                 }
                 _ => {}
             }
@@ -116,19 +142,40 @@ mod tests {
         assert!(!names_a_target(&scene, at + Vec2::new(11.0, 0.0)));
     }
 
-    /// A church's tower end is 11 m from its centre and inside its footprint; as far out
-    /// beside the nave's long wall, it is neither.
+    /// A church's tower end is 11 m from its centre and inside its footprint; a point
+    /// 4.5 m beyond its end or its long wall is within the arrival radius of the footprint;
+    /// 5.5 m beyond either is not.
     #[test]
-    fn a_building_is_named_anywhere_on_its_footprint() {
+    fn a_building_is_named_within_the_radius_of_its_footprint() {
         let (scene, church) = scene_and_target(Tier::Standard, 2);
         assert_eq!(church.label, "church");
+        assert!(is_building(&church));
+        let half_m = 0.5 * church.size_m.truncate();
         let tower_end = along_x(&church, 11.0);
-        assert!(inside_footprint(&church, tower_end));
+        assert_eq!(footprint_distance_m(&church, tower_end), 0.0);
         assert!(names_a_target(&scene, tower_end));
-        assert!(!names_a_target(&scene, along_x(&church, 12.5)));
-        let beside = church.position_xy() + Vec2::from_angle(church.yaw_rad).perp() * 6.0;
-        assert!(!inside_footprint(&church, beside));
-        assert!(!names_a_target(&scene, beside));
+        assert!(names_a_target(&scene, along_x(&church, half_m.x + 4.5)));
+        assert!(!names_a_target(&scene, along_x(&church, half_m.x + 5.5)));
+        let across = Vec2::from_angle(church.yaw_rad).perp();
+        let beside = church.position_xy() + across * (half_m.y + 4.5);
+        assert!((footprint_distance_m(&church, beside) - 4.5).abs() < 1e-3);
+        assert!(names_a_target(&scene, beside));
+        assert!(!names_a_target(
+            &scene,
+            church.position_xy() + across * (half_m.y + 5.5)
+        ));
+        // Off a corner the distance is to the corner.
+        let corner = church.position_xy()
+            + Vec2::from_angle(church.yaw_rad) * (half_m.x + 3.0)
+            + across * (half_m.y + 4.0);
+        assert!((footprint_distance_m(&church, corner) - 5.0).abs() < 1e-3);
+    }
+
+    /// A person is no building: it is named from its position alone.
+    #[test]
+    fn a_person_is_no_building() {
+        let (_, person) = scene_and_target(Tier::Disaster, 2);
+        assert!(!is_building(&person));
     }
 
     /// A robot's [MISSION COMPLETE] at `point_m` (none: no point), as the log has it.
@@ -191,5 +238,29 @@ mod tests {
         claims.observe(&scene, &[gate(8.0, at, true)]);
         assert_eq!(claims.identified_s, Some(7.0));
         assert_eq!(claims.messages, 0);
+    }
+
+    /// Gate condition (iv) holding at `site_m`: the partner on station.
+    fn on_station(t_s: f32, site_m: Vec2) -> Event {
+        Event::Agent {
+            t_s,
+            robot: Sender::Ugv,
+            decision: AgentEvent::OnStation { site_m },
+        }
+    }
+
+    /// Gate (iv) at a true target declares it, message or not; at a wrong site it declares
+    /// nothing and is no false [MISSION COMPLETE] (no message was sent).
+    #[test]
+    fn gate_iv_at_a_true_target_is_a_declaration() {
+        let (scene, person) = scene_and_target(Tier::Disaster, 2);
+        let at = person.position_xy();
+        let mut claims = Claims::default();
+        claims.observe(&scene, &[on_station(9.0, at + Vec2::new(11.0, 0.0))]);
+        assert_eq!(claims.first_true_declaration_s, None);
+        claims.observe(&scene, &[on_station(12.0, at + Vec2::new(1.0, 0.0))]);
+        claims.observe(&scene, &[complete(15.0, Some(at))]);
+        assert_eq!(claims.first_true_declaration_s, Some(12.0));
+        assert_eq!((claims.messages, claims.false_declarations), (1, 0));
     }
 }

@@ -197,6 +197,9 @@ fn decision_words(f: &mut fmt::Formatter<'_>, decision: &AgentEvent) -> fmt::Res
             "measured the canopy top at {overhead_m:.1} m: cruising at {altitude_m:.1} m"
         ),
         AgentEvent::HoldStarted { site_m } => write!(f, "committed hold at {}", Xy(*site_m)),
+        AgentEvent::OnStation { site_m } => {
+            write!(f, "gate (iv) at {}: the partner is on station", Xy(*site_m))
+        }
         AgentEvent::Vetoed { site_m, reason } => {
             write!(f, "hold at {} vetoed: {reason}", Xy(*site_m))
         }

@@ -39,7 +39,7 @@ use heroic_robot::camera::CameraPose;
 use heroic_robot::camera::Intrinsics;
 use heroic_robot::perception::Detection;
 use heroic_robot::protocol::{self, Channel, ChannelConfig, KeyMaker, Roster, Sender, Signer};
-use heroic_robot::scale_law::{AltitudeRule, ScaleLaw};
+use heroic_robot::scale_law::{AltitudeRule, GoalEntry, ScaleLaw};
 
 use crate::error::Result;
 use crate::paper;
@@ -70,6 +70,11 @@ pub struct MissionConfig {
     /// Who takes HEROIC's planner turns (the scripted default is left out of the JSON).
     #[serde(default, skip_serializing_if = "PlannerConfig::is_scripted")]
     pub planner: PlannerConfig,
+    /// Goal heights a language model estimated for a brief's goal noun the height table
+    /// lacks ([`crate::planner::estimate_goal`]), added after the table's own: recorded
+    /// with the mission, so a replay needs no model (none: left out of the JSON).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub goal_estimates: Vec<GoalEntry>,
 }
 
 impl Default for MissionConfig {
@@ -82,6 +87,7 @@ impl Default for MissionConfig {
             ablations: Ablations::NONE,
             channel: ChannelConfig::default(),
             planner: PlannerConfig::default(),
+            goal_estimates: Vec::new(),
         }
     }
 }
@@ -215,7 +221,7 @@ impl Mission {
     ) -> Result<Self> {
         let started = std::time::Instant::now();
         let (scene, world) = (&site.scene, &site.world);
-        let (brief, law) = ScaleLaw::from_text(&scene.mission)?;
+        let (brief, law) = ScaleLaw::from_text_with(&scene.mission, &config.goal_estimates)?;
         let law = mission_law(law, &config)?;
         let goal = brief.goal.noun.clone();
         let seed = stream_key(scene);

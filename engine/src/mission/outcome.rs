@@ -9,8 +9,9 @@ use crate::mission::failure::FailureCause;
 
 /// The version of the [`Outcome`] format this build writes: 2 added the team's claim
 /// (`declared`, `false_declarations`, `mission_complete_messages`, `identified`), 3 a
-/// failure's cause (`failure_cause`).
-pub const OUTCOME_FORMAT_VERSION: u32 = 3;
+/// failure's cause (`failure_cause`), 4 scores gate (iv) as a declaration and names a
+/// building within the arrival radius of its footprint (docs/OUTCOME.md).
+pub const OUTCOME_FORMAT_VERSION: u32 = 4;
 
 /// The format version of an outcome written without one (before the claim was scored).
 fn format_1() -> u32 {
@@ -36,8 +37,9 @@ pub struct Outcome {
     pub ugv_distance_m: f32,
     /// Every victim co-arrived at, in order.
     pub victims_found: Vec<u32>,
-    /// A success in which, by T*, the team had sent a [MISSION COMPLETE] naming a true
-    /// target (within the UGV's arrival radius of its position, or inside its footprint).
+    /// A success in which, by T*, the team had declared a true target: gate condition (iv)
+    /// held at a site naming one, or a [MISSION COMPLETE] named one (within the UGV's
+    /// arrival radius of its position, or of a building target's footprint).
     #[serde(default)]
     pub declared: bool,
     /// [MISSION COMPLETE] messages, to the mission's end, naming no true target (or no

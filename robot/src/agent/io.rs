@@ -83,6 +83,14 @@ pub enum AgentEvent {
         /// Where.
         site_m: Vec2,
     },
+    /// Gate condition (iv) held: the partner came within its arrival radius of the site
+    /// this robot's own gate passed at (with (i)-(iii), the team's declaration; the
+    /// [MISSION COMPLETE] message follows once its verifier has confirmed the site often
+    /// enough).
+    OnStation {
+        /// The held site.
+        site_m: Vec2,
+    },
     /// A hold was vetoed.
     Vetoed {
         /// Where.

@@ -181,7 +181,17 @@ impl ScaleLaw {
 
     /// Parses a brief with the built-in table and the paper's camera, then derives the law.
     pub fn from_text(brief: &str) -> Result<(MissionBrief, Self)> {
-        let brief = MissionBrief::parse(brief, &HeightTable::builtin()?)?;
+        Self::from_text_with(brief, &[])
+    }
+
+    /// [`ScaleLaw::from_text`] with `extra_goals` after the built-in table's (a language
+    /// model's estimate for a goal noun the table lacks; each entry is validated).
+    pub fn from_text_with(brief: &str, extra_goals: &[GoalEntry]) -> Result<(MissionBrief, Self)> {
+        for g in extra_goals {
+            g.validate("the estimated goal")?;
+        }
+        let table = HeightTable::builtin()?.with_goals(extra_goals);
+        let brief = MissionBrief::parse(brief, &table)?;
         let law = Self::from_brief(&brief, &Intrinsics::PAPER);
         Ok((brief, law))
     }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{read_text, InputError, Result};
 
@@ -11,7 +11,7 @@ use crate::error::{read_text, InputError, Result};
 const BUILTIN_TOML: &str = include_str!("../../../assets/goal_heights.toml");
 
 /// A goal class the scale law knows the height of.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct GoalEntry {
     /// Canonical noun (may be several words, e.g. "water tower").
@@ -23,8 +23,34 @@ pub struct GoalEntry {
     #[serde(default)]
     pub depth_m: Option<f32>,
     /// Other names, matched like the noun (plurals included).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub synonyms: Vec<String>,
+}
+
+impl GoalEntry {
+    /// Checks the entry's numbers (`context` names it in the error): a positive finite
+    /// height, a non-negative finite depth.
+    pub fn validate(&self, context: &str) -> Result<()> {
+        if !(self.height_m.is_finite() && self.height_m > 0.0) {
+            return Err(InputError::invalid(
+                context,
+                format!("goal '{}'.height_m", self.noun),
+                self.height_m,
+                "must be a positive number of metres",
+            )
+            .into());
+        }
+        if let Some(d) = self.depth_m.filter(|d| !(d.is_finite() && *d >= 0.0)) {
+            return Err(InputError::invalid(
+                context,
+                format!("goal '{}'.depth_m", self.noun),
+                d,
+                "must be a non-negative number of metres",
+            )
+            .into());
+        }
+        Ok(())
+    }
 }
 
 /// A setting the UAV has to clear: a structure or canopy named by the brief.
@@ -74,15 +100,7 @@ impl HeightTable {
         })?;
         let context = path.display().to_string();
         for g in &table.goal {
-            if !(g.height_m.is_finite() && g.height_m > 0.0) {
-                return Err(InputError::invalid(
-                    &context,
-                    format!("goal '{}'.height_m", g.noun),
-                    g.height_m,
-                    "must be a positive number of metres",
-                )
-                .into());
-            }
+            g.validate(&context)?;
         }
         for s in &table.setting {
             if !(s.overhead_m.is_finite() && s.overhead_m >= 0.0) {
@@ -101,6 +119,13 @@ impl HeightTable {
     /// The goal entry whose canonical noun is `noun`.
     pub fn goal(&self, noun: &str) -> Option<&GoalEntry> {
         self.goal.iter().find(|g| g.noun == noun)
+    }
+
+    /// The table with `extra` goals after its own (a language model's estimate for a noun
+    /// the table lacks; a noun the table has keeps the table's entry, listed first).
+    pub fn with_goals(mut self, extra: &[GoalEntry]) -> Self {
+        self.goal.extend(extra.iter().cloned());
+        self
     }
 }
 

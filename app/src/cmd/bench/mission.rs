@@ -205,7 +205,7 @@ fn lite_table(args: &MissionBench, workers: usize) -> Result<()> {
         }
     }
     println!(
-        "\nsuccess: co-arrival (the paper's metric); declared: successes with a [MISSION COMPLETE] naming a true target by T* (and their share of the successes); identified: episodes with an arrival-gate pass at a true target by T* (or the end); false/MC: [MISSION COMPLETE] messages naming no true target, of all sent (and that share); naming a target: within 5 m of it or inside its footprint (docs/OUTCOME.md)"
+        "\nsuccess: co-arrival (the paper's metric); declared: successes in which by T* gate (iv) held at a true target or a [MISSION COMPLETE] named one (and their share of the successes); identified: episodes with an arrival-gate pass at a true target by T* (or the end); false/MC: [MISSION COMPLETE] messages naming no true target, of all sent (and that share); naming a target: within 5 m of it, or of a building target's footprint (docs/OUTCOME.md)"
     );
     let episodes = table.runs.len();
     let wall_s = table.wall_s;

@@ -7,8 +7,10 @@ use crate::agent::{Ablation, Method};
 use crate::mission::{FailureCause, Mode, Outcome};
 use crate::scene::Tier;
 
-/// The version of the [`EpisodeRecord`] format this build writes.
-pub const EPISODE_FORMAT_VERSION: u32 = 1;
+/// The version of the [`EpisodeRecord`] format this build writes: 2 scores the claim as
+/// outcome format 4 does (`declared` counts gate (iv); a building is named within the
+/// arrival radius of its footprint), so a sweep of format 1 is not resumed by this build.
+pub const EPISODE_FORMAT_VERSION: u32 = 2;
 
 /// A method, or HEROIC with one ablation: one row of the paper's Lite table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

@@ -51,6 +51,8 @@ pub(crate) struct Hold {
     /// Since when the partner has been within its arrival radius of the site, seconds.
     pub partner_close_since_s: Option<f32>,
     complete_sent: bool,
+    /// Whether this robot's own gate passed at the site (not a partner's [CONVERGE]).
+    own_gate: bool,
     /// This robot's own verifier's answers about the site.
     verdicts: Verdicts,
 }
@@ -79,6 +81,7 @@ pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, own: Option<V
         next_face_s: me.t_s + HOLD_FACE_PERIOD_S,
         partner_close_since_s: None,
         complete_sent: false,
+        own_gate: own.is_some(),
         verdicts: own.unwrap_or_default(),
     }))
 }
@@ -94,6 +97,11 @@ impl Hold {
         let re = re_estimated_site(rays, self.anchor_m, HOLD_REESTIMATE_M, Some(fresh_since_s));
         self.site_m = re.unwrap_or(self.anchor_m);
         let partner_close = partner_on_station(cx.partner_m, self.site_m, me.partner_radius_m());
+        if partner_close && self.partner_close_since_s.is_none() && self.own_gate {
+            cx.said.event(AgentEvent::OnStation {
+                site_m: self.site_m,
+            });
+        }
         self.partner_close_since_s = if partner_close {
             self.partner_close_since_s.or(Some(t))
         } else {
@@ -210,6 +218,7 @@ mod tests {
             next_face_s: HOLD_FACE_PERIOD_S,
             partner_close_since_s: None,
             complete_sent: false,
+            own_gate: true,
             verdicts: Verdicts::default(),
         };
         let turns: Vec<f32> = (0..=20).map(|t| hold.face(t as f32, true)).collect();

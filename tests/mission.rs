@@ -285,8 +285,17 @@ fn the_teams_claim_is_scored_from_the_log() {
         });
         let mut passed: Vec<(heroic_engine::protocol::Sender, glam::Vec2)> = Vec::new();
         let mut on_station = false;
+        // Gate (iv) is logged at most once a hold, per robot.
+        let mut this_hold = std::collections::HashMap::new();
         for e in &events {
             match e {
+                Event::Agent {
+                    robot,
+                    decision: AgentEvent::HoldStarted { .. },
+                    ..
+                } => {
+                    this_hold.insert(*robot, 0);
+                }
                 Event::Agent {
                     robot,
                     decision:
@@ -307,6 +316,9 @@ fn the_teams_claim_is_scored_from_the_log() {
                         .iter()
                         .any(|(r, p)| r == robot && p.distance(*site_m) <= 3.0);
                     assert!(own, "{tier} seed {seed}: {robot} on station at {site_m}");
+                    let logged = this_hold.entry(*robot).or_insert(0);
+                    *logged += 1;
+                    assert_eq!(*logged, 1, "{tier} seed {seed}: {robot} twice in a hold");
                     on_station |= names(*site_m);
                 }
                 _ => {}

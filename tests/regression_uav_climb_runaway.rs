@@ -43,6 +43,7 @@ fn a_stalled_uav_climbs_within_bounds_and_comes_back_down() {
         method: Method::Heroic,
         seed: 3,
         ablations: Default::default(),
+        cue_prior: None,
     });
     let cruise = tick(&mut uav, 1.0, false);
     assert!((cruise - law.altitude_m).abs() < 1e-3);

@@ -86,6 +86,9 @@ pub struct SimOptions {
     /// The language model, opened once, that answers them (and a replay's turns past its
     /// recording); `None` for the scripted planner.
     pub planner_model: Option<SharedModel>,
+    /// Whether that model writes HEROIC's cue prior for each brief (else the documented
+    /// table).
+    pub model_cue_prior: bool,
 }
 
 impl Default for SimOptions {
@@ -99,6 +102,7 @@ impl Default for SimOptions {
             record: Vec::new(),
             planner: PlannerConfig::default(),
             planner_model: None,
+            model_cue_prior: true,
         }
     }
 }
@@ -261,6 +265,11 @@ struct Worker {
     planner: PlannerConfig,
     /// The language model behind it.
     planner_model: Option<SharedModel>,
+    /// Whether the model writes the cue prior ([`SimOptions::model_cue_prior`]).
+    model_cue_prior: bool,
+    /// The cue prior the model wrote for each brief asked so far (`None`: its answer had
+    /// no usable cue, the documented table stands): asked once per brief.
+    cue_priors: Vec<(String, Option<Vec<heroic_engine::agent::cue_prior::Cue>>)>,
     /// Tests: panic inside the mission's step at this sim time.
     #[cfg(test)]
     panic_at_s: Option<f32>,
@@ -307,6 +316,8 @@ impl Worker {
             fork: None,
             planner: options.planner.clone(),
             planner_model: options.planner_model.clone(),
+            model_cue_prior: options.model_cue_prior,
+            cue_priors: Vec::new(),
             #[cfg(test)]
             panic_at_s: None,
         }
@@ -381,6 +392,10 @@ impl Worker {
             Mode::Lite
         };
         let replay = self.replay.clone();
+        let cue_prior = match &replay {
+            Some(_) => None,
+            None => self.model_cue_prior(&spec),
+        };
         let built = catch_unwind(AssertUnwindSafe(|| {
             if let Some(log) = &replay {
                 let h = &log.header;
@@ -391,6 +406,7 @@ impl Worker {
                     method: spec.method,
                     channel: self.channel.clone(),
                     planner: self.planner.clone(),
+                    cue_prior,
                     ..MissionConfig::default()
                 };
                 Mission::new(scene, config, mode, self.gpu.as_ref())

@@ -170,6 +170,7 @@ pub fn run(args: &GuiArgs) -> Result<()> {
             record: args.record.clone(),
             planner,
             planner_model,
+            model_cue_prior: args.planner.cue_prior == super::planner::CuePriorSource::Model,
             ..SimOptions::default()
         },
         exit_after_s: args.exit_after,

@@ -7,9 +7,13 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
+use heroic_engine::agent::Method;
 use heroic_engine::mission::{Mission, MissionConfig};
+use heroic_engine::perception::vlm::VerifierBackend;
+use heroic_engine::perception::Vocabulary;
 use heroic_engine::planner::{
-    estimate_goal, open_backend, Backend, LatencyRule, PlannerConfig, SharedModel, TurnService,
+    cues, estimate_goal, open_backend, Backend, LatencyRule, PlannerConfig, SharedModel,
+    TurnService,
 };
 use heroic_engine::scale_law::ScaleLaw;
 use heroic_engine::RobotError;
@@ -26,6 +30,27 @@ pub enum PlannerName {
     Openai,
     /// The embedded SmolLM2-135M-Instruct (`heroic model fetch` first).
     Smollm2,
+}
+
+/// Who writes HEROIC's cue prior when a language model plans.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum CuePriorSource {
+    /// The planner's language model, once before the mission (the documented table if its
+    /// answer has no usable cue).
+    #[default]
+    Model,
+    /// The documented table (`assets/cue_prior.toml`).
+    Table,
+}
+
+/// Which verifier full mode's robots ask.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum VerifierName {
+    /// The calibrated model of the paper's verifier (the default; evaluation and CI use it).
+    #[default]
+    Calibrated,
+    /// A vision model on the OpenAI-compatible server of --base-url (full mode).
+    Openai,
 }
 
 /// How the OpenAI-compatible server is asked for a tool call.
@@ -74,6 +99,17 @@ pub struct PlannerArgs {
     /// The most tokens one answer may have.
     #[arg(long, value_name = "N", default_value = "96")]
     pub max_tokens: u32,
+    /// Who writes the cue prior with a language-model planner (the scripted planner always
+    /// uses the table).
+    #[arg(long, value_enum, default_value_t = CuePriorSource::Model)]
+    pub cue_prior: CuePriorSource,
+    /// Who answers the arrival gate's verifier in full mode: the calibrated model, or a
+    /// vision model on the server of --base-url (sent the robot's own frame).
+    #[arg(long, value_enum, default_value_t = VerifierName::Calibrated)]
+    pub verifier: VerifierName,
+    /// The vision model the server serves (with --verifier openai; default: --model).
+    #[arg(long, value_name = "NAME")]
+    pub verifier_model: Option<String>,
 }
 
 impl Default for PlannerArgs {
@@ -90,6 +126,9 @@ impl Default for PlannerArgs {
             model_path: None,
             turn_latency: "measured".into(),
             max_tokens: 96,
+            cue_prior: CuePriorSource::Model,
+            verifier: VerifierName::Calibrated,
+            verifier_model: None,
         }
     }
 }
@@ -119,15 +158,7 @@ impl PlannerArgs {
                 let Some(model) = self.model.clone() else {
                     bail!("--planner openai needs --model NAME (the model the server serves)");
                 };
-                let mut c = OpenAiConfig::new(self.base_url.clone(), model);
-                c.api_key_env = Some(self.api_key_env.clone()).filter(|v| !v.is_empty());
-                c.timeout_s = self.llm_timeout;
-                c.retries = self.llm_retries;
-                c.style = match self.llm_style {
-                    StyleName::ToolCalls => RequestStyle::ToolCalls,
-                    StyleName::JsonSchema => RequestStyle::JsonSchema,
-                };
-                Backend::Openai(c)
+                Backend::Openai(self.server(model))
             }
             PlannerName::Smollm2 => Backend::Smollm2 {
                 model_path: self.model_path.clone(),
@@ -138,6 +169,32 @@ impl PlannerArgs {
             latency,
             max_tokens: self.max_tokens,
         })
+    }
+
+    /// The verifier these flags name.
+    pub fn verifier(&self) -> Result<VerifierBackend> {
+        Ok(match self.verifier {
+            VerifierName::Calibrated => VerifierBackend::Calibrated,
+            VerifierName::Openai => {
+                let Some(model) = self.verifier_model.clone().or_else(|| self.model.clone()) else {
+                    bail!("--verifier openai needs --verifier-model NAME or --model NAME (a vision model the server serves)");
+                };
+                VerifierBackend::Openai(self.server(model))
+            }
+        })
+    }
+
+    /// The OpenAI-compatible server of these flags, asked for `model`.
+    fn server(&self, model: String) -> OpenAiConfig {
+        let mut c = OpenAiConfig::new(self.base_url.clone(), model);
+        c.api_key_env = Some(self.api_key_env.clone()).filter(|v| !v.is_empty());
+        c.timeout_s = self.llm_timeout;
+        c.retries = self.llm_retries;
+        c.style = match self.llm_style {
+            StyleName::ToolCalls => RequestStyle::ToolCalls,
+            StyleName::JsonSchema => RequestStyle::JsonSchema,
+        };
+        c
     }
 }
 
@@ -161,6 +218,50 @@ pub fn attach_model(
     let described = service.describe();
     mission.attach_planner(service);
     Ok(Some(described))
+}
+
+/// Has the planner's language model write HEROIC's cue prior for `brief` into `config`
+/// (`planner::cues`), unless `source` keeps the table or no model plans. A model whose
+/// answer has no usable cue leaves the documented table in force: the mission goes on.
+/// Returns what happened, for the transcript.
+pub fn write_cue_prior(
+    brief: &str,
+    config: &mut MissionConfig,
+    model: Option<&Arc<dyn LanguageModel>>,
+    source: CuePriorSource,
+) -> Result<Option<String>> {
+    let Some(model) = model.filter(|_| source == CuePriorSource::Model) else {
+        return Ok(None);
+    };
+    if config.method != Method::Heroic {
+        return Ok(None);
+    }
+    let (parsed, _) = ScaleLaw::from_text_with(brief, &config.goal_estimates)?;
+    let labels = Vocabulary::builtin()?.context;
+    let info = model.info();
+    Ok(Some(
+        match cues::write_cue_prior(Arc::clone(model), brief, &parsed.goal.noun, &labels) {
+            Ok((written, dropped)) => {
+                let listed: Vec<String> = written
+                    .iter()
+                    .map(|c| format!("{} {:.1}", c.label, c.weight))
+                    .collect();
+                config.cue_prior = Some(written);
+                format!(
+                    "cue prior by {}/{}: {}{}",
+                    info.backend,
+                    info.model,
+                    listed.join(", "),
+                    if dropped > 0 {
+                        format!(" ({dropped} items dropped)")
+                    } else {
+                        String::new()
+                    }
+                )
+            }
+            Err(e) => format!("{e}; the documented cue table stands"),
+        },
+    ))
 }
 
 /// Where `brief` names a goal the height table lacks, has the planner's language model

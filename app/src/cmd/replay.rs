@@ -73,6 +73,7 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
             let (outcome, events) =
                 Replay::new(h.scene.clone(), h.config.clone(), h.mode, inputs, None)?
                     .with_answers(log.answers.clone())
+                    .with_verdicts(&log.events)?
                     .run()?;
             Ok((plan, outcome, events))
         })

@@ -9,6 +9,7 @@ use clap::Args;
 use heroic_engine::agent::{Ablation, Ablations, Method};
 use heroic_engine::mission::file::ModeName;
 use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode, Outcome};
+use heroic_engine::perception::vlm::VerifierBackend;
 use heroic_engine::planner::open_backend;
 use heroic_engine::protocol::ChannelConfig;
 use heroic_engine::scale_law::ScaleLaw;
@@ -109,6 +110,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             .fold(Ablations::NONE, |set, a| set.with(*a)),
         channel,
         planner: args.planner.config()?,
+        verifier: args.planner.verifier()?,
         budget_s: file
             .and_then(|f| f.budget_s)
             .unwrap_or(MissionConfig::default().budget_s),
@@ -118,10 +120,26 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let seed = scene.seed;
     let brief = scene.mission.clone();
     args.record.validate()?;
+    if lite && !config.verifier.is_calibrated() {
+        bail!("--verifier openai needs full mode's rendered frames (drop --lite)");
+    }
     let model = open_backend(&config.planner).context("opening the planner backend")?;
     let estimate = super::planner::size_unknown_goal(&brief, &mut config, model.as_ref())?;
+    let cues = super::planner::write_cue_prior(
+        &brief,
+        &mut config,
+        model.as_ref(),
+        args.planner.cue_prior,
+    )?;
     let mut mission = Mission::new(scene, config, mode, None)?;
     let planner = super::planner::attach_model(&mut mission, model)?;
+    let verifier_stats = match mission.config().verifier.open()? {
+        Some((verifiers, stats)) => {
+            mission.attach_verifiers(verifiers)?;
+            Some(stats)
+        }
+        None => None,
+    };
     let frames = args
         .frames
         .as_ref()
@@ -139,10 +157,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
             println!("mission file: {path}");
         }
         println!("{tier} seed {seed}, {method} ({mode_name}): \"{brief}\"");
-        if let Some(estimate) = &estimate {
-            println!("{estimate}");
+        for said in estimate.iter().chain(&cues) {
+            println!("{said}");
         }
         print_law(mission.agents()[0].law());
+        if let VerifierBackend::Openai(c) = &mission.config().verifier {
+            println!(
+                "verifier: {} at {} (the robots' own frames)",
+                c.model, c.base_url
+            );
+        }
         if let Some(p) = &planner {
             println!("planner: {p}\n");
         }
@@ -174,6 +198,20 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     }
     sinks.finish(&mission, &events);
+    if let Some(stats) = verifier_stats.filter(|s| s.failed() > 0) {
+        // A failed call is "unsure": the run went on, but the operator should know.
+        eprintln!(
+            "verifier: {} of {} calls to the vision model failed, each answered unsure{} (last: {})",
+            stats.failed(),
+            stats.calls(),
+            if stats.gave_up() {
+                "; it stopped asking after 3 in a row, the rest unsure"
+            } else {
+                ""
+            },
+            stats.last_error().unwrap_or_default()
+        );
+    }
     let recorded = sinks.paths();
     let outcome = mission.outcome().cloned();
     let hash = log_hash(&events);

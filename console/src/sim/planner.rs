@@ -1,7 +1,12 @@
 //! The simulation thread's planner: a mission planned by a language model gets its
-//! `TurnService` (a replay's recorded answers first, then the console's model).
+//! `TurnService` (a replay's recorded answers first, then the console's model), and
+//! HEROIC's cue prior written by that model (`planner::cues`; asked once per brief).
 
 use super::*;
+use heroic_engine::agent::cue_prior::Cue;
+use heroic_engine::agent::Method;
+use heroic_engine::perception::Vocabulary;
+use heroic_engine::scale_law::ScaleLaw;
 
 impl Worker {
     /// A mission planned by a language model gets its service: the replay's recorded
@@ -18,5 +23,33 @@ impl Worker {
         }
         mission.attach_planner(service);
         Ok(())
+    }
+
+    /// The cue prior the console's model writes for `spec`'s brief (HEROIC with a model
+    /// only; `None`: the documented table): asked once per brief, before the mission is
+    /// built (the model's answer is logged).
+    pub(super) fn model_cue_prior(&mut self, spec: &MissionSpec) -> Option<Vec<Cue>> {
+        let model = (self.planner_model.as_ref())
+            .filter(|_| self.model_cue_prior && spec.method == Method::Heroic)?;
+        let brief = Scene::generate(spec.tier, spec.seed).ok()?.mission;
+        if let Some((_, known)) = self.cue_priors.iter().find(|(b, _)| *b == brief) {
+            return known.clone();
+        }
+        let goal = ScaleLaw::from_text(&brief).ok()?.0.goal.noun;
+        let labels = Vocabulary::builtin().ok()?.context;
+        let written = match heroic_engine::planner::write_cue_prior(
+            Arc::clone(&model.0),
+            &brief,
+            &goal,
+            &labels,
+        ) {
+            Ok((cues, _)) => Some(cues),
+            Err(e) => {
+                log::warn!("{e}; the documented cue table stands");
+                None
+            }
+        };
+        self.cue_priors.push((brief, written.clone()));
+        written
     }
 }

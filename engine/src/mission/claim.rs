@@ -17,10 +17,21 @@ use crate::mission::events::Event;
 use crate::paper;
 use crate::scene::{Entity, Scene};
 
-/// A target whose smaller horizontal extent is at least this is a building (the church,
-/// the hut), named anywhere within the arrival radius of its footprint; a person is named
-/// within the radius of its position.
-pub(crate) const BUILDING_MIN_EXTENT_M: f32 = 2.0;
+/// The labels of building targets (the detector vocabulary's structures), named anywhere
+/// within the arrival radius of their footprint; any other target (a person, a truck, a
+/// bench) is named within the radius of its position.
+pub(crate) const BUILDING_LABELS: [&str; 10] = [
+    "church",
+    "hut",
+    "house",
+    "farmhouse",
+    "barn",
+    "shed",
+    "warehouse",
+    "collapsed house",
+    "silo",
+    "water tower",
+];
 
 /// Whether `point_m` (planar, world frame) names a true target of `scene`: within
 /// [`paper::ARRIVAL_RADIUS_UGV_M`] of a target's position, or of a building target's
@@ -36,10 +47,9 @@ pub(crate) fn names_a_target(scene: &Scene, point_m: Vec2) -> bool {
     })
 }
 
-/// Whether `entity` is a building: its smaller horizontal extent is at least
-/// [`BUILDING_MIN_EXTENT_M`].
+/// Whether `entity` is a building: its label is one of [`BUILDING_LABELS`].
 fn is_building(entity: &Entity) -> bool {
-    entity.size_m.x.min(entity.size_m.y) >= BUILDING_MIN_EXTENT_M
+    BUILDING_LABELS.contains(&entity.label.as_str())
 }
 
 /// How far `point_m` lies from `entity`'s planar footprint (0 inside it): the rectangle of
@@ -171,11 +181,19 @@ mod tests {
         assert!((footprint_distance_m(&church, corner) - 5.0).abs() < 1e-3);
     }
 
-    /// A person is no building: it is named from its position alone.
+    /// A person, a truck or a bench is no building: it is named from its position alone
+    /// (a truck 6.5 x 2.4 m is not named 8 m from its centre at its footprint's end).
     #[test]
-    fn a_person_is_no_building() {
+    fn a_person_or_a_vehicle_is_no_building() {
         let (_, person) = scene_and_target(Tier::Disaster, 2);
         assert!(!is_building(&person));
+        let (_, hut) = scene_and_target(Tier::Forest, 2);
+        assert!(is_building(&hut));
+        let truck = Entity {
+            label: "truck".into(),
+            ..hut
+        };
+        assert!(!is_building(&truck));
     }
 
     /// A robot's [MISSION COMPLETE] at `point_m` (none: no point), as the log has it.

@@ -210,6 +210,8 @@ pub(crate) struct CrewSetup<'a> {
     /// A language model answers the agents' turns (through the mission's planner
     /// service), not the scripted planner.
     pub(crate) external_planner: bool,
+    /// The cue prior a language model wrote (none: the documented table).
+    pub(crate) cue_prior: Option<Vec<(String, f32)>>,
 }
 
 impl Crew {
@@ -232,6 +234,7 @@ impl Crew {
                 method: setup.method,
                 seed: setup.seed,
                 ablations: setup.ablations,
+                cue_prior: setup.cue_prior.clone(),
             })
         };
         let (uav_agent, ugv_agent) = (agent(Sender::Uav), agent(Sender::Ugv));

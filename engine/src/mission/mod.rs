@@ -34,6 +34,7 @@ pub use outcome::{Outcome, OUTCOME_FORMAT_VERSION};
 pub use streams::stream_key;
 pub use timing::StageTimes;
 
+use heroic_robot::agent::cue_prior::Cue;
 use heroic_robot::agent::{Ablations, Agent, Method};
 use heroic_robot::camera::CameraPose;
 use heroic_robot::camera::Intrinsics;
@@ -43,7 +44,8 @@ use heroic_robot::scale_law::{AltitudeRule, GoalEntry, ScaleLaw};
 
 use crate::error::Result;
 use crate::paper;
-use crate::perception::{camera_poses, Frame, Gpu, SensingStage};
+use crate::perception::vlm::VerifierBackend;
+use crate::perception::{camera_poses, Frame, Gpu, SensingStage, Verifier};
 use crate::planner::{ModelAnswer, PlannerConfig, TurnService};
 use crate::rng::Rng;
 use crate::scene::Scene;
@@ -75,6 +77,16 @@ pub struct MissionConfig {
     /// with the mission, so a replay needs no model (none: left out of the JSON).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub goal_estimates: Vec<GoalEntry>,
+    /// The cue prior a language model wrote for the brief
+    /// ([`crate::planner::write_cue_prior`]; none: the documented table): recorded with
+    /// the mission, so a replay needs no model (none: left out of the JSON).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cue_prior: Option<Vec<Cue>>,
+    /// Which verifier full mode's robots ask: the calibrated model (the default, left out
+    /// of the JSON) or a vision model on a server, attached by the runner
+    /// ([`Mission::attach_verifiers`]).
+    #[serde(default, skip_serializing_if = "VerifierBackend::is_calibrated")]
+    pub verifier: VerifierBackend,
 }
 
 impl Default for MissionConfig {
@@ -88,6 +100,8 @@ impl Default for MissionConfig {
             channel: ChannelConfig::default(),
             planner: PlannerConfig::default(),
             goal_estimates: Vec::new(),
+            cue_prior: None,
+            verifier: VerifierBackend::Calibrated,
         }
     }
 }
@@ -239,6 +253,10 @@ impl Mission {
             seed,
             keys: &keys,
             external_planner: !config.planner.is_scripted(),
+            cue_prior: config
+                .cue_prior
+                .as_ref()
+                .map(|cues| cues.iter().map(|c| (c.label.clone(), c.weight)).collect()),
         };
         let crew = Crew::new(&setup, uav, ugv);
         let operator = keys.signer(Sender::Operator);
@@ -297,6 +315,13 @@ impl Mission {
     /// model gives its agents' first turns up: they go reflex-only.
     pub fn attach_planner(&mut self, service: TurnService) {
         self.turns = Some(service);
+    }
+
+    /// Puts `verifiers` (UAV first) in the full-mode stage's place of the calibrated ones:
+    /// a vision model's ([`VerifierBackend::open`]) or a replay's recorded verdicts. Lite
+    /// mode refuses (no frames to show).
+    pub fn attach_verifiers(&mut self, verifiers: [Box<dyn Verifier + Send>; 2]) -> Result<()> {
+        self.stage.set_verifiers(verifiers)
     }
 
     /// The planner service, if one is attached.

@@ -16,6 +16,7 @@ mod rendered;
 mod segments;
 pub mod stage;
 pub mod verifier;
+pub mod vlm;
 
 pub use calibration::Vocabulary;
 pub use depth_sensor::{sense, DepthNoise, FrameNoise};

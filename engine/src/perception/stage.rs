@@ -51,7 +51,7 @@ pub enum SensingStage {
 pub struct FullSensing {
     renderer: Renderer,
     detectors: [RenderedDetector; 2],
-    verifiers: [CalibratedVerifier; 2],
+    verifiers: [Box<dyn Verifier + Send>; 2],
     noise: DepthNoise,
     /// The depth noise's stream key (each frame's noise is keyed by it and the frame's
     /// number, so two scenes never share a noise field).
@@ -70,6 +70,21 @@ pub struct LiteSensing {
 }
 
 impl SensingStage {
+    /// Puts `verifiers` (UAV first) in place of the calibrated ones: a vision model
+    /// ([`crate::perception::vlm::VlmVerifier`]) or a replay's recorded verdicts. Full mode
+    /// only: lite mode has no frames to show a model.
+    pub fn set_verifiers(&mut self, verifiers: [Box<dyn Verifier + Send>; 2]) -> Result<()> {
+        match self {
+            Self::Full(full) => {
+                full.verifiers = verifiers;
+                Ok(())
+            }
+            Self::Lite(_) => Err(EngineError::Planner(
+                "a vision-model verifier needs full mode's rendered frames (not --lite)".into(),
+            )),
+        }
+    }
+
     /// The stage for `mode` on `scene`, its streams drawn from `seed`, looking for `goal`;
     /// full mode renders on `gpu` (or a new headless device).
     pub fn new(
@@ -139,13 +154,13 @@ impl FullSensing {
         let renderer = Renderer::new(&gpu.device, &gpu.queue, scene, RenderConfig::default())?;
         let classes = ClassMap::from_scene(scene);
         let det = |n: &str| RenderedDetector::new(classes.clone(), vocabulary.clone(), rng(n));
-        let ver = |n: &str| {
-            CalibratedVerifier::new(
+        let ver = |n: &str| -> Box<dyn Verifier + Send> {
+            Box::new(CalibratedVerifier::new(
                 classes.clone(),
                 vocabulary.clone(),
                 VerifierRates::default(),
                 rng(n),
-            )
+            ))
         };
         Ok(Self {
             renderer,

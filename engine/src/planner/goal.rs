@@ -114,6 +114,9 @@ pub fn parse_estimate(brief: &str, text: &str) -> std::result::Result<GoalEntry,
         .split_whitespace()
         .collect::<Vec<_>>()
         .join(" ");
+    if !noun.chars().any(char::is_alphanumeric) {
+        return Err(format!("named no noun ({:?})", noun));
+    }
     let (lo, hi) = HEIGHT_RANGE_M;
     if !(height_m.is_finite() && (lo..=hi).contains(&height_m)) {
         return Err(format!("height {height_m} m is outside {lo}-{hi} m"));
@@ -195,6 +198,8 @@ mod tests {
         assert!(refused(&call("wind turbine", -3.0, 0.0)).contains("outside"));
         assert!(refused(&call("wind turbine", 9000.0, 0.0)).contains("outside"));
         assert!(refused(&call("wind turbine", 80.0, -1.0)).contains("depth"));
+        assert!(refused(&call("_", 80.0, 0.0)).contains("named no noun"));
+        assert!(refused(&call("", 80.0, 0.0)).contains("named no noun"));
         let other_tool = r#"{"tool": "broadcast", "args": {"noun": "wind turbine", "height_m": 80, "depth_m": 0}}"#;
         assert!(refused(other_tool).contains("not goal_size"));
         // A noun that is not the brief's goal once known: the hut comes first.

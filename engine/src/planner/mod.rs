@@ -13,10 +13,12 @@
 
 mod answer;
 mod config;
+pub mod cues;
 pub mod goal;
 pub(crate) mod service;
 
 pub use answer::ModelAnswer;
 pub use config::{Backend, LatencyRule, PlannerConfig};
+pub use cues::write_cue_prior;
 pub use goal::estimate_goal;
 pub use service::{chat_request, open_backend, SharedModel, TurnService, GIVE_UP_AFTER_FAILURES};

@@ -5,6 +5,7 @@ use std::collections::VecDeque;
 
 use crate::error::Result;
 use crate::mission::{Event, Mission, MissionConfig, Mode, OperatorInput, Outcome};
+use crate::perception::vlm::RecordedVerdicts;
 use crate::perception::Gpu;
 use crate::planner::{ModelAnswer, TurnService};
 use crate::scene::Scene;
@@ -28,7 +29,20 @@ impl Replay {
             log.inputs.clone(),
             gpu,
         )?;
-        Ok(replay.with_answers(log.answers.clone()))
+        replay
+            .with_answers(log.answers.clone())
+            .with_verdicts(&log.events)
+    }
+
+    /// A mission whose verifier was a vision model gets the verdicts the recording's
+    /// `events` hold instead of a model ([`RecordedVerdicts`]); no-op for the calibrated
+    /// verifier, which the replay runs again.
+    pub fn with_verdicts(mut self, events: &[Event]) -> Result<Self> {
+        if !self.mission.config().verifier.is_calibrated() {
+            let recorded = RecordedVerdicts::of_events(events);
+            self.mission.attach_verifiers(recorded)?;
+        }
+        Ok(self)
     }
 
     /// A mission planned by a language model gets `answers` (a recording's) instead of a

@@ -7,14 +7,14 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{InputError, Result};
 
 const BUILTIN_TOML: &str = include_str!("../../../assets/cue_prior.toml");
 
 /// One cue: a context label and its weight (1.0 is neutral).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Cue {
     /// The detector's context label.

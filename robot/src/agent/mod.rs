@@ -109,10 +109,10 @@ impl Agent {
     /// An agent with a given inline planner.
     pub fn with_planner(setup: AgentSetup, planner: Box<dyn Planner>) -> Self {
         // The cue prior is HEROIC's alone (paper, Sec. "Comparison Methods").
-        let cue_prior = if setup.method == Method::Heroic {
-            planner.cue_prior(&setup.brief)
-        } else {
-            Vec::new()
+        let cue_prior = match (&setup.cue_prior, setup.method) {
+            (_, m) if m != Method::Heroic => Vec::new(),
+            (Some(written), _) => written.clone(),
+            (None, _) => planner.cue_prior(&setup.brief),
         };
         Self::assemble(setup, TurnLoop::new(planner), cue_prior)
     }
@@ -120,13 +120,13 @@ impl Agent {
     /// An agent whose turns an external planner (a language model the mission runner
     /// calls) answers: each tick that starts a turn hands out a
     /// [`TurnRequest`](Act::turn_request), and [`Agent::answer_turn`] or
-    /// [`Agent::turn_failed`] brings the answer back. The cue prior is the scripted
-    /// planner's documented table (`cue_prior`).
+    /// [`Agent::turn_failed`] brings the answer back. The cue prior is the one the model
+    /// wrote ([`AgentSetup::cue_prior`]), else the scripted planner's documented table.
     pub fn with_external_planner(setup: AgentSetup) -> Self {
-        let cue_prior = if setup.method == Method::Heroic {
-            ScriptedPlanner::default().cue_prior(&setup.brief)
-        } else {
-            Vec::new()
+        let cue_prior = match (&setup.cue_prior, setup.method) {
+            (_, m) if m != Method::Heroic => Vec::new(),
+            (Some(written), _) => written.clone(),
+            (None, _) => ScriptedPlanner::default().cue_prior(&setup.brief),
         };
         Self::assemble(setup, TurnLoop::external(), cue_prior)
     }
@@ -407,6 +407,11 @@ impl Agent {
     /// The scale law in force.
     pub fn law(&self) -> &ScaleLaw {
         &self.parts.law
+    }
+
+    /// The cue prior aerial triage ranks by (labels and weights; empty for a baseline).
+    pub fn cue_prior(&self) -> &[(String, f32)] {
+        &self.parts.cue_prior
     }
 
     /// The radius of this robot's negative evidence, metres: the UAV's R_max, the UGV's

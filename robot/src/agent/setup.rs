@@ -274,6 +274,9 @@ pub struct AgentSetup {
     pub seed: u64,
     /// The HEROIC ablations in force (none for the full framework and the baselines).
     pub ablations: Ablations,
+    /// The cue prior a language model wrote for the brief (labels and weights;
+    /// [`None`]: the documented table, [`crate::agent::cue_prior`]). HEROIC's alone.
+    pub cue_prior: Option<Vec<(String, f32)>>,
 }
 
 impl AgentSetup {

@@ -18,6 +18,7 @@ pub(super) fn setup(robot: Sender, brief: &str) -> AgentSetup {
         method: Method::Heroic,
         seed: 1,
         ablations: Default::default(),
+        cue_prior: None,
     }
 }
 

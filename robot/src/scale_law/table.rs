@@ -28,9 +28,19 @@ pub struct GoalEntry {
 }
 
 impl GoalEntry {
-    /// Checks the entry's numbers (`context` names it in the error): a positive finite
-    /// height, a non-negative finite depth.
+    /// Checks the entry (`context` names it in the error): a noun with a letter or digit
+    /// (an empty one would match anywhere in a brief), a positive finite height, a
+    /// non-negative finite depth.
     pub fn validate(&self, context: &str) -> Result<()> {
+        if !self.noun.chars().any(char::is_alphanumeric) {
+            return Err(InputError::invalid(
+                context,
+                "goal noun",
+                format!("{:?}", self.noun),
+                "must name something",
+            )
+            .into());
+        }
         if !(self.height_m.is_finite() && self.height_m > 0.0) {
             return Err(InputError::invalid(
                 context,

@@ -53,6 +53,8 @@ pub(crate) struct Hold {
     complete_sent: bool,
     /// Whether this robot's own gate passed at the site (not a partner's [CONVERGE]).
     own_gate: bool,
+    /// Whether gate (iv) has been logged for this hold (once: the declaration).
+    on_station_logged: bool,
     /// This robot's own verifier's answers about the site.
     verdicts: Verdicts,
 }
@@ -82,6 +84,7 @@ pub(crate) fn start_hold(site: Vec2, me: &Me<'_>, said: &mut Said, own: Option<V
         partner_close_since_s: None,
         complete_sent: false,
         own_gate: own.is_some(),
+        on_station_logged: false,
         verdicts: own.unwrap_or_default(),
     }))
 }
@@ -97,11 +100,6 @@ impl Hold {
         let re = re_estimated_site(rays, self.anchor_m, HOLD_REESTIMATE_M, Some(fresh_since_s));
         self.site_m = re.unwrap_or(self.anchor_m);
         let partner_close = partner_on_station(cx.partner_m, self.site_m, me.partner_radius_m());
-        if partner_close && self.partner_close_since_s.is_none() && self.own_gate {
-            cx.said.event(AgentEvent::OnStation {
-                site_m: self.site_m,
-            });
-        }
         self.partner_close_since_s = if partner_close {
             self.partner_close_since_s.or(Some(t))
         } else {
@@ -124,6 +122,13 @@ impl Hold {
         });
         if let Some(why) = vetoed {
             return self.release(cx, why);
+        }
+        // Gate (iv) held at the robot's own gated site: the declaration, logged once a hold.
+        if partner_close && self.own_gate && !self.on_station_logged {
+            self.on_station_logged = true;
+            cx.said.event(AgentEvent::OnStation {
+                site_m: self.site_m,
+            });
         }
         // The verifier answers on this tick's frame; ask again while the site is in it.
         let point = verify_point(self.site_m);
@@ -219,6 +224,7 @@ mod tests {
             partner_close_since_s: None,
             complete_sent: false,
             own_gate: true,
+            on_station_logged: false,
             verdicts: Verdicts::default(),
         };
         let turns: Vec<f32> = (0..=20).map(|t| hold.face(t as f32, true)).collect();

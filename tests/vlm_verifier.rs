@@ -107,7 +107,46 @@ fn the_model_judges_the_robots_own_frame_and_the_recording_replays_without_it() 
     assert_eq!(log.header.config.verifier, m.config().verifier);
     let (_, replayed) = Replay::of_log(&log, None).unwrap().run().unwrap();
     assert_eq!(log_hash(&replayed), log_hash(&events));
-    assert_eq!(model.calls.load(Ordering::Relaxed) as usize, asked);
+    // Without the recorded verdicts the mission is not the recorded one: an unattached
+    // vision verifier is unsure, never the calibrated verifier (which reads the ids).
+    let bare = Replay::new(
+        log.header.scene.clone(),
+        log.header.config.clone(),
+        Mode::Full,
+        Vec::new(),
+        None,
+    );
+    let (_, unattached) = bare.unwrap().run().unwrap();
+    assert_ne!(log_hash(&unattached), log_hash(&events));
+    assert!(unattached
+        .iter()
+        .all(|e| !matches!(e, Event::Verified { verdict, .. } if *verdict != Verdict::Unsure)));
+}
+
+/// Recorded verdicts are fed back only while the calls ask about the recorded locations:
+/// from the first other location on, unsure.
+#[test]
+fn recorded_verdicts_part_at_the_first_other_location() {
+    use heroic_engine::perception::vlm::RecordedVerdicts;
+    let scene = Scene::generate(Tier::Standard, 3).unwrap();
+    let mut m = Mission::new(scene, vlm_config(5.0), Mode::Full, None).unwrap();
+    let mut events = Vec::new();
+    while m.last_frames().is_empty() && !m.done() {
+        m.step(&mut events).unwrap();
+    }
+    let frame = &m.last_frames()[0];
+    let at = |x: f32| glam::Vec3::new(x, 0.0, 0.3);
+    let mut recorded = RecordedVerdicts::new([
+        (at(1.0).truncate(), Verdict::Confirmed),
+        (at(2.0).truncate(), Verdict::Rejected),
+        (at(3.0).truncate(), Verdict::Confirmed),
+    ]);
+    assert_eq!(
+        recorded.verify(frame, at(1.0), "church"),
+        Verdict::Confirmed
+    );
+    assert_eq!(recorded.verify(frame, at(9.0), "church"), Verdict::Unsure);
+    assert_eq!(recorded.verify(frame, at(3.0), "church"), Verdict::Unsure);
 }
 
 #[test]

@@ -12,6 +12,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use heroic_engine::mission::{Mission, MissionConfig, Mode, OperatorInput};
+use heroic_engine::perception::vlm::RecordedVerdicts;
 use heroic_engine::planner::{PlannerConfig, SharedModel, TurnService};
 use heroic_engine::protocol::ChannelConfig;
 use heroic_engine::record::{self, Rates, Recorders};
@@ -399,7 +400,13 @@ impl Worker {
         let built = catch_unwind(AssertUnwindSafe(|| {
             if let Some(log) = &replay {
                 let h = &log.header;
-                return Mission::new(h.scene.clone(), h.config.clone(), h.mode, self.gpu.as_ref());
+                let mut m =
+                    Mission::new(h.scene.clone(), h.config.clone(), h.mode, self.gpu.as_ref())?;
+                // A vision verifier's verdicts come back from the recording.
+                if !h.config.verifier.is_calibrated() {
+                    m.attach_verifiers(RecordedVerdicts::of_events(&log.events))?;
+                }
+                return Ok(m);
             }
             Scene::generate(spec.tier, spec.seed).and_then(|scene| {
                 let config = MissionConfig {

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
 use heroic_console::{run_window, FrameSummary, MissionSpec, SimOptions, WindowOptions};
 use heroic_engine::agent::Method;
@@ -145,6 +145,9 @@ pub fn run(args: &GuiArgs) -> Result<()> {
         spawn_memory_log(every_s);
     }
     let planner = args.planner.config()?;
+    if !args.planner.verifier()?.is_calibrated() {
+        bail!("--verifier openai: the console does not attach a vision verifier to its live missions (use heroic run; a recording made so replays in the console)");
+    }
     let planner_model = super::planner::open_shared(&planner)?;
     if let Some(m) = &planner_model {
         let info = m.0.info();

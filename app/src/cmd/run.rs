@@ -150,6 +150,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
         sinks.push(frames);
     }
     let live = !args.json && !args.quiet;
+    if !live {
+        // Not in a transcript: a cue prior the model could not write still says why.
+        if let Some(note) = cues.as_ref().filter(|n| n.contains("table stands")) {
+            eprintln!("{note}");
+        }
+    }
     let mode_name = if lite { "lite" } else { "full" };
     let file_path = file.map(|f| f.path.display().to_string());
     if live {

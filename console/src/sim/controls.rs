@@ -45,12 +45,14 @@ impl Worker {
                 |l| l.path.clone(),
             );
             let answers = self.answers_recorded();
+            // A recording's events carry a vision verifier's verdicts, fed back on the way.
+            let events = (self.replay.as_ref()).map_or_else(Vec::new, |l| l.events.clone());
             self.replay = Some(Arc::new(EventsLog {
                 path,
                 header,
                 inputs,
                 answers,
-                events: Vec::new(),
+                events,
                 end: None,
                 cut_short: false,
             }));

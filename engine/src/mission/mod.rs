@@ -44,7 +44,7 @@ use heroic_robot::scale_law::{AltitudeRule, GoalEntry, ScaleLaw};
 
 use crate::error::Result;
 use crate::paper;
-use crate::perception::vlm::VerifierBackend;
+use crate::perception::vlm::{Unattached, VerifierBackend};
 use crate::perception::{camera_poses, Frame, Gpu, SensingStage, Verifier};
 use crate::planner::{ModelAnswer, PlannerConfig, TurnService};
 use crate::rng::Rng;
@@ -239,7 +239,13 @@ impl Mission {
         let law = mission_law(law, &config)?;
         let goal = brief.goal.noun.clone();
         let seed = stream_key(scene);
-        let stage = SensingStage::new(mode, scene, gpu, seed, &goal)?;
+        let mut stage = SensingStage::new(mode, scene, gpu, seed, &goal)?;
+        // A vision model's mission never falls back on the calibrated verifier (which reads
+        // the renderer's ids): unsure until the runner attaches the model or a recording's
+        // verdicts.
+        if mode == Mode::Full && !config.verifier.is_calibrated() {
+            stage.set_verifiers([Box::new(Unattached), Box::new(Unattached)])?;
+        }
         let (uav, ugv) = spawn_bodies(world, scene, &law);
         // Fresh random keys: nothing a party holds (its setup carries the stream key) can
         // derive another party's; signatures never enter the log.

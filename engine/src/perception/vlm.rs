@@ -37,8 +37,8 @@ pub const VERDICT_TOOL: &str = "verdict";
 const CROP_SIDE_M: f32 = 3.0;
 const CROP_PX: (f32, f32) = (96.0, 480.0);
 
-/// Answer tokens allowed.
-const MAX_TOKENS: u32 = 48;
+/// Answer tokens allowed (room for a short reason, which the JSON-schema style requires).
+const MAX_TOKENS: u32 = 128;
 
 /// What a mission's vision verifiers did: calls, failures (each one "unsure") and the
 /// last failure's words, shared by both robots' verifiers and read by the runner.
@@ -126,13 +126,13 @@ impl VlmVerifier {
 
 impl Verifier for VlmVerifier {
     fn verify(&mut self, frame: &Frame, location_m: Vec3, goal: &str) -> Verdict {
+        if self.stats.gave_up() {
+            return Verdict::Unsure;
+        }
         let Some(request) = verdict_request(frame, location_m, goal) else {
             // The frame does not show the location: nothing to ask.
             return Verdict::Unsure;
         };
-        if self.stats.gave_up() {
-            return Verdict::Unsure;
-        }
         self.stats.calls.fetch_add(1, Ordering::Relaxed);
         match self.ask(&request) {
             Ok(verdict) => {
@@ -163,7 +163,8 @@ pub fn verdict_request(frame: &Frame, location_m: Vec3, goal: &str) -> Option<Ch
     let k = frame.intrinsics;
     let (px, z) = in_frame(frame, location_m)?;
     let (w, h) = (k.width_px as f32, k.height_px as f32);
-    let side = (k.fy_px * CROP_SIDE_M / z).clamp(CROP_PX.0, CROP_PX.1.min(w).min(h));
+    let most = CROP_PX.1.min(w).min(h);
+    let side = (k.fy_px * CROP_SIDE_M / z).clamp(CROP_PX.0.min(most), most);
     let u0 = (px.x - side / 2.0).clamp(0.0, w - side) as u32;
     let v0 = (px.y - side / 2.0).clamp(0.0, h - side) as u32;
     let png = crop_png(frame, u0, v0, side as u32).ok()?;
@@ -285,6 +286,18 @@ impl RecordedVerdicts {
 /// Both robots' verifiers, UAV first.
 pub type Verifiers = [Box<dyn Verifier + Send>; 2];
 
+/// The verifier of a mission whose config names a vision model before one (or a replay's
+/// recorded verdicts) is attached: every answer "unsure". Never the calibrated verifier,
+/// which reads the renderer's ids: a recording made with a model must not be replayed
+/// against the scene's truth.
+pub struct Unattached;
+
+impl Verifier for Unattached {
+    fn verify(&mut self, _frame: &Frame, _location_m: Vec3, _goal: &str) -> Verdict {
+        Verdict::Unsure
+    }
+}
+
 /// Which verifier a full-mode mission's robots ask (part of the
 /// [`MissionConfig`](crate::mission::MissionConfig), so a recording names it).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -313,7 +326,8 @@ impl VerifierBackend {
             heroic_llm::openai::OpenAi::new(config.clone())
                 .map_err(|e| EngineError::Planner(format!("the verifier's server: {e}")))?,
         );
-        let timeout_s = config.timeout_s * f64::from(config.retries + 1);
+        // Every attempt's time-out, and a second of backoff between attempts.
+        let timeout_s = (config.timeout_s + 1.0) * f64::from(config.retries + 1);
         let stats = Arc::new(VerifierStats::default());
         let live = |model: Arc<dyn LanguageModel>| -> Result<Box<dyn Verifier + Send>> {
             Ok(Box::new(

@@ -33,8 +33,9 @@ pub const NAMED_WEIGHT: f32 = 1.2;
 /// The longest list an answer may write, characters.
 const CUES_MAX_CHARS: usize = 400;
 
-/// Answer tokens allowed.
-const MAX_TOKENS: u32 = 160;
+/// Answer tokens allowed (the list, and a short reason, which the JSON-schema style
+/// requires).
+const MAX_TOKENS: u32 = 320;
 
 /// The chat request asking the cue prior of `brief`, whose goal is `goal`, over the
 /// detector's context `labels`.

@@ -12,32 +12,18 @@ use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode};
 use heroic_engine::perception::Vocabulary;
 use heroic_engine::planner::cues::{cue_request, parse_cues, CUE_TOOL};
 use heroic_engine::planner::write_cue_prior;
-use heroic_engine::record::Recorder;
-use heroic_engine::replay::{EventsLog, EventsWriter, Replay};
 use heroic_engine::scene::{Scene, Tier};
-use heroic_llm::{ChatRequest, Completion, LanguageModel, ModelInfo, Reply};
+use heroic_llm::{ChatRequest, LanguageModel};
+use heroic_tests::model_support::{record_and_replay, smollm2_if_fetched, Canned};
 
-/// Answers every request with `text`, checking it was asked for the cue prior.
-struct Answers(String);
+/// The request is the cue prior's.
+fn asks_the_prior(request: &ChatRequest) {
+    assert_eq!(request.tools[0].name, CUE_TOOL);
+}
 
-impl LanguageModel for Answers {
-    fn info(&self) -> ModelInfo {
-        ModelInfo {
-            backend: "canned".into(),
-            model: "test".into(),
-        }
-    }
-
-    fn complete<'a>(&'a self, request: &'a ChatRequest) -> Reply<'a> {
-        Box::pin(async move {
-            assert_eq!(request.tools[0].name, CUE_TOOL);
-            Ok(Completion {
-                text: self.0.clone(),
-                prompt_tokens: 0,
-                completion_tokens: 0,
-            })
-        })
-    }
+/// A canned model answering `text` to the prior's request.
+fn answering(text: &str) -> Arc<dyn LanguageModel> {
+    Arc::new(Canned::answering("test", text, asks_the_prior))
 }
 
 fn labels() -> Vec<String> {
@@ -48,8 +34,8 @@ fn labels() -> Vec<String> {
 fn the_models_cues_reach_the_agents_and_replay_without_it() {
     let scene = Scene::generate(Tier::Disaster, 2).unwrap();
     let answer = r#"{"tool": "cue_prior", "args": {"cues": "rubble 1.8, smoke 1.5, unicorn 2"}, "reason": "signs of a person"}"#;
-    let model: Arc<dyn LanguageModel> = Arc::new(Answers(answer.into()));
-    let (cues, dropped) = write_cue_prior(model, &scene.mission, "person", &labels()).unwrap();
+    let (cues, dropped) =
+        write_cue_prior(answering(answer), &scene.mission, "person", &labels()).unwrap();
     assert_eq!(dropped, 1, "the unicorn is no detector label");
     let config = MissionConfig {
         budget_s: 30.0,
@@ -72,27 +58,14 @@ fn the_models_cues_reach_the_agents_and_replay_without_it() {
     let baseline = Mission::new(scene, lawnmower, Mode::Lite, None).unwrap();
     assert!(baseline.agents()[0].cue_prior().is_empty());
     // Recorded and replayed.
-    let dir = std::env::temp_dir().join(format!("heroic-cue-prior-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("cues.events");
-    let mut writer = EventsWriter::create(&path, &m).unwrap();
-    let mut events = Vec::new();
-    while !m.done() {
-        m.step(&mut events).unwrap();
-        writer.record(&m, &events).unwrap();
-    }
-    writer.finish(&m, &events).unwrap();
-    let log = EventsLog::read(&path).unwrap();
+    let (events, log, replayed) = record_and_replay(&mut m, "cue-prior");
     assert_eq!(log.header.config.cue_prior, m.config().cue_prior);
-    let (_, replayed) = Replay::of_log(&log, None).unwrap().run().unwrap();
     assert_eq!(log_hash(&replayed), log_hash(&events));
 }
 
 #[test]
 fn an_answer_with_no_usable_cue_is_refused_with_why() {
-    let model: Arc<dyn LanguageModel> = Arc::new(Answers(
-        r#"{"tool": "cue_prior", "args": {"cues": "dragons everywhere"}}"#.into(),
-    ));
+    let model = answering(r#"{"tool": "cue_prior", "args": {"cues": "dragons everywhere"}}"#);
     let e = write_cue_prior(model, "Find the person.", "person", &labels())
         .unwrap_err()
         .to_string();
@@ -101,24 +74,21 @@ fn an_answer_with_no_usable_cue_is_refused_with_why() {
 
 #[test]
 fn smollm2_answers_in_the_priors_form() {
-    use heroic_llm::smollm2::{self, SmolLm2};
-    let path = smollm2::model_path();
-    if !path.is_file() {
-        println!(
-            "skipped: SmolLM2 model file not found at {}; run scripts/fetch-model (or heroic model fetch)",
-            path.display()
-        );
+    let Some(model) = smollm2_if_fetched() else {
         return;
-    }
-    let model = SmolLm2::load(&path).unwrap();
+    };
     let brief = Scene::generate(Tier::Disaster, 2).unwrap().mission;
     let answer = model
         .complete_blocking(&cue_request(&brief, "person", &labels()))
         .unwrap();
-    // Decoding is constrained to the call: it parses, whatever the model thinks.
+    // Decoding is constrained to the call: it parses, whatever the model thinks (whether
+    // its labels are usable is the model's business: printed, not asserted).
     let call: serde_json::Value = serde_json::from_str(&answer.text).unwrap();
     assert_eq!(call["tool"], CUE_TOOL, "{}", answer.text);
     assert!(call["args"]["cues"].is_string(), "{}", answer.text);
-    let judged = parse_cues(&answer.text, &labels());
-    println!("SmolLM2 answered {}: {judged:?}", answer.text);
+    println!(
+        "SmolLM2 answered {}: {:?}",
+        answer.text,
+        parse_cues(&answer.text, &labels())
+    );
 }

@@ -9,38 +9,24 @@ use std::sync::Arc;
 
 use heroic_engine::mission::{log_hash, Mission, MissionConfig, Mode};
 use heroic_engine::planner::estimate_goal;
-use heroic_engine::planner::goal::{goal_request, GOAL_TOOL};
-use heroic_engine::record::Recorder;
-use heroic_engine::replay::{EventsLog, EventsWriter, Replay};
+use heroic_engine::planner::goal::{goal_request, parse_estimate, GOAL_TOOL};
 use heroic_engine::scene::{Scene, Tier};
 use heroic_engine::RobotError;
-use heroic_llm::{ChatRequest, Completion, LanguageModel, ModelInfo, Reply};
+use heroic_llm::{ChatRequest, LanguageModel};
+use heroic_tests::model_support::{record_and_replay, smollm2_if_fetched, Canned};
 
 const BRIEF: &str = "Find the wind turbine on the ridge.";
 
-/// Answers every request with `text`, checking that it was asked about the brief.
-struct Answers(String);
+/// The request is the estimate's, about the brief.
+fn asks_the_size(request: &ChatRequest) {
+    assert_eq!(request.tools.len(), 1);
+    assert_eq!(request.tools[0].name, GOAL_TOOL);
+    assert!(request.messages[1].content.contains(BRIEF));
+}
 
-impl LanguageModel for Answers {
-    fn info(&self) -> ModelInfo {
-        ModelInfo {
-            backend: "canned".into(),
-            model: "test".into(),
-        }
-    }
-
-    fn complete<'a>(&'a self, request: &'a ChatRequest) -> Reply<'a> {
-        Box::pin(async move {
-            assert_eq!(request.tools.len(), 1);
-            assert_eq!(request.tools[0].name, GOAL_TOOL);
-            assert!(request.messages[1].content.contains(BRIEF));
-            Ok(Completion {
-                text: self.0.clone(),
-                prompt_tokens: 0,
-                completion_tokens: 0,
-            })
-        })
-    }
+/// A canned model answering `text` to the estimate's request.
+fn answering(text: &str) -> Arc<dyn LanguageModel> {
+    Arc::new(Canned::answering("test", text, asks_the_size))
 }
 
 /// A standard scene whose brief names a wind turbine, which the table does not know.
@@ -64,8 +50,7 @@ fn an_estimated_goal_sizes_the_law_and_replays_without_the_model() {
         unknown.err()
     );
     let answer = r#"{"tool": "goal_size", "args": {"noun": "wind turbine", "height_m": 80, "depth_m": 4}, "reason": "a utility turbine"}"#;
-    let model: Arc<dyn LanguageModel> = Arc::new(Answers(answer.into()));
-    let entry = estimate_goal(model, BRIEF).unwrap();
+    let entry = estimate_goal(answering(answer), BRIEF).unwrap();
     assert_eq!(
         (entry.noun.as_str(), entry.height_m),
         ("wind turbine", 80.0)
@@ -76,19 +61,8 @@ fn an_estimated_goal_sizes_the_law_and_replays_without_the_model() {
     };
     let mut m = Mission::new(turbine_scene(), config, Mode::Lite, None).unwrap();
     assert_eq!(m.agents()[0].law().inputs.height_m, 80.0);
-    let dir = std::env::temp_dir().join(format!("heroic-goal-estimate-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("turbine.events");
-    let mut writer = EventsWriter::create(&path, &m).unwrap();
-    let mut events = Vec::new();
-    while !m.done() {
-        m.step(&mut events).unwrap();
-        writer.record(&m, &events).unwrap();
-    }
-    writer.finish(&m, &events).unwrap();
-    let log = EventsLog::read(&path).unwrap();
+    let (events, log, replayed) = record_and_replay(&mut m, "goal-estimate");
     assert_eq!(log.header.config.goal_estimates, m.config().goal_estimates);
-    let (_, replayed) = Replay::of_log(&log, None).unwrap().run().unwrap();
     assert_eq!(log_hash(&replayed), log_hash(&events));
 }
 
@@ -105,8 +79,9 @@ fn an_answer_that_does_not_size_the_goal_is_refused_with_why() {
             "outside",
         ),
     ] {
-        let model: Arc<dyn LanguageModel> = Arc::new(Answers(answer.into()));
-        let e = estimate_goal(model, BRIEF).unwrap_err().to_string();
+        let e = estimate_goal(answering(answer), BRIEF)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("canned/test") && e.contains(why), "{e}");
     }
 }
@@ -120,22 +95,19 @@ fn the_table_alone_still_names_the_unknown_goal() {
 
 #[test]
 fn smollm2_answers_in_the_estimates_form() {
-    use heroic_llm::smollm2::{self, SmolLm2};
-    let path = smollm2::model_path();
-    if !path.is_file() {
-        println!(
-            "skipped: SmolLM2 model file not found at {}; run scripts/fetch-model (or heroic model fetch)",
-            path.display()
-        );
+    let Some(model) = smollm2_if_fetched() else {
         return;
-    }
-    let model = SmolLm2::load(&path).unwrap();
+    };
     let answer = model.complete_blocking(&goal_request(BRIEF)).unwrap();
-    // Decoding is constrained to the call: it parses, whatever the model thinks.
+    // Decoding is constrained to the call: it parses, whatever the model thinks (whether
+    // its noun and size pass validation is the model's business: printed, not asserted).
     let call: serde_json::Value = serde_json::from_str(&answer.text).unwrap();
     assert_eq!(call["tool"], GOAL_TOOL, "{}", answer.text);
     assert!(call["args"]["height_m"].is_number(), "{}", answer.text);
     assert!(call["args"]["noun"].is_string(), "{}", answer.text);
-    let judged = heroic_engine::planner::goal::parse_estimate(BRIEF, &answer.text);
-    println!("SmolLM2 answered {}: {judged:?}", answer.text);
+    println!(
+        "SmolLM2 answered {}: {:?}",
+        answer.text,
+        parse_estimate(BRIEF, &answer.text)
+    );
 }

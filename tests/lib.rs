@@ -1,5 +1,6 @@
 //! Shared helpers for the integration tests: small hand-built scenes, a waypoint driver,
-//! and what the fuzz targets share ([`fuzz_support`]).
+//! what the fuzz targets share ([`fuzz_support`]) and the language-model tests
+//! ([`model_support`]).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use glam::{Quat, Vec2, Vec3};
@@ -10,6 +11,7 @@ use heroic_engine::scene::{
 use heroic_engine::world::{Ugv, World};
 
 pub mod fuzz_support;
+pub mod model_support;
 
 /// A box part.
 pub fn cuboid(centre: Vec3, half: Vec3, yaw: f32) -> Part {

@@ -131,19 +131,10 @@ pub fn write_cue_prior(
     goal: &str,
     labels: &[String],
 ) -> Result<(Vec<Cue>, usize)> {
-    let failed = |why: String| EngineError::Planner(format!("writing the cue prior: {why}"));
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .map_err(|e| failed(format!("cannot start a runtime: {e}")))?;
-    let completion = runtime
-        .block_on(model.complete(&cue_request(brief, goal, labels)))
-        .map_err(|e| failed(e.to_string()))?;
-    parse_cues(&completion.text, labels).map_err(|why| {
-        let info = model.info();
-        failed(format!("{}/{} {why}", info.backend, info.model))
+    super::goal::ask_once(&model, &cue_request(brief, goal, labels), |text| {
+        parse_cues(text, labels)
     })
+    .map_err(|why| EngineError::Planner(format!("writing the cue prior: {why}")))
 }
 
 #[cfg(test)]

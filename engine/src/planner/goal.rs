@@ -145,21 +145,31 @@ pub fn parse_estimate(brief: &str, text: &str) -> std::result::Result<GoalEntry,
 /// answer ([`parse_estimate`]). An unreachable backend or an invalid answer is an error
 /// naming it.
 pub fn estimate_goal(model: Arc<dyn LanguageModel>, brief: &str) -> Result<GoalEntry> {
-    let failed = |why: String| EngineError::Planner(format!("estimating the brief's goal: {why}"));
+    ask_once(&model, &goal_request(brief), |text| {
+        parse_estimate(brief, text)
+    })
+    .map_err(|why| EngineError::Planner(format!("estimating the brief's goal: {why}")))
+}
+
+/// Asks `model` `request` once, on a runtime of its own (the mission's has not started),
+/// and reads its answer with `read`; the error says why, naming the model when it answered.
+pub(crate) fn ask_once<T>(
+    model: &Arc<dyn LanguageModel>,
+    request: &ChatRequest,
+    read: impl FnOnce(&str) -> std::result::Result<T, String>,
+) -> std::result::Result<T, String> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(1)
         .enable_all()
         .build()
-        .map_err(|e| failed(format!("cannot start a runtime: {e}")))?;
-    let request = goal_request(brief);
+        .map_err(|e| format!("cannot start a runtime: {e}"))?;
     let completion = runtime
-        .block_on(model.complete(&request))
-        .map_err(|e| failed(e.to_string()))?;
-    let entry = parse_estimate(brief, &completion.text).map_err(|why| {
+        .block_on(model.complete(request))
+        .map_err(|e| e.to_string())?;
+    read(&completion.text).map_err(|why| {
         let info = model.info();
-        failed(format!("{}/{} {why}", info.backend, info.model))
-    })?;
-    Ok(entry)
+        format!("{}/{} {why}", info.backend, info.model)
+    })
 }
 
 #[cfg(test)]

@@ -7,6 +7,12 @@
 //! (special tokens never: the answer ends when the grammar says it is complete). If the
 //! token budget runs out first, the answer is closed with the grammar's shortest
 //! completion ([`Matcher::shortest_completion`]), so the text is always a complete answer.
+//!
+//! A repetition penalty (CTRL, Keskar et al. 2019; llama.cpp's `repeat_penalty`) keeps a
+//! small model's free text from looping (SmolLM2-135M's reasons ran into repeated digits):
+//! before each choice, the logits of the tokens the model chose among the last
+//! [`REPEAT_LAST_N`] are divided by [`REPEAT_PENALTY`] (multiplied, when negative). Forced
+//! tokens (keys, punctuation) are not counted.
 
 use std::time::Instant;
 
@@ -19,6 +25,29 @@ use crate::error::LlmError;
 
 /// How many of the best tokens are sorted first; the rest only if none of them fits.
 const SHORTLIST: usize = 256;
+
+/// The repetition penalty: a chosen token's logit is divided by this (multiplied when
+/// negative) while it is among the last [`REPEAT_LAST_N`] chosen (CTRL's 1.2).
+pub const REPEAT_PENALTY: f32 = 1.2;
+
+/// How many of the model's last chosen tokens the penalty counts (llama.cpp's default).
+pub const REPEAT_LAST_N: usize = 64;
+
+/// Applies [`REPEAT_PENALTY`] to the logits of the `recent` tokens, once each.
+fn penalize_repeats(logits: &mut [f32], recent: &std::collections::VecDeque<u32>) {
+    let mut seen: Vec<u32> = recent.iter().copied().collect();
+    seen.sort_unstable();
+    seen.dedup();
+    for id in seen {
+        if let Some(l) = logits.get_mut(id as usize) {
+            *l = if *l > 0.0 {
+                *l / REPEAT_PENALTY
+            } else {
+                *l * REPEAT_PENALTY
+            };
+        }
+    }
+}
 
 /// A causal language model: feed tokens, read the next token's logits.
 pub(crate) trait Forward {
@@ -89,6 +118,7 @@ pub(crate) fn generate<F: Forward>(
     let mut pending: Vec<u32> = prompt.to_vec();
     let mut index_pos = 0;
     let mut used = 0;
+    let mut recent = std::collections::VecDeque::with_capacity(REPEAT_LAST_N);
     while !matcher.is_complete() {
         let forced = matcher.forced();
         if let Ok(text) = std::str::from_utf8(&forced) {
@@ -113,7 +143,8 @@ pub(crate) fn generate<F: Forward>(
             break;
         }
         let started = Instant::now();
-        let logits = model.forward_ids(&pending, index_pos)?;
+        let mut logits = model.forward_ids(&pending, index_pos)?;
+        penalize_repeats(&mut logits, &recent);
         index_pos += pending.len();
         pending.clear();
         stats.forward_calls += 1;
@@ -131,6 +162,10 @@ pub(crate) fn generate<F: Forward>(
         matcher = next;
         answer.extend_from_slice(tokenizer.token_bytes(id).unwrap_or(&[]));
         pending.push(id);
+        if recent.len() == REPEAT_LAST_N {
+            recent.pop_front();
+        }
+        recent.push_back(id);
         used += 1;
         stats.sampled_tokens += 1;
     }
@@ -288,6 +323,48 @@ mod tests {
             check_shape(&text, &heroic_tools()).unwrap();
             assert!(stats.sampled_tokens + stats.forced_tokens <= budget);
         }
+    }
+
+    /// A model that prefers one letter, then another by a little: once the first has been
+    /// chosen the penalty lets the close second through (penalised once per token, not per
+    /// use: with both recent, the first leads again).
+    #[test]
+    fn a_repeated_token_gives_way_to_a_close_second() {
+        struct Close {
+            first: u32,
+            second: u32,
+            vocab: usize,
+        }
+        impl Forward for Close {
+            fn forward_ids(&mut self, _: &[u32], _: usize) -> Result<Vec<f32>, LlmError> {
+                let mut logits = vec![-50.0; self.vocab];
+                logits[self.first as usize] = 10.0;
+                logits[self.second as usize] = 9.0;
+                Ok(logits)
+            }
+        }
+        let tok = tokenizer();
+        let grammar = ToolGrammar::new(&heroic_tools()).unwrap();
+        // Neither letter starts a tool's name, so both are first chosen in free text.
+        let (x, y) = (tok.encode_ordinary("x")[0], tok.encode_ordinary("y")[0]);
+        let mut logits = vec![-50.0; tok.vocab_size()];
+        logits[x as usize] = 10.0;
+        logits[y as usize] = 9.0;
+        let recent: std::collections::VecDeque<u32> = [x, x, x].into_iter().collect();
+        penalize_repeats(&mut logits, &recent);
+        assert!(
+            (logits[x as usize] - 10.0 / REPEAT_PENALTY).abs() < 1e-5,
+            "once per token"
+        );
+        assert!(logits[y as usize] > logits[x as usize]);
+        let mut model = Close {
+            first: x,
+            second: y,
+            vocab: tok.vocab_size(),
+        };
+        let (text, _) = generate(&mut model, &tok, &grammar, &[1], 120).unwrap();
+        check_shape(&text, &heroic_tools()).unwrap();
+        assert!(text.contains("\"xy"), "{text}");
     }
 
     #[test]

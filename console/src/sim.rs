@@ -262,15 +262,8 @@ struct Worker {
     record_note: Option<String>,
     /// A fork being computed.
     fork: Option<mpsc::Receiver<Result<Arc<ForkView>, String>>>,
-    /// The planner of generated missions.
-    planner: PlannerConfig,
-    /// The language model behind it.
-    planner_model: Option<SharedModel>,
-    /// Whether the model writes the cue prior ([`SimOptions::model_cue_prior`]).
-    model_cue_prior: bool,
-    /// The cue prior the model wrote for each brief asked so far (`None`: its answer had
-    /// no usable cue, the documented table stands): asked once per brief.
-    cue_priors: Vec<(String, Option<Vec<heroic_engine::agent::cue_prior::Cue>>)>,
+    /// The planner of generated missions, its model and the cue priors it wrote.
+    planner: planner::Planning,
     /// Tests: panic inside the mission's step at this sim time.
     #[cfg(test)]
     panic_at_s: Option<f32>,
@@ -315,10 +308,7 @@ impl Worker {
             recordings: 0,
             record_note: None,
             fork: None,
-            planner: options.planner.clone(),
-            planner_model: options.planner_model.clone(),
-            model_cue_prior: options.model_cue_prior,
-            cue_priors: Vec::new(),
+            planner: planner::Planning::new(&options),
             #[cfg(test)]
             panic_at_s: None,
         }
@@ -412,7 +402,7 @@ impl Worker {
                 let config = MissionConfig {
                     method: spec.method,
                     channel: self.channel.clone(),
-                    planner: self.planner.clone(),
+                    planner: self.planner.config.clone(),
                     cue_prior,
                     ..MissionConfig::default()
                 };

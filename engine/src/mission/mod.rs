@@ -12,6 +12,7 @@
 
 mod audit;
 mod claim;
+mod config;
 mod crew;
 mod events;
 mod failure;
@@ -27,6 +28,7 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::perception::Mode;
 pub use audit::{audit, audit_saved, Delivery, Incomplete};
+pub use config::MissionConfig;
 pub use events::{log_hash, Event, Fnv1a};
 pub use failure::FailureCause;
 pub use file::MissionFile;
@@ -34,77 +36,22 @@ pub use outcome::{Outcome, OUTCOME_FORMAT_VERSION};
 pub use streams::stream_key;
 pub use timing::StageTimes;
 
-use heroic_robot::agent::cue_prior::Cue;
-use heroic_robot::agent::{Ablations, Agent, Method};
+use heroic_robot::agent::{Agent, Method};
 use heroic_robot::camera::CameraPose;
 use heroic_robot::camera::Intrinsics;
 use heroic_robot::perception::Detection;
-use heroic_robot::protocol::{self, Channel, ChannelConfig, KeyMaker, Roster, Sender, Signer};
-use heroic_robot::scale_law::{AltitudeRule, GoalEntry, ScaleLaw};
+use heroic_robot::protocol::{self, Channel, KeyMaker, Roster, Sender, Signer};
+use heroic_robot::scale_law::{AltitudeRule, ScaleLaw};
 
 use crate::error::Result;
-use crate::paper;
-use crate::perception::vlm::{Unattached, VerifierBackend};
+use crate::perception::vlm::Unattached;
 use crate::perception::{camera_poses, Frame, Gpu, SensingStage, Verifier};
-use crate::planner::{ModelAnswer, PlannerConfig, TurnService};
+use crate::planner::{ModelAnswer, TurnService};
 use crate::rng::Rng;
 use crate::scene::Scene;
 use crate::world::{Uav, UavParams, Ugv, UgvParams, World};
 use crew::{Crew, CrewSetup, TickCtx};
 use score::Scorer;
-
-/// Mission settings.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MissionConfig {
-    /// Physics step, seconds.
-    pub dt_s: f32,
-    /// Reflex and detector period, seconds (1 Hz).
-    pub reflex_period_s: f32,
-    /// Budget T_max, simulated seconds.
-    pub budget_s: f32,
-    /// The method.
-    pub method: Method,
-    /// HEROIC's ablations in force (none: the full framework).
-    #[serde(default)]
-    pub ablations: Ablations,
-    /// The channel's impairments.
-    pub channel: ChannelConfig,
-    /// Who takes HEROIC's planner turns (the scripted default is left out of the JSON).
-    #[serde(default, skip_serializing_if = "PlannerConfig::is_scripted")]
-    pub planner: PlannerConfig,
-    /// Goal heights a language model estimated for a brief's goal noun the height table
-    /// lacks ([`crate::planner::estimate_goal`]), added after the table's own: recorded
-    /// with the mission, so a replay needs no model (none: left out of the JSON).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub goal_estimates: Vec<GoalEntry>,
-    /// The cue prior a language model wrote for the brief
-    /// ([`crate::planner::write_cue_prior`]; none: the documented table): recorded with
-    /// the mission, so a replay needs no model (none: left out of the JSON).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cue_prior: Option<Vec<Cue>>,
-    /// Which verifier full mode's robots ask: the calibrated model (the default, left out
-    /// of the JSON) or a vision model on a server, attached by the runner
-    /// ([`Mission::attach_verifiers`]).
-    #[serde(default, skip_serializing_if = "VerifierBackend::is_calibrated")]
-    pub verifier: VerifierBackend,
-}
-
-impl Default for MissionConfig {
-    fn default() -> Self {
-        Self {
-            dt_s: 0.1,
-            reflex_period_s: paper::REFLEX_PERIOD_S,
-            budget_s: paper::MISSION_BUDGET_S,
-            method: Method::Heroic,
-            ablations: Ablations::NONE,
-            channel: ChannelConfig::default(),
-            planner: PlannerConfig::default(),
-            goal_estimates: Vec::new(),
-            cue_prior: None,
-            verifier: VerifierBackend::Calibrated,
-        }
-    }
-}
 
 /// A generated scene and the physics world built from it. Both are static through a
 /// mission, so the missions of several methods on one (tier, seed) can share one site

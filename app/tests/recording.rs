@@ -198,4 +198,20 @@ fn run_record_writes_an_mcap_file() {
         "{}",
         stderr(&o)
     );
+    let o = heroic(&[
+        "run",
+        "--tier",
+        "forest",
+        "--lite",
+        "--record",
+        "x.mcap",
+        "--record-camera-decimation",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--record-camera-decimation 0: 1 (full resolution) to 16"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -22,6 +22,10 @@ pub struct RecordArgs {
     /// rerun+http://127.0.0.1:9876/proxy).
     #[arg(long, value_name = "URL")]
     pub connect: Option<String>,
+    /// Record camera frames at the renderer's resolution divided by N: 2 (the default,
+    /// 320x240) or 1 (the renderer's 640x480; about ten times the cost in full mode).
+    #[arg(long, value_name = "N")]
+    pub record_camera_decimation: Option<u32>,
 }
 
 impl RecordArgs {
@@ -35,19 +39,28 @@ impl RecordArgs {
         if self.connect.is_some() && !cfg!(feature = "rerun") {
             bail!("--connect: this heroic was built without the rerun feature");
         }
+        if let Some(n) = self.record_camera_decimation {
+            if !(1..=16).contains(&n) {
+                bail!("--record-camera-decimation {n}: 1 (full resolution) to 16");
+            }
+        }
         Ok(())
+    }
+
+    /// The rates the sinks record at: the defaults, with the camera decimation given.
+    pub fn rates(&self) -> Rates {
+        let d = Rates::default();
+        Rates {
+            camera_decimation: self.record_camera_decimation.unwrap_or(d.camera_decimation),
+            ..d
+        }
     }
 
     /// Opens every sink on `mission` (before its first step).
     pub fn open(&self, mission: &Mission) -> Result<Recorders> {
         self.validate()?;
-        record::open_all(
-            &self.record,
-            self.connect.as_deref(),
-            mission,
-            Rates::default(),
-        )
-        .context("--record")
+        record::open_all(&self.record, self.connect.as_deref(), mission, self.rates())
+            .context("--record")
     }
 }
 

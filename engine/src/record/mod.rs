@@ -6,6 +6,7 @@
 //! holds and how often is [`Rates`]'; the numbers every sink logs are read off the mission
 //! once, by [`sample`].
 
+pub mod camera;
 pub mod frames;
 pub mod mcap;
 #[cfg(feature = "rerun")]
@@ -40,6 +41,9 @@ pub struct Rates {
     pub camera_period_s: f32,
     /// Belief grids, rays, leads, blacklists: every this many sim seconds.
     pub belief_period_s: f32,
+    /// Camera frames are recorded at the renderer's resolution divided by this (2: 320x240
+    /// from 640x480; 1: full resolution), see [`camera::camera_sample`].
+    pub camera_decimation: u32,
 }
 
 impl Default for Rates {
@@ -48,6 +52,7 @@ impl Default for Rates {
             pose_period_s: 1.0,
             camera_period_s: 2.0,
             belief_period_s: 10.0,
+            camera_decimation: 2,
         }
     }
 }

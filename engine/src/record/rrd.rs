@@ -6,7 +6,7 @@
 //!   `world/search_disk`: the disk's rim.
 //! - `world/{uav,ugv}`: the body's pose; `world/{uav,ugv}/body`: its box.
 //! - `world/trajectories/{uav,ugv}`: the path so far.
-//! - `world/cameras/{uav,ugv}`: the camera pose and pinhole model; its `colour` (JPEG),
+//! - `world/cameras/{uav,ugv}`: the camera pose and pinhole model; its `colour` (PNG),
 //!   `depth` (16-bit millimetres, `meter` 1000: a depth image in metres) and `detections`
 //!   (the detector's boxes with label and confidence). Full mode only.
 //! - `world/beliefs/{uav,ugv}/posterior`: the belief grid (a grid map on the ground);
@@ -24,7 +24,9 @@ use rerun::blueprint::{
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 mod camera;
+mod columns;
 
+use super::camera::camera_sample;
 use super::sample::{self, BeliefSample, RobotSample, ROBOTS};
 use super::{Every, Rates, Recorder};
 use crate::error::{EngineError, Result};
@@ -36,6 +38,10 @@ pub const TIMELINE: &str = "sim_time";
 /// The recording flushes at least this often, wall seconds.
 pub const FLUSH_EVERY_S: f64 = 2.0;
 
+/// The rows the recorder holds as columns are sent once they take this many bytes, between
+/// flushes (the batcher's own bound, [`batching`]).
+const HELD_BYTES_MAX: usize = 8 * 1024 * 1024;
+
 /// Writes a mission to an `.rrd` file or a running viewer.
 pub struct RrdRecorder {
     rec: RecordingStream,
@@ -43,7 +49,12 @@ pub struct RrdRecorder {
     poses: Every,
     cameras: Every,
     beliefs: Every,
+    camera_decimation: u32,
     tracks: [Vec<[f32; 3]>; 2],
+    /// Poses, text logs and belief samples, held and sent as columns at each flush.
+    columns: columns::Columns,
+    /// Whether each robot's belief statics are logged (with its first sample).
+    belief_statics_logged: [bool; 2],
     events_logged: usize,
     last_flush: Instant,
     started: bool,
@@ -82,7 +93,10 @@ impl RrdRecorder {
             poses: Every::new(rates.pose_period_s),
             cameras: Every::new(rates.camera_period_s),
             beliefs: Every::new(rates.belief_period_s),
+            camera_decimation: rates.camera_decimation,
             tracks: [Vec::new(), Vec::new()],
+            columns: columns::Columns::default(),
+            belief_statics_logged: [false; 2],
             events_logged: 0,
             last_flush: Instant::now(),
             started: false,
@@ -123,6 +137,13 @@ impl RrdRecorder {
             &rerun::LineStrips3D::new([rim]).with_colors([rerun::Color::from_rgb(240, 200, 60)]),
         )
         .map_err(rerun_error)?;
+        for name in ROBOTS {
+            rec.log_static(
+                format!("world/trajectories/{name}"),
+                &rerun::LineStrips3D::update_fields().with_colors([robot_colour(name)]),
+            )
+            .map_err(rerun_error)?;
+        }
         for (name, half) in ROBOTS.iter().zip([[0.4, 0.4, 0.1], [0.45, 0.25, 0.3]]) {
             rec.log_static(
                 format!("world/{name}/body"),
@@ -136,124 +157,106 @@ impl RrdRecorder {
         Ok(())
     }
 
-    fn log_robot(&mut self, k: usize, robot: &RobotSample) -> Result<()> {
+    fn log_robot(&mut self, k: usize, t_s: f32, robot: &RobotSample) {
         let p = robot.position_m;
-        self.rec
-            .log(
-                format!("world/{}", robot.name),
-                &rerun::Transform3D::from_translation_rotation(
-                    p.to_array(),
-                    rerun::RotationAxisAngle::new(
-                        [0.0, 0.0, 1.0],
-                        rerun::Angle::from_radians(robot.heading_rad),
-                    ),
-                ),
-            )
-            .map_err(rerun_error)?;
+        self.columns.pose(
+            &format!("world/{}", robot.name),
+            t_s,
+            p.to_array(),
+            robot.heading_rad,
+        );
         self.tracks[k].push(p.to_array());
-        Ok(())
     }
 
-    /// Both robots' paths so far, as one line strip each.
-    fn log_tracks(&self) -> Result<()> {
+    /// Both robots' paths so far, as one line strip each (colours static, from `start`).
+    fn log_tracks(&mut self, t_s: f32) {
         for (name, track) in ROBOTS.iter().zip(&self.tracks) {
-            self.rec
-                .log(
-                    format!("world/trajectories/{name}"),
-                    &rerun::LineStrips3D::new([track.clone()]).with_colors([robot_colour(name)]),
-                )
-                .map_err(rerun_error)?;
+            self.columns
+                .strips(&format!("world/trajectories/{name}"), t_s, [track.clone()]);
         }
+    }
+
+    /// Robot `k`'s belief at `t_s`: the grid picture and the markers, held as columns; the
+    /// grid's placement and the markers' looks are logged static with the first sample.
+    fn log_belief(&mut self, k: usize, t_s: f32, b: &BeliefSample) -> Result<()> {
+        let name = ROBOTS[k];
+        let path = format!("world/beliefs/{name}");
+        if !self.belief_statics_logged[k] {
+            self.belief_statics_logged[k] = true;
+            self.log_belief_statics(name, b)?;
+        }
+        self.columns
+            .picture(&format!("{path}/posterior"), t_s, grid_picture(b));
+        let lift = |p: Vec2| [p.x, p.y, 0.5];
+        self.columns.strips(
+            &format!("{path}/rays"),
+            t_s,
+            b.rays
+                .iter()
+                .map(|(o, d, _)| vec![lift(*o), lift(*o + *d * 60.0)]),
+        );
+        let c = &mut self.columns;
+        c.points(
+            &format!("{path}/leads"),
+            t_s,
+            b.leads_m.iter().map(|p| lift(*p)),
+        );
+        c.points(
+            &format!("{path}/blacklist"),
+            t_s,
+            b.blacklist_m.iter().map(|p| lift(*p)),
+        );
+        c.points(
+            &format!("{path}/hold"),
+            t_s,
+            b.hold_m.iter().map(|p| lift(*p)),
+        );
         Ok(())
     }
 
-    fn log_belief(&self, name: &str, b: &BeliefSample) -> Result<()> {
+    /// What a robot's belief entities keep all mission: the grid's format, cell size and
+    /// placement, its colour map; the markers' radii and colours.
+    fn log_belief_statics(&self, name: &str, b: &BeliefSample) -> Result<()> {
         let path = format!("world/beliefs/{name}");
-        let max = b.posterior.iter().copied().fold(0.0_f32, f32::max);
-        // Log scale over three decades below the maximum, as the console's heatmap.
-        let cells: Vec<u8> = b
-            .posterior
-            .iter()
-            .map(|p| {
-                if max > 0.0 && *p > 0.0 {
-                    let x = (1.0 + log10_approx(p / max) / 3.0).clamp(0.0, 1.0);
-                    (x * 254.0).round() as u8
-                } else {
-                    0
-                }
-            })
-            .collect();
         let side = b.side as u32;
-        // The sample is north up (row 0 north); a grid map's row 0 is at its origin (south).
-        let south_up: Vec<u8> = cells
-            .chunks_exact(b.side.max(1))
-            .rev()
-            .flatten()
-            .copied()
-            .collect();
-        self.rec
-            .log(
-                format!("{path}/posterior"),
-                &rerun::GridMap::new(
-                    south_up,
-                    rerun::components::ImageFormat::from_color_model(
-                        [side, side],
-                        rerun::ColorModel::L,
-                        rerun::ChannelDatatype::U8,
-                    ),
-                    b.cell_m,
-                )
-                .with_translation([
-                    b.origin_m.x,
-                    b.origin_m.y,
-                    if name == "uav" { 0.15 } else { 0.1 },
-                ])
+        let z_m = if name == "uav" { 0.15 } else { 0.1 };
+        let rec = &self.rec;
+        rec.log_static(
+            format!("{path}/posterior"),
+            &rerun::GridMap::update_fields()
+                .with_format(rerun::components::ImageFormat::from_color_model(
+                    [side, side],
+                    rerun::ColorModel::L,
+                    rerun::ChannelDatatype::U8,
+                ))
+                .with_cell_size(b.cell_m)
+                .with_translation([b.origin_m.x, b.origin_m.y, z_m])
                 .with_colormap(rerun::components::Colormap::Viridis)
                 .with_opacity(0.6),
-            )
-            .map_err(rerun_error)?;
-        let lift = |p: Vec2| [p.x, p.y, 0.5];
-        self.rec
-            .log(
-                format!("{path}/rays"),
-                &rerun::LineStrips3D::new(
-                    b.rays
-                        .iter()
-                        .map(|(o, d, _)| vec![lift(*o), lift(*o + *d * 60.0)]),
-                )
-                .with_colors([robot_colour(name)]),
-            )
-            .map_err(rerun_error)?;
-        for (leaf, points, rgb) in [
-            ("leads", &b.leads_m, rerun::Color::from_rgb(255, 140, 0)),
-            (
-                "blacklist",
-                &b.blacklist_m,
-                rerun::Color::from_rgb(90, 90, 90),
-            ),
+        )
+        .map_err(rerun_error)?;
+        rec.log_static(
+            format!("{path}/rays"),
+            &rerun::LineStrips3D::update_fields().with_colors([robot_colour(name)]),
+        )
+        .map_err(rerun_error)?;
+        for (leaf, radius_m, rgb) in [
+            ("leads", 0.8, rerun::Color::from_rgb(255, 140, 0)),
+            ("blacklist", 0.8, rerun::Color::from_rgb(90, 90, 90)),
+            ("hold", 1.5, rerun::Color::from_rgb(220, 30, 30)),
         ] {
-            self.rec
-                .log(
-                    format!("{path}/{leaf}"),
-                    &rerun::Points3D::new(points.iter().map(|p| lift(*p)))
-                        .with_radii([0.8])
-                        .with_colors([rgb]),
-                )
-                .map_err(rerun_error)?;
-        }
-        self.rec
-            .log(
-                format!("{path}/hold"),
-                &rerun::Points3D::new(b.hold_m.iter().map(|p| lift(*p)))
-                    .with_radii([1.5])
-                    .with_colors([rerun::Color::from_rgb(220, 30, 30)]),
+            rec.log_static(
+                format!("{path}/{leaf}"),
+                &rerun::Points3D::update_fields()
+                    .with_radii([radius_m])
+                    .with_colors([rgb]),
             )
             .map_err(rerun_error)?;
+        }
         Ok(())
     }
 
-    fn log_event(&self, e: &Event) -> Result<()> {
-        self.rec.set_duration_secs(TIMELINE, e.t_s());
+    fn log_event(&mut self, e: &Event) {
         let (path, level, text) = match e {
             Event::Message { from, tag, .. } => (
                 "log/messages",
@@ -273,7 +276,7 @@ impl RrdRecorder {
                 format!("{}: {e}", to.name().to_uppercase()),
             ),
             Event::OperatorWarning { .. } => ("log/messages", "WARN".to_string(), e.to_string()),
-            Event::Detections { .. } => return Ok(()),
+            Event::Detections { .. } => return,
             Event::VictimFound { .. } => ("log/outcome", "INFO".to_string(), e.to_string()),
             Event::Outcome { success, .. } => (
                 "log/outcome",
@@ -281,10 +284,28 @@ impl RrdRecorder {
                 e.to_string(),
             ),
         };
-        self.rec
-            .log(path, &rerun::TextLog::new(text).with_level(level))
-            .map_err(rerun_error)
+        self.columns.text(path, e.t_s(), level, text);
     }
+}
+
+/// The belief's posterior as a grid map's cells: a log scale over three decades below the
+/// maximum, as the console's heatmap (0 below that and outside the disk), row 0 south (a
+/// grid map's row 0 is at its origin; the sample is north up).
+fn grid_picture(b: &BeliefSample) -> Vec<u8> {
+    let max = b.posterior.iter().copied().fold(0.0_f32, f32::max);
+    let mut cells = Vec::with_capacity(b.posterior.len());
+    for row in b.posterior.chunks_exact(b.side.max(1)).rev() {
+        cells.extend(row.iter().map(|p| {
+            if max > 0.0 && *p > 0.0 {
+                let x = (1.0 + log10_approx(p / max) / 3.0).clamp(0.0, 1.0);
+                // x * 254 rounded (x >= 0: adding a half and truncating is rounding).
+                (x * 254.0 + 0.5) as u8
+            } else {
+                0
+            }
+        }));
+    }
+    cells
 }
 
 /// log10 from the float's exponent and a quadratic in its mantissa: within 0.002 of the
@@ -349,32 +370,36 @@ impl Recorder for RrdRecorder {
         let poses_due = self.poses.due(t);
         let robots = poses_due.then(|| sample::robots(mission));
         for (k, r) in robots.iter().flatten().enumerate() {
-            self.log_robot(k, r)?;
+            self.log_robot(k, t, r);
         }
         let reflex_step = sample::reflex_ticked(mission);
         let frames = mission.last_frames();
         if reflex_step && frames.len() >= 2 && self.cameras.due(t) {
             for (k, name) in ROBOTS.iter().enumerate() {
+                let boxes = mission.last_detections()[k];
                 self.cameras_out.send(camera::CameraJob {
                     t_s: t,
                     path: format!("world/cameras/{name}"),
-                    frame: frames[k].clone(),
-                    boxes: mission.last_detections()[k].to_vec(),
+                    sample: camera_sample(&frames[k], boxes, self.camera_decimation),
                 })?;
             }
         }
         if self.beliefs.due(t) {
             for (k, agent) in mission.agents().iter().enumerate() {
-                self.log_belief(ROBOTS[k], &sample::belief(agent))?;
+                self.log_belief(k, t, &sample::belief(agent))?;
             }
-            self.log_tracks()?;
+            self.log_tracks(t);
         }
         for e in &events[self.events_logged.min(events.len())..] {
-            self.log_event(e)?;
+            self.log_event(e);
         }
         self.events_logged = events.len();
+        if self.columns.held_bytes() >= HELD_BYTES_MAX {
+            self.columns.send(&self.rec)?;
+        }
         if self.last_flush.elapsed().as_secs_f64() >= FLUSH_EVERY_S {
             self.last_flush = Instant::now();
+            self.columns.send(&self.rec)?;
             self.rec
                 .flush_with_timeout(Duration::from_secs(10))
                 .map_err(rerun_error)?;
@@ -384,8 +409,8 @@ impl Recorder for RrdRecorder {
 
     fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
         self.record(mission, events)?;
-        self.rec.set_duration_secs(TIMELINE, mission.t_s());
-        self.log_tracks()?;
+        self.log_tracks(mission.t_s());
+        self.columns.send(&self.rec)?;
         self.cameras_out.finish()?;
         self.rec.flush_blocking().map_err(rerun_error)
     }

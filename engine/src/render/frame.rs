@@ -34,9 +34,21 @@ pub const DEPTH_MM_MAX_M: f32 = 65.535;
 /// [`DEPTH_MM_MAX_M`]).
 pub fn depth_to_mm(z_m: f32) -> u16 {
     if z_m.is_finite() && z_m > 0.0 && z_m <= DEPTH_MM_MAX_M {
-        (z_m * 1000.0).round() as u16
+        round_half_up(z_m * 1000.0).min(u32::from(u16::MAX)) as u16
     } else {
         0
+    }
+}
+
+/// `x.round()` for `0 <= x < 2^24`, without the libm call `round` is on x86-64 (a
+/// recording converts a frame's every pixel). Exact: below 1 the fraction is `x` itself,
+/// and from 1 on `x - floor(x)` is exact (Sterbenz), so a half rounds up as `round` does.
+fn round_half_up(x: f32) -> u32 {
+    let floor = x as u32;
+    if x - floor as f32 >= 0.5 {
+        floor + 1
+    } else {
+        floor
     }
 }
 
@@ -215,5 +227,32 @@ pub fn id_colour(id: u32) -> Rgba {
                 64 + ((h >> 16) & 0xBF) as u8,
             )
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast rounding is `round` exactly, halves and the float just below them included.
+    #[test]
+    fn depth_to_mm_rounds_as_round_does() {
+        for k in 0..2_000_000u32 {
+            let z = k as f32 * 3.3e-5;
+            let want = if z > 0.0 && z <= DEPTH_MM_MAX_M {
+                (z * 1000.0).round() as u16
+            } else {
+                0
+            };
+            assert_eq!(depth_to_mm(z), want, "{z}");
+        }
+        for x in [0.5_f32, 1.5, 2.5, 1234.5, 65534.5] {
+            assert_eq!(round_half_up(x), x.round() as u32);
+            let below = f32::from_bits(x.to_bits() - 1);
+            assert_eq!(round_half_up(below), below.round() as u32);
+        }
+        assert_eq!(depth_to_mm(DEPTH_MM_MAX_M), 65535);
+        assert_eq!(depth_to_mm(65.6), 0);
+        assert_eq!(depth_to_mm(f32::NAN), 0);
     }
 }

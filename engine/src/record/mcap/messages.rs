@@ -9,10 +9,10 @@ use heroic_robot::perception::Detection;
 
 use super::foxglove::*;
 use super::scene::*;
-use crate::error::{EngineError, Result};
+use crate::error::Result;
 use crate::mission::Event;
+use crate::record::camera::CameraSample;
 use crate::record::sample::{BeliefSample, RobotSample, SceneMesh};
-use crate::render::Frame;
 
 /// The world frame's id.
 pub const WORLD: &str = "world";
@@ -204,12 +204,8 @@ pub fn calibration(t_s: f32, robot: &str, k: &Intrinsics) -> CameraCalibration {
 
 /// `frame`'s depth as a `16UC1` image: little-endian millimetres, 0 = no return or beyond
 /// 65.535 m.
-pub fn depth_image(t_s: f32, robot: &str, frame: &Frame) -> RawImage {
-    let bytes: Vec<u8> = frame
-        .depth_mm()
-        .iter()
-        .flat_map(|mm| mm.to_le_bytes())
-        .collect();
+pub fn depth_image(t_s: f32, robot: &str, frame: &CameraSample) -> RawImage {
+    let bytes = frame.depth_le_bytes();
     RawImage {
         timestamp: Time::sim(t_s),
         frame_id: camera_frame(robot),
@@ -222,21 +218,8 @@ pub fn depth_image(t_s: f32, robot: &str, frame: &Frame) -> RawImage {
 }
 
 /// `frame`'s colour as a PNG (RGB, fast compression).
-pub fn colour_image(t_s: f32, robot: &str, frame: &Frame) -> Result<CompressedImage> {
-    let png_error = |e: png::EncodingError| EngineError::Image(format!("colour PNG: {e}"));
-    let mut bytes = Vec::new();
-    let mut encoder = png::Encoder::new(&mut bytes, frame.width(), frame.height());
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Fast);
-    let rgb: Vec<u8> = frame
-        .colour_rgba8
-        .chunks_exact(4)
-        .flat_map(|px| [px[0], px[1], px[2]])
-        .collect();
-    let mut writer = encoder.write_header().map_err(png_error)?;
-    writer.write_image_data(&rgb).map_err(png_error)?;
-    writer.finish().map_err(png_error)?;
+pub fn colour_image(t_s: f32, robot: &str, frame: &CameraSample) -> Result<CompressedImage> {
+    let bytes = frame.colour_png()?;
     Ok(CompressedImage {
         timestamp: Time::sim(t_s),
         frame_id: camera_frame(robot),

@@ -22,10 +22,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use glam::Vec3;
+use heroic_robot::camera::Intrinsics;
 use serde::Serialize;
 
 use crate::error::{InputError, Result};
 use crate::mission::{Event, Mission, Mode};
+use crate::record::camera::camera_sample;
 use crate::record::sample::{self, reflex_ticked, ROBOTS};
 use crate::record::{Every, Rates, Recorder};
 use foxglove::sim_time_ns;
@@ -75,6 +77,7 @@ pub struct McapRecorder {
     pose: Every,
     camera: Every,
     belief: Every,
+    camera_decimation: u32,
     events_written: usize,
     last_step: Option<u64>,
     last_flush: Instant,
@@ -108,6 +111,7 @@ impl McapRecorder {
             pose: Every::new(rates.pose_period_s),
             camera: Every::new(rates.camera_period_s),
             belief: Every::new(rates.belief_period_s),
+            camera_decimation: rates.camera_decimation.max(1),
             events_written: 0,
             last_step: None,
             last_flush: Instant::now(),
@@ -253,28 +257,39 @@ impl McapRecorder {
         let frames = mission.last_frames();
         let detections = mission.last_detections();
         for (k, name) in ROBOTS.into_iter().enumerate() {
-            let intrinsics = frames
+            let boxes = detections.get(k).copied().unwrap_or_default();
+            let sample = frames
                 .get(k)
-                .map_or(heroic_robot::camera::Intrinsics::PAPER, |f| f.intrinsics);
+                .map(|f| camera_sample(f, boxes, self.camera_decimation));
+            let intrinsics = sample.as_ref().map_or(
+                Intrinsics::PAPER.at_resolution(
+                    Intrinsics::PAPER.width_px / self.camera_decimation,
+                    Intrinsics::PAPER.height_px / self.camera_decimation,
+                ),
+                |s| s.intrinsics,
+            );
             let topic = |what: &str| format!("/{name}/camera/{what}");
             self.write(
                 &topic("calibration"),
                 t_s,
                 &messages::calibration(t_s, name, &intrinsics),
             )?;
-            if let Some(frame) = frames.get(k) {
-                self.write(
-                    &topic("color"),
-                    t_s,
-                    &messages::colour_image(t_s, name, frame)?,
-                )?;
-                self.write(
-                    &topic("depth"),
-                    t_s,
-                    &messages::depth_image(t_s, name, frame),
-                )?;
-            }
-            let boxes = detections.get(k).copied().unwrap_or_default();
+            let boxes = match &sample {
+                Some(sample) => {
+                    self.write(
+                        &topic("color"),
+                        t_s,
+                        &messages::colour_image(t_s, name, sample)?,
+                    )?;
+                    self.write(
+                        &topic("depth"),
+                        t_s,
+                        &messages::depth_image(t_s, name, sample),
+                    )?;
+                    sample.boxes.as_slice()
+                }
+                None => &[],
+            };
             let annotations = messages::annotations(t_s, boxes, &self.goal);
             self.write(&topic("detections"), t_s, &annotations)?;
         }

@@ -1,6 +1,7 @@
-//! Camera frames for the Rerun recording, JPEG-encoded and logged on a thread of their own
-//! (the encoding is most of a full-mode recording's cost): the recorder hands each sample
-//! over and the mission goes on; a bounded queue holds it back if the encoder falls behind.
+//! Camera frames for the Rerun recording, decimated, PNG-encoded and logged on a thread of
+//! their own (the encoding is most of a full-mode recording's cost): the recorder hands each
+//! [`CameraSample`] over and the mission goes on; a bounded queue holds it back if the
+//! encoder falls behind.
 
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -11,8 +12,7 @@ use rerun::RecordingStream;
 
 use super::{rerun_error, TIMELINE};
 use crate::error::{EngineError, Result};
-use crate::render::Frame;
-use heroic_robot::perception::Detection;
+use crate::record::camera::CameraSample;
 
 /// One camera sample to log.
 pub(super) struct CameraJob {
@@ -20,10 +20,9 @@ pub(super) struct CameraJob {
     pub t_s: f32,
     /// Its entity path (`world/cameras/uav`).
     pub path: String,
-    /// The frame.
-    pub frame: Frame,
-    /// The detector's boxes on it.
-    pub boxes: Vec<Detection>,
+    /// The frame, decimated, with the detector's boxes on it (made on the mission's
+    /// thread: a quarter of the frame's bytes to hand over, and no copy of the frame).
+    pub sample: CameraSample,
 }
 
 /// Samples waiting for the encoder before the recorder waits for it.
@@ -104,9 +103,9 @@ fn encode_all(rec: &RecordingStream, rx: &Receiver<CameraJob>, error: &Mutex<Opt
 }
 
 fn log_camera(rec: &RecordingStream, job: &CameraJob) -> Result<()> {
-    let (path, frame) = (&job.path, &job.frame);
+    let (path, frame) = (&job.path, &job.sample);
     rec.set_duration_secs(TIMELINE, job.t_s);
-    let m = frame.pose.world_from_camera;
+    let m = frame.world_from_camera;
     let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis]
         .map(|c| rerun::Vec3D::new(c.x, c.y, c.z));
     let t: Vec3 = m.translation.into();
@@ -126,20 +125,15 @@ fn log_camera(rec: &RecordingStream, job: &CameraJob) -> Result<()> {
     .map_err(rerun_error)?;
     rec.log(
         format!("{path}/colour"),
-        &rerun::EncodedImage::new(jpeg(frame)?).with_media_type(rerun::MediaType::JPEG),
+        &rerun::EncodedImage::new(frame.colour_png()?).with_media_type(rerun::MediaType::PNG),
     )
     .map_err(rerun_error)?;
-    let mm: Vec<u8> = frame
-        .depth_mm()
-        .iter()
-        .flat_map(|d| d.to_le_bytes())
-        .collect();
     rec.log(
         format!("{path}/depth"),
-        &rerun::DepthImage::from_gray16(mm, [w, h]).with_meter(1000.0),
+        &rerun::DepthImage::from_gray16(frame.depth_le_bytes(), [w, h]).with_meter(1000.0),
     )
     .map_err(rerun_error)?;
-    let boxes = &job.boxes;
+    let boxes = &frame.boxes;
     rec.log(
         format!("{path}/detections"),
         &rerun::Boxes2D::from_mins_and_sizes(
@@ -156,23 +150,4 @@ fn log_camera(rec: &RecordingStream, job: &CameraJob) -> Result<()> {
     )
     .map_err(rerun_error)?;
     Ok(())
-}
-
-/// The frame's colour as JPEG (quality 85).
-fn jpeg(frame: &Frame) -> Result<Vec<u8>> {
-    let rgb: Vec<u8> = frame
-        .colour_rgba8
-        .chunks_exact(4)
-        .flat_map(|p| [p[0], p[1], p[2]])
-        .collect();
-    let mut out = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 85)
-        .encode(
-            &rgb,
-            frame.width(),
-            frame.height(),
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(rerun_error)?;
-    Ok(out)
 }

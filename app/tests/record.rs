@@ -6,7 +6,7 @@
 
 mod common;
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -36,8 +36,16 @@ fn mission_file(dir: &Path, budget_s: f32) -> PathBuf {
 /// Every entity path in the recording (not the blueprint), the recording's message count,
 /// and whether the decoder stopped at a cut-off tail.
 fn decode(path: &Path) -> (BTreeSet<String>, usize, bool) {
+    let (paths, messages, cut, _) = decode_rows(path);
+    (paths, messages, cut)
+}
+
+/// [`decode`], and the timed (not static) rows per entity path: a static chunk alone (a
+/// grid's format, a marker's colour) says nothing of what the mission logged over time.
+fn decode_rows(path: &Path) -> (BTreeSet<String>, usize, bool, BTreeMap<String, usize>) {
     let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
     let mut paths = BTreeSet::new();
+    let mut timed = BTreeMap::new();
     let (mut messages, mut cut) = (0, false);
     for msg in DecoderApp::decode_lazy(file) {
         match msg {
@@ -48,6 +56,9 @@ fn decode(path: &Path) -> (BTreeSet<String>, usize, bool) {
                 messages += 1;
                 let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
                 paths.insert(chunk.entity_path().to_string());
+                if !chunk.is_static() {
+                    *timed.entry(chunk.entity_path().to_string()).or_insert(0) += chunk.num_rows();
+                }
             }
             Ok(_) => {}
             Err(_) => {
@@ -56,7 +67,7 @@ fn decode(path: &Path) -> (BTreeSet<String>, usize, bool) {
             }
         }
     }
-    (paths, messages, cut)
+    (paths, messages, cut, timed)
 }
 
 const DOCUMENTED: [&str; 12] = [
@@ -88,12 +99,27 @@ fn a_recorded_mission_decodes_with_the_documented_paths_and_replays() {
         rrd.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let (paths, messages, cut) = decode(&rrd);
+    let (paths, messages, cut, timed) = decode_rows(&rrd);
     assert!(!cut, "a finished recording decodes to its end");
     assert!(messages > 20, "{messages} messages");
     for p in DOCUMENTED {
         assert!(paths.contains(p), "{p} missing from {paths:?}");
     }
+    // The timed streams, at the default rates over the 120 s budget (or to T*): a pose a
+    // second, a belief sample every 10 s and at the end.
+    let rows = |p: &str| timed.get(p).copied().unwrap_or(0);
+    let seconds = 120;
+    assert!(rows("/world/uav") >= 10, "{timed:?}");
+    for p in [
+        "/world/trajectories/uav",
+        "/world/beliefs/uav/posterior",
+        "/world/beliefs/ugv/rays",
+        "/world/beliefs/uav/leads",
+        "/log/messages",
+    ] {
+        assert!(rows(p) >= 2, "{p}: {} timed rows of {timed:?}", rows(p));
+    }
+    assert!(rows("/world/uav") <= seconds + 2, "{timed:?}");
     let events = d.join("m.events");
     assert!(stdout(&out).contains("recorded"), "{}", stdout(&out));
     let replay = heroic(&["replay", events.to_str().unwrap()]);

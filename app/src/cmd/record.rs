@@ -1,4 +1,4 @@
-//! The recording flags of `run`, `gui` and `replay`: `--record PATH` (by extension: `.rrd`
+//! The recording flags of `run` and `replay` (`gui` has its own `--record`): `--record PATH` (by extension: `.rrd`
 //! Rerun, `.mcap` MCAP, `.events` the mission's own event log; a `.rrd` or `.mcap` gets its
 //! `.events` beside it, so the mission can be replayed) and `--connect URL` (stream to a
 //! running Rerun viewer); and `run`'s `--frames DIR` (raw frames, full mode).

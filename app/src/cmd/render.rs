@@ -92,7 +92,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         // The last reflex tick's time: frames are rendered once a reflex period.
         let period_s = mission.config().reflex_period_s;
         t_s = (t_s / period_s + 1e-4).floor() * period_s;
-        mission.last_frames().to_vec()
+        mission
+            .last_frames()
+            .iter()
+            .map(|f| Frame::clone(f))
+            .collect()
     } else {
         let config = RenderConfig {
             intrinsics: Intrinsics::PAPER.at_resolution(width, height),

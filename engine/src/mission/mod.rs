@@ -319,7 +319,7 @@ impl Mission {
     }
 
     /// The last rendered frames (full mode), UAV first.
-    pub fn last_frames(&self) -> &[Frame] {
+    pub fn last_frames(&self) -> &[std::sync::Arc<Frame>] {
         self.stage.last_frames()
     }
 

@@ -2,6 +2,8 @@
 //! (render both cameras, detect on the frames, sense depth, verify on the robot's own
 //! frame) or lite (the same calibration from geometry: [`crate::perception::lite`]).
 
+use std::sync::Arc;
+
 use glam::Vec3;
 
 use heroic_robot::camera::{CameraPose, Intrinsics};
@@ -57,7 +59,8 @@ pub struct FullSensing {
     /// number, so two scenes never share a noise field).
     noise_key: u64,
     frames: u64,
-    last: Vec<Frame>,
+    /// Shared, so a recorder's encoder thread can take them without a copy.
+    last: Vec<Arc<Frame>>,
 }
 
 /// The lite stage: each robot's lite detector and depth, and the shared lite verifier.
@@ -131,8 +134,9 @@ impl SensingStage {
         }
     }
 
-    /// The last rendered frames (full mode), for the console and recorder.
-    pub fn last_frames(&self) -> &[Frame] {
+    /// The last rendered frames (full mode), for the console and recorder (shared: a
+    /// recorder's thread may hold one while the mission renders the next).
+    pub fn last_frames(&self) -> &[Arc<Frame>] {
         match self {
             Self::Full(full) => &full.last,
             Self::Lite(_) => &[],
@@ -192,7 +196,7 @@ impl FullSensing {
                 verdict,
             });
         }
-        self.last = rendered;
+        self.last = rendered.into_iter().map(Arc::new).collect();
         let b = out.pop();
         let a = out.pop();
         match (a, b) {

@@ -1,8 +1,9 @@
 //! A camera frame as the recordings log it: colour as RGB8 and depth as 16-bit
 //! millimetres, decimated by [`Rates::camera_decimation`](super::Rates) (2 by default:
 //! 320x240 from the renderer's 640x480), with the camera model and the detector's boxes at
-//! the sample's resolution. Built on the mission's thread from the borrowed frame (no copy
-//! of the full frame, none of its ids), so the sinks' encoders get a quarter of the pixels.
+//! the sample's resolution. Built from a borrowed frame (the Rerun sink does it on its
+//! encoder thread, from the frame the mission shares; MCAP on the mission's thread), so the
+//! encoders get a quarter of the pixels.
 //! The raw frames of `heroic run --frames` and `heroic render` stay at full resolution.
 
 use glam::Affine3A;
@@ -72,27 +73,15 @@ impl CameraSample {
 pub fn camera_sample(frame: &Frame, boxes: &[Detection], decimation: u32) -> CameraSample {
     let d = decimation.max(1) as usize;
     let (w, h) = (frame.width() as usize / d, frame.height() as usize / d);
-    let intrinsics = frame.intrinsics.at_resolution(w as u32, h as u32);
+    let intrinsics = decimated(&frame.intrinsics, d as u32);
     let mut rgb8 = Vec::with_capacity(3 * w * h);
     let mut depth_mm = Vec::with_capacity(w * h);
-    if d == 2 {
+    if d == 2 && w > 0 {
         halve(frame, w, h, &mut rgb8, &mut depth_mm);
     } else {
         decimate(frame, d, w, h, &mut rgb8, &mut depth_mm);
     }
-    let scale = 1.0 / d as f32;
-    let boxes = boxes
-        .iter()
-        .map(|b| Detection {
-            bbox: PixelBox {
-                u0: b.bbox.u0 * scale,
-                v0: b.bbox.v0 * scale,
-                u1: b.bbox.u1 * scale,
-                v1: b.bbox.v1 * scale,
-            },
-            ..b.clone()
-        })
-        .collect();
+    let boxes = scale_boxes(boxes, d as u32);
     CameraSample {
         intrinsics,
         world_from_camera: frame.pose.world_from_camera,
@@ -100,6 +89,40 @@ pub fn camera_sample(frame: &Frame, boxes: &[Detection], decimation: u32) -> Cam
         depth_mm,
         boxes,
     }
+}
+
+/// The camera model of a frame decimated by `d`: sample pixel i covers source pixels
+/// [d i, d (i + 1)), so the focal lengths and the principal point divide by `d` exactly
+/// (a width that `d` does not divide loses its last columns, not its scale).
+pub fn decimated(k: &Intrinsics, d: u32) -> Intrinsics {
+    let d = d.max(1);
+    let s = 1.0 / d as f32;
+    Intrinsics {
+        width_px: k.width_px / d,
+        height_px: k.height_px / d,
+        fx_px: k.fx_px * s,
+        fy_px: k.fy_px * s,
+        cx_px: k.cx_px * s,
+        cy_px: k.cy_px * s,
+    }
+}
+
+/// The detector's boxes in the pixels of a frame decimated by `d` (lite mode's boxes too,
+/// which come without a frame).
+pub fn scale_boxes(boxes: &[Detection], d: u32) -> Vec<Detection> {
+    let s = 1.0 / d.max(1) as f32;
+    boxes
+        .iter()
+        .map(|b| Detection {
+            bbox: PixelBox {
+                u0: b.bbox.u0 * s,
+                v0: b.bbox.v0 * s,
+                u1: b.bbox.u1 * s,
+                v1: b.bbox.v1 * s,
+            },
+            ..b.clone()
+        })
+        .collect()
 }
 
 /// The general decimation: one output row at a time, its blocks' colour sums and nearest

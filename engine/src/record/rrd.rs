@@ -15,6 +15,7 @@
 //!   changes, gates, holds, vetoes), `log/rejections` (WARN), `log/outcome`.
 
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use glam::Vec2;
@@ -26,7 +27,6 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 mod camera;
 mod columns;
 
-use super::camera::camera_sample;
 use super::sample::{self, BeliefSample, RobotSample, ROBOTS};
 use super::{Every, Rates, Recorder};
 use crate::error::{EngineError, Result};
@@ -51,8 +51,9 @@ pub struct RrdRecorder {
     beliefs: Every,
     camera_decimation: u32,
     tracks: [Vec<[f32; 3]>; 2],
-    /// Poses, text logs and belief samples, held and sent as columns at each flush.
-    columns: columns::Columns,
+    /// Poses, text logs and belief samples, held and sent as columns at each flush (here,
+    /// and on the wall-time period by the encoder thread).
+    columns: Arc<Mutex<columns::Columns>>,
     /// Whether each robot's belief statics are logged (with its first sample).
     belief_statics_logged: [bool; 2],
     events_logged: usize,
@@ -86,8 +87,9 @@ impl RrdRecorder {
     }
 
     fn on(rec: RecordingStream, path: PathBuf, rates: Rates) -> Self {
+        let held = Arc::new(Mutex::new(columns::Columns::default()));
         Self {
-            cameras_out: camera::CameraEncoder::spawn(rec.clone()),
+            cameras_out: camera::CameraEncoder::spawn(rec.clone(), Arc::clone(&held)),
             rec,
             path,
             poses: Every::new(rates.pose_period_s),
@@ -95,7 +97,7 @@ impl RrdRecorder {
             beliefs: Every::new(rates.belief_period_s),
             camera_decimation: rates.camera_decimation,
             tracks: [Vec::new(), Vec::new()],
-            columns: columns::Columns::default(),
+            columns: held,
             belief_statics_logged: [false; 2],
             events_logged: 0,
             last_flush: Instant::now(),
@@ -159,7 +161,7 @@ impl RrdRecorder {
 
     fn log_robot(&mut self, k: usize, t_s: f32, robot: &RobotSample) {
         let p = robot.position_m;
-        self.columns.pose(
+        camera::lock(&self.columns).pose(
             &format!("world/{}", robot.name),
             t_s,
             p.to_array(),
@@ -170,9 +172,9 @@ impl RrdRecorder {
 
     /// Both robots' paths so far, as one line strip each (colours static, from `start`).
     fn log_tracks(&mut self, t_s: f32) {
+        let mut held = camera::lock(&self.columns);
         for (name, track) in ROBOTS.iter().zip(&self.tracks) {
-            self.columns
-                .strips(&format!("world/trajectories/{name}"), t_s, [track.clone()]);
+            held.strips(&format!("world/trajectories/{name}"), t_s, [track.clone()]);
         }
     }
 
@@ -185,17 +187,17 @@ impl RrdRecorder {
             self.belief_statics_logged[k] = true;
             self.log_belief_statics(name, b)?;
         }
-        self.columns
-            .picture(&format!("{path}/posterior"), t_s, grid_picture(b));
+        let picture = grid_picture(b);
+        let mut c = camera::lock(&self.columns);
+        c.picture(&format!("{path}/posterior"), t_s, picture);
         let lift = |p: Vec2| [p.x, p.y, 0.5];
-        self.columns.strips(
+        c.strips(
             &format!("{path}/rays"),
             t_s,
             b.rays
                 .iter()
                 .map(|(o, d, _)| vec![lift(*o), lift(*o + *d * 60.0)]),
         );
-        let c = &mut self.columns;
         c.points(
             &format!("{path}/leads"),
             t_s,
@@ -284,7 +286,7 @@ impl RrdRecorder {
                 e.to_string(),
             ),
         };
-        self.columns.text(path, e.t_s(), level, text);
+        camera::lock(&self.columns).text(path, e.t_s(), level, text);
     }
 }
 
@@ -360,13 +362,20 @@ fn blueprint() -> Blueprint {
     ]))
 }
 
+/// A recorder dropped without [`Recorder::finish`] (a console closed mid-recording) still
+/// hands its held rows to the stream, whose own drop flushes them to the file.
+impl Drop for RrdRecorder {
+    fn drop(&mut self) {
+        let _ = camera::lock(&self.columns).send(&self.rec);
+    }
+}
+
 impl Recorder for RrdRecorder {
     fn record(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
         if !self.started {
             self.start(mission)?;
         }
         let t = mission.t_s();
-        self.rec.set_duration_secs(TIMELINE, t);
         let poses_due = self.poses.due(t);
         let robots = poses_due.then(|| sample::robots(mission));
         for (k, r) in robots.iter().flatten().enumerate() {
@@ -376,11 +385,12 @@ impl Recorder for RrdRecorder {
         let frames = mission.last_frames();
         if reflex_step && frames.len() >= 2 && self.cameras.due(t) {
             for (k, name) in ROBOTS.iter().enumerate() {
-                let boxes = mission.last_detections()[k];
                 self.cameras_out.send(camera::CameraJob {
                     t_s: t,
                     path: format!("world/cameras/{name}"),
-                    sample: camera_sample(&frames[k], boxes, self.camera_decimation),
+                    frame: Arc::clone(&frames[k]),
+                    boxes: mission.last_detections()[k].to_vec(),
+                    decimation: self.camera_decimation,
                 })?;
             }
         }
@@ -394,12 +404,15 @@ impl Recorder for RrdRecorder {
             self.log_event(e);
         }
         self.events_logged = events.len();
-        if self.columns.held_bytes() >= HELD_BYTES_MAX {
-            self.columns.send(&self.rec)?;
+        {
+            let mut held = camera::lock(&self.columns);
+            if held.held_bytes() >= HELD_BYTES_MAX {
+                held.send(&self.rec)?;
+            }
         }
         if self.last_flush.elapsed().as_secs_f64() >= FLUSH_EVERY_S {
             self.last_flush = Instant::now();
-            self.columns.send(&self.rec)?;
+            camera::lock(&self.columns).send(&self.rec)?;
             self.rec
                 .flush_with_timeout(Duration::from_secs(10))
                 .map_err(rerun_error)?;
@@ -410,7 +423,7 @@ impl Recorder for RrdRecorder {
     fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
         self.record(mission, events)?;
         self.log_tracks(mission.t_s());
-        self.columns.send(&self.rec)?;
+        camera::lock(&self.columns).send(&self.rec)?;
         self.cameras_out.finish()?;
         self.rec.flush_blocking().map_err(rerun_error)
     }

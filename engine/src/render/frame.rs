@@ -40,16 +40,13 @@ pub fn depth_to_mm(z_m: f32) -> u16 {
     }
 }
 
-/// `x.round()` for `0 <= x < 2^24`, without the libm call `round` is on x86-64 (a
-/// recording converts a frame's every pixel). Exact: below 1 the fraction is `x` itself,
+/// `x.round()` for `0 <= x < 2^24`, without the libm call `round` is on x86-64 and without
+/// a branch (a recording converts a frame's every pixel). Exact: below 1 the fraction is `x` itself,
 /// and from 1 on `x - floor(x)` is exact (Sterbenz), so a half rounds up as `round` does.
 fn round_half_up(x: f32) -> u32 {
     let floor = x as u32;
-    if x - floor as f32 >= 0.5 {
-        floor + 1
-    } else {
-        floor
-    }
+    // Branch-free: the fraction is as likely below a half as above.
+    floor + u32::from(x - floor as f32 >= 0.5)
 }
 
 impl Frame {

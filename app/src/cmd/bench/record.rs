@@ -134,6 +134,8 @@ fn one(
         bytes += std::fs::metadata(&p).map_or(0, |m| m.len());
         let _ = std::fs::remove_file(&p);
     }
+    // Empty now (the .events beside each file are among the paths): leave no folder behind.
+    let _ = std::fs::remove_dir(&dir);
     Ok((wall, cpu, bytes))
 }
 

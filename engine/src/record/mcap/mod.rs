@@ -27,7 +27,7 @@ use serde::Serialize;
 
 use crate::error::{InputError, Result};
 use crate::mission::{Event, Mission, Mode};
-use crate::record::camera::camera_sample;
+use crate::record::camera::{camera_sample, decimated, scale_boxes};
 use crate::record::sample::{self, reflex_ticked, ROBOTS};
 use crate::record::{Every, Rates, Recorder};
 use foxglove::sim_time_ns;
@@ -261,19 +261,19 @@ impl McapRecorder {
             let sample = frames
                 .get(k)
                 .map(|f| camera_sample(f, boxes, self.camera_decimation));
-            let intrinsics = sample.as_ref().map_or(
-                Intrinsics::PAPER.at_resolution(
-                    Intrinsics::PAPER.width_px / self.camera_decimation,
-                    Intrinsics::PAPER.height_px / self.camera_decimation,
-                ),
-                |s| s.intrinsics,
-            );
+            let intrinsics = sample
+                .as_ref()
+                .map_or(decimated(&Intrinsics::PAPER, self.camera_decimation), |s| {
+                    s.intrinsics
+                });
             let topic = |what: &str| format!("/{name}/camera/{what}");
             self.write(
                 &topic("calibration"),
                 t_s,
                 &messages::calibration(t_s, name, &intrinsics),
             )?;
+            // Lite mode renders no frame, but its detector's boxes are recorded all the same.
+            let lite_boxes;
             let boxes = match &sample {
                 Some(sample) => {
                     self.write(
@@ -288,7 +288,10 @@ impl McapRecorder {
                     )?;
                     sample.boxes.as_slice()
                 }
-                None => &[],
+                None => {
+                    lite_boxes = scale_boxes(boxes, self.camera_decimation);
+                    lite_boxes.as_slice()
+                }
             };
             let annotations = messages::annotations(t_s, boxes, &self.goal);
             self.write(&topic("detections"), t_s, &annotations)?;

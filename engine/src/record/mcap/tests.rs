@@ -126,6 +126,23 @@ fn a_lite_mission_reads_back_with_its_topics_counts_and_texts() {
     }
     assert_eq!(count(&all["/trajectories"]), samples(belief, true) + 1);
 
+    // Lite mode's boxes are recorded too, in the pixels of the recorded calibration.
+    let width = f64::from(640 / rates.camera_decimation);
+    let calibration = &all["/ugv/camera/calibration"][0].1;
+    assert_eq!(calibration["width"].as_f64(), Some(width));
+    let corners: Vec<f64> = ROBOTS
+        .iter()
+        .flat_map(|robot| &all[&format!("/{robot}/camera/detections")])
+        .flat_map(|(_, a)| a["points"].as_array().cloned().unwrap_or_default())
+        .flat_map(|p| p["points"].as_array().cloned().unwrap_or_default())
+        .filter_map(|c| c["x"].as_f64())
+        .collect();
+    assert!(!corners.is_empty(), "no lite boxes recorded");
+    assert!(
+        corners.iter().all(|x| (0.0..=width).contains(x)),
+        "{corners:?}"
+    );
+
     // Log lines are the events' Display text, at their sim time.
     let logs = &all["/log"];
     assert_eq!(logs.len(), events.len());

@@ -1,18 +1,24 @@
 //! Camera frames for the Rerun recording, decimated, PNG-encoded and logged on a thread of
 //! their own (the encoding is most of a full-mode recording's cost): the recorder hands each
-//! [`CameraSample`] over and the mission goes on; a bounded queue holds it back if the
-//! encoder falls behind.
+//! frame over and the mission goes on; a bounded queue holds it back if the
+//! encoder falls behind. The frame itself is shared with the mission and decimated here. The same thread sends the recorder's held [`Columns`] every
+//! [`FLUSH_EVERY_S`] of wall time, so a mission step that blocks (a language-model turn, a
+//! vision verifier) does not hold them back from the file.
 
-use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use glam::Vec3;
 use rerun::RecordingStream;
 
-use super::{rerun_error, TIMELINE};
+use super::columns::Columns;
+use super::{rerun_error, FLUSH_EVERY_S, TIMELINE};
 use crate::error::{EngineError, Result};
-use crate::record::camera::CameraSample;
+use crate::record::camera::camera_sample;
+use crate::render::Frame;
+use heroic_robot::perception::Detection;
 
 /// One camera sample to log.
 pub(super) struct CameraJob {
@@ -20,9 +26,12 @@ pub(super) struct CameraJob {
     pub t_s: f32,
     /// Its entity path (`world/cameras/uav`).
     pub path: String,
-    /// The frame, decimated, with the detector's boxes on it (made on the mission's
-    /// thread: a quarter of the frame's bytes to hand over, and no copy of the frame).
-    pub sample: CameraSample,
+    /// The frame (shared with the mission: no copy), decimated and encoded here.
+    pub frame: Arc<Frame>,
+    /// The detector's boxes on it.
+    pub boxes: Vec<Detection>,
+    /// [`Rates::camera_decimation`](crate::record::Rates).
+    pub decimation: u32,
 }
 
 /// Samples waiting for the encoder before the recorder waits for it.
@@ -36,14 +45,17 @@ pub(super) struct CameraEncoder {
 }
 
 impl CameraEncoder {
-    /// Starts the thread, logging into `rec`.
-    pub fn spawn(rec: RecordingStream) -> Self {
+    /// Starts the thread, logging into `rec` (and sending `held` on the wall-time period).
+    pub fn spawn(rec: RecordingStream, held: Arc<Mutex<Columns>>) -> Self {
         let (tx, rx) = mpsc::sync_channel(QUEUE);
         let error = Arc::new(Mutex::new(None));
         let thread_error = Arc::clone(&error);
         let thread = std::thread::Builder::new()
             .name("heroic-rrd-camera".into())
-            .spawn(move || encode_all(&rec, &rx, &thread_error))
+            .spawn(move || {
+                idle_priority();
+                encode_all(&rec, &rx, &held, &thread_error)
+            })
             .ok();
         Self {
             tx: Some(tx).filter(|_| thread.is_some()),
@@ -93,17 +105,57 @@ impl Drop for CameraEncoder {
     }
 }
 
-fn encode_all(rec: &RecordingStream, rx: &Receiver<CameraJob>, error: &Mutex<Option<String>>) {
-    for job in rx {
-        if let Err(e) = log_camera(rec, &job) {
+/// Puts the calling thread in Linux's idle scheduling class (`SCHED_IDLE`): it runs only
+/// on a core that the mission and the renderer leave free, so encoding never delays a step
+/// on a machine with cores to spare, and when the cores are busy the bounded queue holds the
+/// mission back instead (the encoder then gets the core the waiting mission left). Measured
+/// in docs/RECORDING.md. Elsewhere, or if refused, the thread keeps the normal class.
+fn idle_priority() {
+    #[cfg(target_os = "linux")]
+    #[allow(unsafe_code)]
+    {
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: `sched_setscheduler` reads `param`, a valid local, and changes only the
+        // calling thread's policy (pid 0 is the calling thread); its result is not needed.
+        let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
+    }
+}
+
+fn encode_all(
+    rec: &RecordingStream,
+    rx: &Receiver<CameraJob>,
+    held: &Mutex<Columns>,
+    error: &Mutex<Option<String>>,
+) {
+    let period = Duration::from_secs_f64(FLUSH_EVERY_S);
+    let mut last_send = Instant::now();
+    loop {
+        let done = match rx.recv_timeout(period) {
+            Ok(job) => log_camera(rec, &job),
+            Err(RecvTimeoutError::Timeout) => Ok(()),
+            Err(RecvTimeoutError::Disconnected) => return,
+        };
+        let sent = if last_send.elapsed() >= period {
+            last_send = Instant::now();
+            lock(held).send(rec)
+        } else {
+            Ok(())
+        };
+        if let Err(e) = done.and(sent) {
             *error.lock().unwrap_or_else(PoisonError::into_inner) = Some(e.to_string());
             return;
         }
     }
 }
 
+/// The held columns, whoever panicked while holding them (they are plain rows).
+pub(super) fn lock(held: &Mutex<Columns>) -> std::sync::MutexGuard<'_, Columns> {
+    held.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
 fn log_camera(rec: &RecordingStream, job: &CameraJob) -> Result<()> {
-    let (path, frame) = (&job.path, &job.sample);
+    let sample = camera_sample(&job.frame, &job.boxes, job.decimation);
+    let (path, frame) = (&job.path, &sample);
     rec.set_duration_secs(TIMELINE, job.t_s);
     let m = frame.world_from_camera;
     let cols = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis]

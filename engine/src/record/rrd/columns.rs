@@ -177,3 +177,78 @@ impl Columns {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rerun::log::{Chunk, LogMsg};
+
+    /// Timed rows per entity path, and the items (list lengths) of each row's first
+    /// component column, as the stream handed them to its sink.
+    fn sent(storage: &rerun::sink::MemorySinkStorage) -> BTreeMap<String, Vec<usize>> {
+        let mut rows: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+        for msg in storage.take() {
+            let LogMsg::ArrowMsg(_, arrow) = msg else {
+                continue;
+            };
+            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+            let path = chunk.entity_path().to_string();
+            let lengths = chunk
+                .components()
+                .values()
+                .next()
+                .map(|c| {
+                    let offsets = c.list_array.offsets();
+                    offsets.windows(2).map(|w| (w[1] - w[0]) as usize).collect()
+                })
+                .unwrap_or_default();
+            rows.entry(path).or_default().extend::<Vec<usize>>(lengths);
+        }
+        rows
+    }
+
+    /// Held rows arrive as one chunk per entity, every row at its length (empty rows too:
+    /// they clear the points as an empty log did), and nothing is held after a send.
+    #[test]
+    fn held_rows_arrive_as_columns_with_their_lengths() {
+        let (rec, storage) = rerun::RecordingStreamBuilder::new("columns-test")
+            .memory()
+            .unwrap();
+        let mut c = Columns::default();
+        c.points("leads", 0.0, []);
+        c.points(
+            "leads",
+            10.0,
+            [[1.0, 2.0, 0.5], [3.0, 4.0, 0.5], [5.0, 6.0, 0.5]],
+        );
+        c.strips(
+            "rays",
+            0.0,
+            [vec![[0.0; 3], [1.0; 3]], vec![[0.0; 3], [2.0; 3]]],
+        );
+        c.strips("rays", 10.0, []);
+        c.pose("world/uav", 1.0, [1.0, 2.0, 3.0], 0.5);
+        c.pose("world/uav", 2.0, [1.5, 2.0, 3.0], 0.6);
+        c.text(
+            "log/messages",
+            1.0,
+            "LEAD".into(),
+            "UAV: [LEAD] (1, 2)".into(),
+        );
+        c.picture("grid", 0.0, vec![7; 16]);
+        assert!(c.held_bytes() > 0);
+        c.send(&rec).unwrap();
+        assert_eq!(c.held_bytes(), 0);
+        let rows = sent(&storage);
+        assert_eq!(rows["/leads"], vec![0, 3]);
+        assert_eq!(rows["/rays"], vec![2, 0]);
+        assert_eq!(rows["/world/uav"].len(), 2);
+        assert_eq!(rows["/log/messages"].len(), 1);
+        assert_eq!(rows["/grid"].len(), 1);
+        c.send(&rec).unwrap();
+        assert!(
+            sent(&storage).is_empty(),
+            "a second send has nothing to send"
+        );
+    }
+}

@@ -99,6 +99,9 @@ impl McapRecorder {
         })?;
         let options = ::mcap::WriteOptions::new()
             .compression(Some(::mcap::Compression::Zstd))
+            // zstd's fastest level: on the mission's thread, level 3 cost a lite mission
+            // about 15 points more for a file 7% smaller (docs/RECORDING.md).
+            .compression_level(1)
             .compression_threads(0)
             .library(format!("heroic {}", env!("CARGO_PKG_VERSION")));
         let writer = options

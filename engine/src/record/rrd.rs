@@ -161,7 +161,7 @@ impl RrdRecorder {
 
     fn log_robot(&mut self, k: usize, t_s: f32, robot: &RobotSample) {
         let p = robot.position_m;
-        camera::lock(&self.columns).pose(
+        columns::lock(&self.columns).pose(
             &format!("world/{}", robot.name),
             t_s,
             p.to_array(),
@@ -172,7 +172,7 @@ impl RrdRecorder {
 
     /// Both robots' paths so far, as one line strip each (colours static, from `start`).
     fn log_tracks(&mut self, t_s: f32) {
-        let mut held = camera::lock(&self.columns);
+        let mut held = columns::lock(&self.columns);
         for (name, track) in ROBOTS.iter().zip(&self.tracks) {
             held.strips(&format!("world/trajectories/{name}"), t_s, [track.clone()]);
         }
@@ -188,7 +188,7 @@ impl RrdRecorder {
             self.log_belief_statics(name, b)?;
         }
         let picture = grid_picture(b);
-        let mut c = camera::lock(&self.columns);
+        let mut c = columns::lock(&self.columns);
         c.picture(&format!("{path}/posterior"), t_s, picture);
         let lift = |p: Vec2| [p.x, p.y, 0.5];
         c.strips(
@@ -286,7 +286,7 @@ impl RrdRecorder {
                 e.to_string(),
             ),
         };
-        camera::lock(&self.columns).text(path, e.t_s(), level, text);
+        columns::lock(&self.columns).text(path, e.t_s(), level, text);
     }
 }
 
@@ -366,7 +366,7 @@ fn blueprint() -> Blueprint {
 /// hands its held rows to the stream, whose own drop flushes them to the file.
 impl Drop for RrdRecorder {
     fn drop(&mut self) {
-        let _ = camera::lock(&self.columns).send(&self.rec);
+        let _ = columns::lock(&self.columns).send(&self.rec);
     }
 }
 
@@ -405,14 +405,14 @@ impl Recorder for RrdRecorder {
         }
         self.events_logged = events.len();
         {
-            let mut held = camera::lock(&self.columns);
+            let mut held = columns::lock(&self.columns);
             if held.held_bytes() >= HELD_BYTES_MAX {
                 held.send(&self.rec)?;
             }
         }
         if self.last_flush.elapsed().as_secs_f64() >= FLUSH_EVERY_S {
             self.last_flush = Instant::now();
-            camera::lock(&self.columns).send(&self.rec)?;
+            columns::lock(&self.columns).send(&self.rec)?;
             self.rec
                 .flush_with_timeout(Duration::from_secs(10))
                 .map_err(rerun_error)?;
@@ -423,7 +423,7 @@ impl Recorder for RrdRecorder {
     fn finish(&mut self, mission: &Mission, events: &[Event]) -> Result<()> {
         self.record(mission, events)?;
         self.log_tracks(mission.t_s());
-        camera::lock(&self.columns).send(&self.rec)?;
+        columns::lock(&self.columns).send(&self.rec)?;
         self.cameras_out.finish()?;
         self.rec.flush_blocking().map_err(rerun_error)
     }

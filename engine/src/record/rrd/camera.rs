@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use rerun::RecordingStream;
 
-use super::columns::Columns;
+use super::columns::{lock, Columns};
 use super::{rerun_error, FLUSH_EVERY_S, TIMELINE};
 use crate::error::{EngineError, Result};
 use crate::record::camera::camera_sample;
@@ -146,11 +146,6 @@ fn encode_all(
             return;
         }
     }
-}
-
-/// The held columns, whoever panicked while holding them (they are plain rows).
-pub(super) fn lock(held: &Mutex<Columns>) -> std::sync::MutexGuard<'_, Columns> {
-    held.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 fn log_camera(rec: &RecordingStream, job: &CameraJob) -> Result<()> {

@@ -8,11 +8,17 @@
 //! killed run loses no more than it did row by row.
 
 use std::collections::BTreeMap;
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use rerun::RecordingStream;
 
 use super::{rerun_error, TIMELINE};
 use crate::error::Result;
+
+/// The held columns, whoever panicked while holding them (they are plain rows).
+pub(super) fn lock(held: &Mutex<Columns>) -> MutexGuard<'_, Columns> {
+    held.lock().unwrap_or_else(PoisonError::into_inner)
+}
 
 /// Pose rows of one robot, waiting.
 #[derive(Default)]

@@ -26,6 +26,8 @@ use crate::whatif::{self, ForkView};
 mod controls;
 mod cycle;
 mod planner;
+mod publish;
+mod start;
 
 /// What the UI asks of the simulation.
 #[derive(Clone, Debug, PartialEq)]
@@ -364,90 +366,6 @@ impl Worker {
         }
     }
 
-    fn start(&mut self, spec: MissionSpec) {
-        self.stop_recording();
-        self.missions_started += 1;
-        self.last_spec = spec;
-        self.mission = None;
-        self.info = None;
-        self.error = None;
-        self.broken = false;
-        self.log.clear();
-        self.cameras_t_s = f32::NEG_INFINITY;
-        self.track_t_s = f32::NEG_INFINITY;
-        self.pending = Snapshot::default();
-        self.new_mission = true;
-        let mode = if self.gpu.is_some() {
-            Mode::Full
-        } else {
-            Mode::Lite
-        };
-        let replay = self.replay.clone();
-        let cue_prior = match &replay {
-            Some(_) => None,
-            None => self.model_cue_prior(&spec),
-        };
-        let built = catch_unwind(AssertUnwindSafe(|| {
-            if let Some(log) = &replay {
-                let h = &log.header;
-                let mut m =
-                    Mission::new(h.scene.clone(), h.config.clone(), h.mode, self.gpu.as_ref())?;
-                // A vision verifier's verdicts come back from the recording.
-                if !h.config.verifier.is_calibrated() {
-                    m.attach_verifiers(RecordedVerdicts::of_events(&log.events))?;
-                }
-                return Ok(m);
-            }
-            Scene::generate(spec.tier, spec.seed).and_then(|scene| {
-                let config = MissionConfig {
-                    method: spec.method,
-                    channel: self.channel.clone(),
-                    planner: self.planner.config.clone(),
-                    cue_prior,
-                    ..MissionConfig::default()
-                };
-                Mission::new(scene, config, mode, self.gpu.as_ref())
-            })
-        }))
-        .unwrap_or_else(|payload| {
-            Err(heroic_engine::EngineError::World(format!(
-                "a component panicked building the mission ({})",
-                panic_text(payload.as_ref())
-            )))
-        });
-        let built = built.and_then(|mut mission| {
-            self.attach_planner(&mut mission)?;
-            Ok(mission)
-        });
-        match built {
-            Ok(mission) => {
-                self.inputs = replay.map(|l| l.inputs.clone().into()).unwrap_or_default();
-                let spec = MissionSpec {
-                    tier: mission.scene().tier,
-                    seed: mission.scene().seed,
-                    method: mission.config().method,
-                };
-                self.last_spec = spec;
-                self.info = Some(Arc::new(MissionInfo {
-                    id: self.missions_started,
-                    spec,
-                    replay: self.replay.as_ref().map(|l| l.path.clone()),
-                    scene: Arc::new(mission.scene().clone()),
-                    goal: mission.goal().to_string(),
-                    mode: mission.mode(),
-                    budget_s: mission.config().budget_s,
-                }));
-                self.mission = Some(mission);
-                if self.recording {
-                    self.start_recording();
-                }
-            }
-            Err(e) => self.error = Some(format!("could not start the mission: {e}")),
-        }
-        self.clock = Instant::now();
-        self.debt_s = 0.0;
-    }
-
     fn handle(&mut self, command: SimCommand) {
         match command {
             SimCommand::Play => self.playing = !self.broken,
@@ -612,82 +530,6 @@ impl Worker {
             // Ahead of the clock: sleep until the next step is due (bounded).
             let wait = ((dt - self.debt_s) / self.speed).clamp(0.0, 0.02);
             std::thread::sleep(Duration::from_secs_f32(wait));
-        }
-    }
-
-    /// Publishes a snapshot; a panic while reading the mission for it stops the mission
-    /// (as one in its step does), not the thread.
-    fn publish(&mut self, force: bool) {
-        if let Err(payload) = catch_unwind(AssertUnwindSafe(|| self.publish_now(force))) {
-            self.fail(&panic_text(payload.as_ref()));
-        }
-    }
-
-    fn publish_now(&mut self, force: bool) {
-        let now = Instant::now();
-        if !force && now.duration_since(self.last_publish) < PUBLISH_EVERY {
-            return;
-        }
-        self.last_publish = now;
-        let mut snap = std::mem::take(&mut self.pending);
-        snap.acked = self.acked;
-        snap.playing = self.playing;
-        snap.speed = self.speed;
-        snap.achieved_speed = if self.playing {
-            self.achieved_speed
-        } else {
-            0.0
-        };
-        snap.error.clone_from(&self.error);
-        snap.recording = self.recording_status();
-        snap.recording_on = self.sinks.is_some();
-        if self.new_mission {
-            snap.mission.clone_from(&self.info);
-            self.new_mission = false;
-        }
-        if let Some(mission) = self.mission.as_ref() {
-            snap.t_s = mission.t_s();
-            snap.robots = snapshot::robot_views(mission);
-            snap.outcome = mission.outcome().cloned();
-            let reflexed = (mission.t_s() - self.cameras_t_s).abs() > 1e-3;
-            if reflexed && (force || now.duration_since(self.last_cameras) >= CAMERAS_EVERY) {
-                snap.cameras = snapshot::camera_views(mission);
-                self.cameras_t_s = mission.t_s();
-                self.last_cameras = now;
-            }
-            if force || now.duration_since(self.last_beliefs) >= BELIEFS_EVERY {
-                snap.beliefs = Some(snapshot::belief_views(mission));
-                self.last_beliefs = now;
-            }
-        }
-        {
-            let mut slot = self
-                .shared
-                .latest
-                .lock()
-                .unwrap_or_else(PoisonError::into_inner);
-            if let Some(older) = slot.take() {
-                snap.absorb_older(older);
-            }
-            *slot = Some(snap);
-        }
-        {
-            let mut acked = self
-                .shared
-                .acked
-                .lock()
-                .unwrap_or_else(PoisonError::into_inner);
-            *acked = self.acked;
-            self.shared.acked_changed.notify_all();
-        }
-        if let Some(ctx) = self
-            .shared
-            .repaint
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .as_ref()
-        {
-            ctx.request_repaint();
         }
     }
 }

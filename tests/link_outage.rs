@@ -61,7 +61,7 @@ fn the_uav_notices_a_silent_ugv_relays_and_hears_it_again() {
         m.step(&mut events).unwrap();
         let [uav, ugv] = m.agents();
         relaying_seen |= uav.link().relaying;
-        if m.t_s() > 110.0 && m.t_s() < 150.0 && redirected.is_none() {
+        if m.t_s() > 110.0 && redirected.is_none() {
             redirected = ugv.redirect_m();
         }
         if m.t_s() > 60.0 && m.t_s() < 150.0 {
@@ -87,7 +87,8 @@ fn the_uav_notices_a_silent_ugv_relays_and_hears_it_again() {
         .find(|(_, d)| matches!(d, AgentEvent::LinkRestored { .. }))
         .expect("heard again after the window");
     assert!(back.0 >= 150.0 && back.0 < 160.0, "{back:?}");
-    // The operator's redirect during the outage reached the UGV (the UAV heard nothing).
+    // The operator's redirect during the outage reached the UGV (the UAV heard nothing);
+    // it takes it once its investigation then is done.
     let p = redirected.expect("the UGV took the operator's redirect");
     assert!((p.x - 20.0).abs() < 1.0 && (p.y + 20.0).abs() < 1.0, "{p}");
 }

@@ -255,7 +255,7 @@ fn the_teams_claim_is_scored_from_the_log() {
     let (mut sent, mut by_gate_iv_alone) = (0, 0);
     for (tier, seed) in [
         (Tier::Disaster, 1),
-        (Tier::Disaster, 9),
+        (Tier::Disaster, 28),
         (Tier::Warehouse, 0),
     ] {
         let mut m = lite(tier, seed);
@@ -348,8 +348,8 @@ fn the_teams_claim_is_scored_from_the_log() {
         sent > 0,
         "no [MISSION COMPLETE] on these seeds: pick others"
     );
-    // Disaster seed 9: gate (iv) held at 210 s, the dwell ended at 214 s before the
-    // holding UGV's verifier had confirmed the site twice (no message yet).
+    // Disaster seed 28: gate (iv) held, and the dwell ended before the holding UGV's
+    // verifier had confirmed the site twice (no message yet).
     assert!(
         by_gate_iv_alone > 0,
         "no success declared by gate (iv) alone"

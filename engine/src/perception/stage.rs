@@ -70,6 +70,9 @@ pub struct LiteSensing {
     intrinsics: Intrinsics,
     /// Each robot's depth at the pose it was last computed at, and its memory.
     depth: [LiteDepth; 2],
+    /// Each robot's camera at its last frame: the frame a verifier request made on it
+    /// is about.
+    last_pose: [Option<CameraPose>; 2],
 }
 
 impl SensingStage {
@@ -183,13 +186,22 @@ impl FullSensing {
         goal: &str,
         verify: [Option<Vec3>; 2],
     ) -> Result<[Sensed; 2]> {
+        // A request is about the frame the robot asked it on, its last one (the verifier
+        // is shown the frame the agent saw, not the next).
+        let mut verdicts = [None; 2];
+        for (i, v) in verdicts.iter_mut().enumerate() {
+            let asked_on = self.last.get(i);
+            *v = verify[i]
+                .zip(asked_on)
+                .map(|(p, f)| self.verifiers[i].verify(f, p, goal));
+        }
         let rendered = self.renderer.render(&poses)?;
         let mut out = Vec::with_capacity(2);
         for (i, frame) in rendered.iter().enumerate() {
             self.frames += 1;
             let detections = self.detectors[i].detect(frame, goal);
             let depth = sense(frame, &self.noise, self.noise_key ^ self.frames);
-            let verdict = verify[i].map(|p| self.verifiers[i].verify(frame, p, goal));
+            let verdict = verdicts[i];
             out.push(Sensed {
                 detections,
                 depth,
@@ -216,6 +228,7 @@ impl LiteSensing {
             verifier: LiteVerifier::new(scene, &vocabulary, goal, rng("lite/verifier")),
             intrinsics: Intrinsics::PAPER,
             depth: Default::default(),
+            last_pose: [None; 2],
         }
     }
 
@@ -230,6 +243,14 @@ impl LiteSensing {
         read_range_m: f32,
     ) -> Sensed {
         let k = self.intrinsics;
+        // A request is about the frame the robot asked it on, its last one (whose boxes
+        // the detector still holds).
+        let asked_on = self.last_pose[i];
+        let verdict = verify.zip(asked_on).map(|(p, at)| {
+            let visible = self.detectors[i].visible_objects(world, &at, &k);
+            self.verifier.verify(&at, &k, p, &visible)
+        });
+        self.last_pose[i] = Some(*pose);
         let detections = self.detectors[i].detect(world, pose, &k, goal);
         let depth = lite_depth(
             world,
@@ -239,14 +260,55 @@ impl LiteSensing {
             &detections,
             &mut self.depth[i],
         );
-        let verdict = verify.map(|p| {
-            let visible = self.detectors[i].visible_objects(world, pose, &k);
-            self.verifier.verify(pose, &k, p, &visible)
-        });
         Sensed {
             detections,
             depth,
             verdict,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Tier;
+    use crate::world::test_world;
+    use glam::Vec2;
+
+    /// The verifier answers about the frame a request was made on, the one the agent saw,
+    /// not the next (regression: it judged the next frame, so a robot that had turned or
+    /// walked on since asking got "unsure" about a site its own frame had shown).
+    #[test]
+    fn a_request_is_answered_about_the_frame_it_was_asked_on() {
+        let (scene, world) = test_world(Tier::Standard, 0);
+        let target = scene.primary_target().expect("a target");
+        let (goal, at) = (target.label.clone(), target.position_xy());
+        let eye = (at + Vec2::new(6.0, 0.0)).extend(target.position_m.z + 1.2);
+        let facing = CameraPose::from_yaw_decline(eye, std::f32::consts::PI, 0.0);
+        let away = CameraPose::from_yaw_decline(eye, 0.0, 0.0);
+        let uav = CameraPose::from_yaw_decline(Vec3::new(0.0, 0.0, 30.0), 0.0, 1.2);
+        let point = at.extend(target.position_m.z + 1.0);
+        // Two frames, the request made on the first and answered at the second.
+        let answer = |first: CameraPose, second: CameraPose| {
+            let mut stage = SensingStage::new(Mode::Lite, &scene, None, 7, &goal).expect("lite");
+            let range = [30.0; 2];
+            let none = [None, None];
+            stage
+                .sense(&world, [uav, first], &goal, none, range)
+                .expect("first");
+            let asked = [None, Some(point)];
+            let [_, ugv] = stage
+                .sense(&world, [uav, second], &goal, asked, range)
+                .expect("second");
+            ugv.verdict
+        };
+        // Asked while facing the target, answered after turning away: about the target.
+        let seen = answer(facing, away);
+        assert!(
+            matches!(seen, Some(Verdict::Confirmed | Verdict::Rejected)),
+            "{seen:?}"
+        );
+        // Asked while facing away: the asked frame does not show the point.
+        assert_eq!(answer(away, facing), Some(Verdict::Unsure));
     }
 }

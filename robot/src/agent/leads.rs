@@ -203,20 +203,56 @@ impl LeadQueue {
     /// container sites come before far sightings of our own: only close, resolvable
     /// sightings jump the queue.
     fn best_own_track(&self, me: &Me<'_>, belief: &Belief) -> Option<Vec2> {
+        let triage_first =
+            me.is_ugv() && self.candidates.iter().any(|c| c.source == Source::Triage);
+        self.best_track(me, belief, triage_first, |_| true)
+    }
+
+    /// A close own sighting of the goal (a UGV's box tall enough to count, from within
+    /// [`CLOSE_SIGHTING_M`]) farther than `radius_m` from `site_m`: goal evidence of the
+    /// robot's own, which pre-empts the approach to a triaged container (paper, Sec.
+    /// "Ground Search Policy": the lead investigated is the best unresolved goal-class
+    /// cluster, and a container site has none).
+    pub fn close_sighting_away_from(
+        &self,
+        me: &Me<'_>,
+        belief: &Belief,
+        site_m: Vec2,
+        radius_m: f32,
+    ) -> Option<Vec2> {
+        if !me.is_ugv() {
+            return None;
+        }
+        self.best_track(me, belief, true, |p| p.distance(site_m) > radius_m)
+    }
+
+    /// Puts a lead back at the head of the queue (one pre-empted, to be taken again).
+    pub fn requeue(&mut self, lead: Candidate) {
+        self.candidates.insert(0, lead);
+    }
+
+    /// The best own track at a position `keep` accepts: committable ones (unless
+    /// `close_only`), or (on the ground) close sightings with boxes tall enough to count.
+    fn best_track(
+        &self,
+        me: &Me<'_>,
+        belief: &Belief,
+        close_only: bool,
+        keep: impl Fn(Vec2) -> bool,
+    ) -> Option<Vec2> {
         let ground = me.is_ugv();
-        let triage_first = ground && self.candidates.iter().any(|c| c.source == Source::Triage);
         let mut best: Option<(Vec2, f32)> = None;
         for track in belief.rays.tracks() {
             let Some(p) = track.position_m().map(|p| p.truncate()) else {
                 continue;
             };
-            if belief.blacklist.contains(p) || self.was_inspected(p) {
+            if belief.blacklist.contains(p) || self.was_inspected(p) || !keep(p) {
                 continue;
             }
             let close = ground
                 && p.distance(me.at_m) < CLOSE_SIGHTING_M
                 && track.close_rays(CLOSE_SIGHTING_M).next().is_some();
-            if !(track.committable() && !triage_first || close) {
+            if !(track.committable() && !close_only || close) {
                 continue;
             }
             let score = track.mean_confidence() * track.rays.len() as f32

@@ -220,6 +220,7 @@ impl Agent {
             (parts.turns).take(&me, &law, &state, &mut parts.redirect, &mut said);
         }
         let intent = parts.reflex_step(&me, tick.verdict, belief, &mut said);
+        let face_m = intent.face_m.zip(intent.target_m);
         let target_m = parts.team_roles(&me, role, intent, belief, &mut said);
         let busy = parts.reflex.busy();
         let target_m = (parts.link)
@@ -233,13 +234,17 @@ impl Agent {
         let state = parts.reflex.state();
         let Parts { pilot, law, .. } = parts;
         let target_m = pilot.drive(&me, target_m, state, law, &mut belief.height_map, &mut said);
+        // The reflex's point to face, once at its own target (not a detour's waypoint).
+        let face_yaw_rad = face_m
+            .filter(|(_, to)| target_m.truncate().distance(*to) < 1e-3)
+            .map(|(face, to)| (face - to).to_angle());
         let turn_request = parts.turns.take_request();
         let mut act = said.into_act(Command {
             target_m,
             gimbal_decline_rad: look
                 .and_then(|l| l.decline_rad)
                 .unwrap_or(gimbal_decline_rad),
-            yaw_rad: look.and_then(|l| l.yaw_rad),
+            yaw_rad: look.and_then(|l| l.yaw_rad).or(face_yaw_rad),
         });
         act.turn_request = turn_request;
         act

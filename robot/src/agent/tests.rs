@@ -429,3 +429,29 @@ fn a_frontier_robot_leaves_the_claimed_frontier_to_its_partner() {
     let second = told.goal_m().unwrap();
     assert!(second.distance(first) > 8.0, "{first} then {second}");
 }
+
+/// Round a site, the UGV makes for each orbit point and faces the site there (regression:
+/// it faced along its path, and the verifier's frame, the robot's own, rarely showed the
+/// site: lite disaster seed 93's UGV stood 2.3 m from the victim with nothing asked).
+#[test]
+fn the_orbiting_ugv_faces_the_site() {
+    let site = Vec2::new(10.0, 0.0);
+    let lead = Message::new(Sender::Uav, Tag::Lead, Some(site), "person at (10, 0)");
+    let mut ugv = agent(Sender::Ugv, "Find the person in the open field.");
+    let near = Vec3::new(12.0, 0.5, 0.0);
+    let act = tick_at(&mut ugv, 1.0, near, std::slice::from_ref(&lead));
+    assert_eq!(ugv.state_name(), "investigate");
+    let target = act.command.target_m.truncate();
+    let orbit_m = target.distance(site);
+    assert!(
+        (2.0..=6.0).contains(&orbit_m),
+        "orbit point {target}, {orbit_m} m out"
+    );
+    let yaw = act.command.yaw_rad.expect("a heading to face the site");
+    let facing = Vec2::from_angle(yaw);
+    let to_site = (site - target).normalize();
+    assert!(
+        facing.dot(to_site) > 0.999,
+        "faces {facing}, the site is {to_site}"
+    );
+}

@@ -105,8 +105,6 @@ pub const HOLD_FACE_TURN_RAD: f32 = 0.5;
 pub const HOLD_FRESH_S: f32 = 10.0;
 /// ... and within this of the site as committed, metres.
 pub const HOLD_REESTIMATE_M: f32 = 3.0;
-/// A UGV within this of its orbit point turns to face the site, metres.
-pub const ORBIT_POINT_REACHED_M: f32 = 0.6;
 /// A UGV within this of its park point steps toward the site instead, metres.
 pub const HOLD_PARKED_M: f32 = 0.3;
 /// That step, metres.

@@ -6,7 +6,7 @@
 //! window is at least px_min tall (unsure when smaller); a confuser's box there fools it
 //! now and then; anything else is rejected.
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use heroic_robot::camera::{project, CameraPose, Intrinsics};
 use heroic_robot::perception::{PixelBox, Verdict};
@@ -22,9 +22,9 @@ use crate::scene::Scene;
 pub struct LiteVerifier {
     /// Instance ids of the objects of the goal class.
     targets: Vec<u32>,
-    /// Where each goal-class or confuser instance stands and half its larger footprint
-    /// side, metres (what the frame's depth would show of it), by instance id.
-    placed: Vec<(u32, Vec3, f32)>,
+    /// Each goal-class or confuser instance's footprint (what the frame's depth would
+    /// show of it).
+    placed: Vec<Footprint>,
     /// Instance ids of the objects a verifier may mistake for the goal.
     confusers: Vec<u32>,
     rng: Rng,
@@ -52,7 +52,12 @@ impl LiteVerifier {
             .entities
             .iter()
             .filter(|e| e.label == goal || confusers.contains(&e.id))
-            .map(|e| (e.id, e.position_m, 0.5 * e.size_m.x.max(e.size_m.y)))
+            .map(|e| Footprint {
+                id: e.id,
+                centre_m: e.position_m.truncate(),
+                yaw_rad: e.yaw_rad,
+                half_m: 0.5 * e.size_m.truncate(),
+            })
             .collect();
         Self {
             targets,
@@ -62,18 +67,15 @@ impl LiteVerifier {
         }
     }
 
-    /// Whether instance `id` stands at the asked point's range from `eye` (within the
-    /// verifier's depth window and its own half size): the frame shows it there, not
-    /// behind or before the point.
+    /// Whether instance `id` shows at the asked point's range from `eye`: its near face
+    /// along the sight line through the point lies within the verifier's depth window of
+    /// the point, as the frame's depth would show it (not a building whose wall stands
+    /// metres behind or before the point).
     fn at_range(&self, id: u32, eye: Vec3, p: Vec3) -> bool {
         self.placed
             .iter()
-            .find(|(i, _, _)| *i == id)
-            .is_none_or(|(_, base, half)| {
-                let object_m = eye.truncate().distance(base.truncate());
-                let point_m = eye.truncate().distance(p.truncate());
-                (object_m - point_m).abs() <= DEPTH_WINDOW_M + half
-            })
+            .find(|f| f.id == id)
+            .is_none_or(|f| f.shows_at(eye.truncate(), p.truncate()))
     }
 
     /// The verdict on point `p` (world frame) from a camera at `pose` with intrinsics `k`,
@@ -122,6 +124,70 @@ impl LiteVerifier {
             return Verdict::Confirmed;
         }
         Verdict::Rejected
+    }
+}
+
+/// How far either side of the asked point the verifier's window reaches, metres (about a
+/// metre, as [`window`] sizes it).
+const WINDOW_HALF_WIDTH_M: f32 = 1.0;
+
+/// An object's footprint in plan view: where the frame's depth would show its faces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Footprint {
+    id: u32,
+    centre_m: Vec2,
+    yaw_rad: f32,
+    /// Half its size along its own axes, metres.
+    half_m: Vec2,
+}
+
+impl Footprint {
+    /// The range from `eye` of the footprint's near face along the sight line through `p`
+    /// (plan view), metres; where the line passes beside it within the window's half
+    /// width, the near face of the footprint grown by that much, plus that much. `None`:
+    /// the line passes wide of it.
+    fn near_face_m(&self, eye: Vec2, p: Vec2) -> Option<f32> {
+        let dir = (p - eye).normalize_or_zero();
+        if dir == Vec2::ZERO {
+            return None;
+        }
+        let object_from_world = Vec2::from_angle(-self.yaw_rad);
+        let origin = object_from_world.rotate(eye - self.centre_m);
+        let dir = object_from_world.rotate(dir);
+        let entry = |half: Vec2| -> Option<f32> {
+            let (mut t0, mut t1) = (f32::NEG_INFINITY, f32::INFINITY);
+            for (o, d, h) in [(origin.x, dir.x, half.x), (origin.y, dir.y, half.y)] {
+                if d.abs() < 1e-9 {
+                    if o.abs() > h {
+                        return None;
+                    }
+                } else {
+                    let (a, b) = ((-h - o) / d, (h - o) / d);
+                    t0 = t0.max(a.min(b));
+                    t1 = t1.min(a.max(b));
+                }
+            }
+            (t1 >= t0.max(0.0)).then_some(t0.max(0.0))
+        };
+        entry(self.half_m).or_else(|| {
+            entry(self.half_m + Vec2::splat(WINDOW_HALF_WIDTH_M)).map(|t| t + WINDOW_HALF_WIDTH_M)
+        })
+    }
+
+    /// Whether the frame from `eye` would show it at the range of `p` (plan view). An
+    /// object no longer than the depth window either side shows within it give or take
+    /// half its size about its centre; a building longer than that shows at its near face
+    /// (a point 6 m before a 24 m church's wall is not at the church, as the full
+    /// verifier's depth says).
+    fn shows_at(&self, eye: Vec2, p: Vec2) -> bool {
+        let point_m = eye.distance(p);
+        let half = self.half_m.max_element();
+        if half <= DEPTH_WINDOW_M {
+            let object_m = eye.distance(self.centre_m);
+            return (object_m - point_m).abs() <= DEPTH_WINDOW_M + half;
+        }
+        self.near_face_m(eye, p)
+            .is_some_and(|face_m| (face_m - point_m).abs() <= DEPTH_WINDOW_M)
     }
 }
 
@@ -233,12 +299,52 @@ mod tests {
         assert_eq!(v.verify(&camera(), &k, aside, &big), Verdict::Rejected);
         // A goal far behind the asked point, in the same direction, is not at it
         // (regression: trees 15 m before a hut were confirmed as the hut).
-        v.placed = vec![(1, Vec3::new(0.0, 15.0, 0.0), 2.0)];
+        let at = |y: f32, half: f32| Footprint {
+            id: 1,
+            centre_m: Vec2::new(0.0, y),
+            yaw_rad: 0.0,
+            half_m: Vec2::splat(half),
+        };
+        v.placed = vec![at(15.0, 2.0)];
         assert_eq!(v.verify(&camera(), &k, Vec3::Z, &big), Verdict::Rejected);
-        v.placed = vec![(1, Vec3::new(0.0, 1.0, 0.0), 2.0)];
+        v.placed = vec![at(1.0, 2.0)];
         let near = (0..100)
             .filter(|_| v.verify(&camera(), &k, Vec3::Z, &big) == Verdict::Confirmed)
             .count();
         assert!(near >= 85, "{near} of 100");
+    }
+
+    /// Regression (lite standard, "find the church"): a point 6 m before a 20 m church was
+    /// confirmed, its centre lying within the depth window plus its half length; the full
+    /// verifier reads the wall's depth, 6 m behind the point, and does not.
+    #[test]
+    fn a_building_shows_at_its_near_face_not_its_centre() {
+        let church = Footprint {
+            id: 1,
+            centre_m: Vec2::new(0.0, 20.0),
+            yaw_rad: 0.3,
+            half_m: Vec2::new(12.0, 4.0),
+        };
+        let eye = Vec2::new(0.0, -10.0);
+        let ahead = |range_m: f32| Vec2::new(0.0, eye.y + range_m);
+        let face = church.near_face_m(eye, ahead(10.0)).unwrap_or(f32::NAN);
+        assert!((20.0..30.0).contains(&face), "near face at {face} m");
+        assert!(
+            !church.shows_at(eye, ahead(face - 6.0)),
+            "6 m before the wall"
+        );
+        assert!(church.shows_at(eye, ahead(face - 2.0)) && church.shows_at(eye, ahead(face + 1.0)));
+        assert!(
+            !church.shows_at(eye, ahead(face + 8.0)),
+            "deep inside: the wall hides it"
+        );
+        // A line wide of it by more than the window's reach misses it.
+        assert_eq!(church.near_face_m(eye, Vec2::new(-60.0, -10.0)), None);
+        // A hut no longer than the window either side is read about its centre, as before.
+        let hut = Footprint {
+            half_m: Vec2::new(2.8, 2.3),
+            ..church
+        };
+        assert!(hut.shows_at(eye, ahead(30.0 - 5.0)));
     }
 }

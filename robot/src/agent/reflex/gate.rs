@@ -10,7 +10,9 @@
 
 use glam::{Vec2, Vec3};
 
-use crate::agent::tuning::{DECLARE_CONFIRMATIONS, GATE_MAX_REJECTIONS, VERIFY_HEIGHT_M};
+use crate::agent::tuning::{
+    DECLARE_CONFIRMATIONS, GATE_MAX_REJECTIONS, GATE_POSE_SEPARATION_M, VERIFY_HEIGHT_M,
+};
 use crate::belief::RayTracker;
 use crate::paper;
 use crate::perception::Verdict;
@@ -44,14 +46,19 @@ impl CloseEvidence {
 }
 
 /// The verifier's answers about the site under investigation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Verdicts {
     /// Confirmations so far.
     pub confirmed: u32,
     /// Rejections so far.
     pub rejected: u32,
+    /// Rejections from distinct poses (see [`Verdicts::count`]): what giving a site up
+    /// counts ([`Verdicts::exhausted`]).
+    pub rejected_views: u32,
     /// The latest answer so far (this tick's, if one came), if any.
     pub last: Option<Verdict>,
+    /// Where the robot stood for the last rejection counted, world x and y.
+    pub rejected_from_m: Option<Vec2>,
 }
 
 impl Verdicts {
@@ -68,19 +75,35 @@ impl Verdicts {
         self.confirmed >= DECLARE_CONFIRMATIONS && self.confirmed > self.rejected
     }
 
-    /// Counts one answer, if one came.
-    pub fn count(&mut self, verdict: Option<Verdict>) {
+    /// Counts one answer, if one came, from a robot standing at `at_m`. A rejection is a
+    /// new view only from a pose at least [`GATE_POSE_SEPARATION_M`] from the last one
+    /// counted so: a view that did not show the goal, asked again from the same place, is
+    /// the same view (behind a wall it stays hidden), not fresh grounds to give the site
+    /// up. Every rejection still counts against a declaration ([`Verdicts::declarable`])
+    /// and stands as the last answer (condition iii).
+    pub fn count(&mut self, verdict: Option<Verdict>, view_from_m: Option<Vec2>) {
         match verdict {
             Some(Verdict::Confirmed) => self.confirmed += 1,
-            Some(Verdict::Rejected) => self.rejected += 1,
+            Some(Verdict::Rejected) => {
+                self.rejected += 1;
+                let new_view = view_from_m.filter(|at| {
+                    self.rejected_from_m
+                        .is_none_or(|p| p.distance(*at) >= GATE_POSE_SEPARATION_M)
+                });
+                if let Some(at_m) = new_view {
+                    self.rejected_views += 1;
+                    self.rejected_from_m = Some(at_m);
+                }
+            }
             _ => {}
         }
         self.last = verdict.or(self.last);
     }
 
-    /// The verifier has rejected the site [`GATE_MAX_REJECTIONS`] times and never confirmed.
+    /// The verifier has rejected the site from [`GATE_MAX_REJECTIONS`] views and never
+    /// confirmed it.
     pub fn exhausted(&self) -> bool {
-        self.rejected >= GATE_MAX_REJECTIONS && self.confirmed == 0
+        self.rejected_views >= GATE_MAX_REJECTIONS && self.confirmed == 0
     }
 }
 
@@ -164,6 +187,8 @@ mod tests {
         confirmed: 1,
         rejected: 0,
         last: Some(Verdict::Confirmed),
+        rejected_views: 0,
+        rejected_from_m: None,
     };
 
     #[test]
@@ -229,6 +254,8 @@ mod tests {
             confirmed: 2,
             rejected: 1,
             last: Some(Verdict::Rejected),
+            rejected_views: 0,
+            rejected_from_m: None,
         };
         assert_eq!(
             arrival_gate(1.0, 5.0, || SUPPORTED, rejected_last),
@@ -252,6 +279,8 @@ mod tests {
             confirmed,
             rejected,
             last: None,
+            rejected_views: 0,
+            rejected_from_m: None,
         };
         assert!(!v(1, 0).declarable());
         assert!(v(2, 0).declarable());
@@ -273,11 +302,14 @@ mod tests {
             confirmed: 0,
             rejected: 2,
             last: Some(Verdict::Rejected),
+            rejected_views: 2,
+            rejected_from_m: None,
         };
         let ask = |v| arrival_gate(1.0, 5.0, || SUPPORTED, v);
         assert_eq!(ask(twice), GateDecision::Ask { exhausted: false });
         let thrice = Verdicts {
             rejected: 3,
+            rejected_views: 3,
             ..twice
         };
         assert_eq!(ask(thrice), GateDecision::Ask { exhausted: true });
@@ -287,5 +319,37 @@ mod tests {
             ..thrice
         };
         assert_eq!(ask(confirmed_once), GateDecision::Ask { exhausted: false });
+    }
+
+    /// Regression (lite disaster seed 1): a UGV asked three times in five seconds from one
+    /// spot beside the rubble, the person hidden from there, gave the true site up.
+    #[test]
+    fn rejections_count_once_per_pose() {
+        let mut v = Verdicts::default();
+        let spot = Vec2::new(2.0, 3.0);
+        for _ in 0..3 {
+            v.count(Some(Verdict::Rejected), Some(spot));
+        }
+        assert_eq!(v.rejected_views, 1, "the same view asked again");
+        assert_eq!(v.rejected, 3, "each still counts against a declaration");
+        assert_eq!(v.last, Some(Verdict::Rejected));
+        assert!(
+            !v.not_rejected(),
+            "the last answer still blocks condition (iii)"
+        );
+        let near = spot + Vec2::new(0.5 * GATE_POSE_SEPARATION_M, 0.0);
+        v.count(Some(Verdict::Rejected), Some(near));
+        assert_eq!(v.rejected_views, 1);
+        let moved = spot + Vec2::new(1.1 * GATE_POSE_SEPARATION_M, 0.0);
+        v.count(Some(Verdict::Rejected), Some(moved));
+        v.count(Some(Verdict::Rejected), Some(spot));
+        assert_eq!(
+            v.rejected_views, 3,
+            "three views, each a step from the one before"
+        );
+        assert!(v.exhausted());
+        v.count(Some(Verdict::Confirmed), Some(spot));
+        v.count(Some(Verdict::Confirmed), Some(spot));
+        assert_eq!(v.confirmed, 2, "confirmations count from any pose");
     }
 }

@@ -130,10 +130,10 @@ impl Hold {
                 site_m: self.site_m,
             });
         }
-        // The verifier answers on this tick's frame; ask again while the site is in it.
+        // The verifier answers about the frame the request was made on (one that showed
+        // the site); ask again while the site is in view.
         let point = verify_point(self.site_m);
-        self.verdicts
-            .count(cx.verdict.filter(|_| me.in_view(point)));
+        self.verdicts.count(cx.verdict, Some(me.at_m));
         if me.in_view(point) && !self.verdicts.declarable() {
             cx.said.verify_at = Some(point);
         }

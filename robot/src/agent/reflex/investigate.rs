@@ -12,9 +12,9 @@ use crate::agent::comms::VLM_CONFIRMED;
 use crate::agent::leads::{Candidate, LabelKey, Source};
 use crate::agent::me::Me;
 use crate::agent::tuning::{
-    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CONVERGE_HOLD_FRACTION, CONVERGE_TIMEOUT_S,
-    GATE_CLOSE_RANGE_UGV_M, GATE_POSE_SEPARATION_M, HELP_AFTER_STALLS, HELP_RETRY_FRACTION,
-    HOLD_NUDGE_M, LEAD_TIMEOUT_S, ORBIT_POINT_REACHED_M, ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S,
+    APPROACH_REACHED_M, APPROACH_TURN_STEP_RAD, CLOSE_SIGHTING_M, CONVERGE_HOLD_FRACTION,
+    CONVERGE_TIMEOUT_S, GATE_CLOSE_RANGE_UGV_M, GATE_POSE_SEPARATION_M, HELP_AFTER_STALLS,
+    HELP_RETRY_FRACTION, LEAD_TIMEOUT_S, ORBIT_SIGHTING_MARGIN_M, SIGHTING_RECUR_S,
     UAV_ORBIT_PERIOD_S, UAV_ORBIT_RADIUS_M, UAV_ORBIT_START_M, UAV_ORBIT_STEP_RAD,
     UGV_ORBIT_PERIOD_S, UGV_ORBIT_RADIUS_M, UGV_ORBIT_STEP_RAD, UGV_TRIAGE_ORBIT_RADIUS_M,
 };
@@ -105,6 +105,8 @@ pub(crate) struct Investigation {
     /// Turn of the approach bearing away from the straight line in, radians (grows while
     /// the route parks the UGV short: come in from another side).
     approach_turn_rad: f32,
+    /// Where the robot stood when it last asked the verifier (the answer's view).
+    asked_from_m: Option<Vec2>,
 }
 
 impl Investigation {
@@ -123,6 +125,7 @@ impl Investigation {
             verdicts: Verdicts::default(),
             stalls: 0,
             approach_turn_rad: 0.0,
+            asked_from_m: None,
         }
     }
 
@@ -140,6 +143,18 @@ impl Investigation {
             let radius = paper::VETO_EVIDENCE_RADIUS_M;
             let re = re_estimated_site(rays, self.site_m, radius, None);
             self.site_m = re.unwrap_or(self.site_m);
+            // A triaged container whose site now has a goal track of the robot's own is
+            // a sighting from here on: its clocks (the refine window) start again.
+            if let (Source::Triage, Some(site)) = (self.source, re) {
+                cx.said.event(AgentEvent::LeadTaken {
+                    site_m: site,
+                    source: Source::Own.name().into(),
+                });
+                self = Investigation::new(Candidate::plain(site, Source::Own), &me);
+            }
+        }
+        if let Some(step) = self.preempted_by_sighting(cx, law, help) {
+            return step;
         }
         let dist = me.at_m.distance(self.site_m);
         self.closest_m = self.closest_m.min(dist);
@@ -157,12 +172,11 @@ impl Investigation {
         if dist <= radius && self.arrived_s.is_none() {
             self.arrived_s = Some(me.t_s);
         }
-        // The verifier answered on this tick's frame: an answer counts only if that frame
-        // shows the site (else "unsure" means nothing more than "not in view").
-        let verdict = cx
-            .verdict
-            .filter(|_| me.in_view(gate::verify_point(self.site_m)));
-        self.verdicts.count(verdict);
+        // The verifier's answer about the frame the request was made on (one that showed
+        // the site: the robot asks only then).
+        let verdict = cx.verdict;
+        self.verdicts
+            .count(verdict, self.asked_from_m.or(Some(me.at_m)));
         let first_confirmation =
             verdict == Some(Verdict::Confirmed) && self.verdicts.confirmed == 1;
         if first_confirmation && me.is_uav() && self.source == Source::Own {
@@ -193,6 +207,46 @@ impl Investigation {
             return step;
         }
         self.motion(cx, law, help, dist)
+    }
+
+    /// On the way to a site with no close goal evidence of the robot's own (a triaged
+    /// container, a partner's lead, a far sighting), a close sighting of the goal
+    /// elsewhere is investigated first; a lead of the partner's waits at the head of the
+    /// queue. (A [CONVERGE] is a verified arrival: it is not pre-empted.)
+    fn preempted_by_sighting(
+        &self,
+        cx: &mut ReflexCtx<'_>,
+        law: &ScaleLaw,
+        help: &mut HelpLog,
+    ) -> Option<Step> {
+        if self.source == Source::Converge {
+            return None;
+        }
+        let radius = paper::VETO_EVIDENCE_RADIUS_M;
+        let rays = &cx.belief.rays;
+        let evidence_here = rays
+            .tracks_near(self.site_m, radius)
+            .any(|tr| tr.close_rays(CLOSE_SIGHTING_M).next().is_some());
+        if evidence_here {
+            return None;
+        }
+        let site = cx
+            .leads
+            .close_sighting_away_from(&cx.me, cx.belief, self.site_m, radius)?;
+        if self.source != Source::Own {
+            cx.leads.requeue(Candidate {
+                site_m: self.site_m,
+                source: self.source,
+                label: self.label,
+                vlm_confirmed: false,
+            });
+        }
+        cx.said.event(AgentEvent::LeadTaken {
+            site_m: site,
+            source: Source::Own.name().into(),
+        });
+        let lead = Candidate::plain(site, Source::Own);
+        Some(Investigation::new(lead, &cx.me).step(cx, law, help))
     }
 
     /// The arrival gate ([`gate`]): a pass starts the hold; close evidence asks the verifier.
@@ -237,10 +291,23 @@ impl Investigation {
                 let point = gate::verify_point(site);
                 if cx.me.in_view(point) {
                     cx.said.verify_at = Some(point);
+                    self.asked_from_m = Some(cx.me.at_m);
                 }
                 exhausted.then(|| self.give_up(cx, law, help, Why::VerifierRejected))
             }
-            GateDecision::Outside | GateDecision::Wait => None,
+            GateDecision::Outside => {
+                // Not yet within the radius, but the site in view within close range with
+                // a close ray of its own: ask now. A victim behind a wall may show over it
+                // only from farther out than the radius, and the answer stands (condition
+                // iii) when the robot comes within it.
+                let point = gate::verify_point(site);
+                if cx.me.is_ugv() && dist <= range && cx.me.in_view(point) && evidence().any_ray {
+                    cx.said.verify_at = Some(point);
+                    self.asked_from_m = Some(cx.me.at_m);
+                }
+                None
+            }
+            GateDecision::Wait => None,
         }
     }
 
@@ -318,13 +385,9 @@ impl Investigation {
                 UGV_ORBIT_RADIUS_M
             };
             let orbit_point = self.site_m + Vec2::from_angle(self.orbit_angle_rad) * radius;
-            // On the orbit point, turn to face the site (a short step toward it): the
-            // verifier reads the robot's own frame, which must show the site.
-            if orbit_point.distance(me.at_m) < ORBIT_POINT_REACHED_M {
-                me.at_m + (self.site_m - me.at_m).normalize_or(Vec2::X) * HOLD_NUDGE_M
-            } else {
-                orbit_point
-            }
+            // Make for the orbit point and face the site there: the verifier reads the
+            // robot's own frame, which must show the site.
+            return Step::to_facing(super::Mode::Investigate(self), orbit_point, self.site_m);
         };
         Step::to(super::Mode::Investigate(self), target)
     }

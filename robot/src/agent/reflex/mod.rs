@@ -53,8 +53,16 @@ impl Step {
             intent: Intent {
                 target_m: Some(target_m),
                 gave_up: false,
+                face_m: None,
             },
         }
+    }
+
+    /// `mode`, making for `target_m` and facing `face_m` once there.
+    pub fn to_facing(mode: Mode, target_m: Vec2, face_m: Vec2) -> Self {
+        let mut step = Self::to(mode, target_m);
+        step.intent.face_m = Some(face_m);
+        step
     }
 
     /// `mode`, staying put this tick.
@@ -64,6 +72,7 @@ impl Step {
             intent: Intent {
                 target_m: None,
                 gave_up: false,
+                face_m: None,
             },
         }
     }
@@ -75,6 +84,7 @@ impl Step {
             intent: Intent {
                 target_m: None,
                 gave_up: true,
+                face_m: None,
             },
         }
     }
@@ -87,6 +97,8 @@ pub(crate) struct Intent {
     pub target_m: Option<Vec2>,
     /// A lead was given up: the [GUIDE] advice for it is dropped.
     pub gave_up: bool,
+    /// A point to face once at the target (the site a close look is of), world x and y.
+    pub face_m: Option<Vec2>,
 }
 
 /// What the reflex's modes read and write at a tick, besides their own state and the law.

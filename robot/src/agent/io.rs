@@ -200,7 +200,8 @@ pub struct Act {
     pub command: Command,
     /// Messages to broadcast.
     pub outbox: Vec<Message>,
-    /// Ask the verifier about this location on the next frame.
+    /// Ask the verifier about this location, as this tick's frame shows it (the answer
+    /// comes at the next tick).
     pub verify_at: Option<Vec3>,
     /// Decisions, for the log.
     pub events: Vec<AgentEvent>,
@@ -216,7 +217,8 @@ pub(crate) struct Said {
     pub outbox: Vec<Message>,
     /// Decisions, in order.
     pub events: Vec<AgentEvent>,
-    /// Ask the verifier about this location on the next frame.
+    /// Ask the verifier about this location, as this tick's frame shows it (the answer
+    /// comes at the next tick).
     pub verify_at: Option<Vec3>,
 }
 

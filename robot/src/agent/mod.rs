@@ -37,7 +37,7 @@ pub mod turns;
 #[cfg(test)]
 mod tests;
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 
 pub use io::{Act, AgentEvent, Command, RobotState, Tick};
 pub use link::LinkStatus;
@@ -93,6 +93,8 @@ struct Parts {
     graph: GraphBroadcast,
     /// The operator's redirect target, while one is in force.
     redirect: Option<Vec2>,
+    /// The point the last tick asked the verifier about (this tick's answer is about it).
+    asked_m: Option<Vec2>,
     /// The blind UAV's roles (only a UAV that starts blind has them).
     blind: Option<BlindUav>,
     /// The UAV's canopy gauge (canopy briefs only).
@@ -154,6 +156,7 @@ impl Agent {
             heartbeat: Heartbeat::default(),
             graph: GraphBroadcast::default(),
             redirect: None,
+            asked_m: None,
             blind: (role == Role::Triage).then(BlindUav::default),
             canopy: (setup.is_uav() && setup.law.inputs.canopy).then(CanopyGauge::default),
             pilot: Pilot::for_robot(&setup),
@@ -219,7 +222,8 @@ impl Agent {
             let law = parts.law;
             (parts.turns).take(&me, &law, &state, &mut parts.redirect, &mut said);
         }
-        let intent = parts.reflex_step(&me, tick.verdict, belief, &mut said);
+        let answer = tick.verdict.zip(parts.asked_m.take());
+        let intent = parts.reflex_step(&me, answer, belief, &mut said);
         let face_m = intent.face_m.zip(intent.target_m);
         let target_m = parts.team_roles(&me, role, intent, belief, &mut said);
         let busy = parts.reflex.busy();
@@ -247,6 +251,7 @@ impl Agent {
             yaw_rad: look.and_then(|l| l.yaw_rad).or(face_yaw_rad),
         });
         act.turn_request = turn_request;
+        parts.asked_m = act.verify_at.map(Vec3::truncate);
         act
     }
 
@@ -331,7 +336,7 @@ impl Parts {
     fn reflex_step(
         &mut self,
         me: &Me<'_>,
-        verdict: Option<Verdict>,
+        answer: Option<(Verdict, Vec2)>,
         belief: &mut Belief,
         said: &mut Said,
     ) -> Intent {
@@ -343,7 +348,7 @@ impl Parts {
             me: *me,
             partner_m: self.partner_m,
             parked_short: self.pilot.parked_short(),
-            verdict,
+            answer,
             belief,
             leads: &mut self.leads,
             said,

@@ -45,7 +45,8 @@ pub const GATE_CLOSE_RANGE_UGV_M: f32 = 10.0;
 pub const GATE_POSE_SEPARATION_M: f32 = 0.8;
 /// The height of the point the verifier is asked about, metres.
 pub const VERIFY_HEIGHT_M: f32 = 1.0;
-/// Verifier rejections (with no confirmation) after which a lead is given up.
+/// Verifier rejections (with no confirmation), each asked within the arrival radius at least
+/// [`GATE_POSE_SEPARATION_M`] from the last one counted, after which a lead is given up.
 pub const GATE_MAX_REJECTIONS: u32 = 3;
 /// A holding robot declares [MISSION COMPLETE] only after its own verifier confirmed the
 /// site this often (and more often than it rejected it).

@@ -133,7 +133,8 @@ impl Hold {
         // The verifier answers about the frame the request was made on (one that showed
         // the site); ask again while the site is in view.
         let point = verify_point(self.site_m);
-        self.verdicts.count(cx.verdict, Some(me.at_m));
+        self.verdicts
+            .count(cx.verdict_about(self.site_m), Some(me.at_m));
         if me.in_view(point) && !self.verdicts.declarable() {
             cx.said.verify_at = Some(point);
         }

@@ -31,8 +31,8 @@ use crate::scale_law::ScaleLaw;
 pub enum Why {
     /// The route stalled [`HELP_AFTER_STALLS`] times on the way in.
     RouteStalledTwice,
-    /// The verifier rejected the site
-    /// [`GATE_MAX_REJECTIONS`](crate::agent::tuning::GATE_MAX_REJECTIONS) times, never
+    /// The verifier rejected the site from
+    /// [`GATE_MAX_REJECTIONS`](crate::agent::tuning::GATE_MAX_REJECTIONS) views, never
     /// confirming.
     VerifierRejected,
     /// The site was not reached within [`LEAD_TIMEOUT_S`].
@@ -107,6 +107,8 @@ pub(crate) struct Investigation {
     approach_turn_rad: f32,
     /// Where the robot stood when it last asked the verifier (the answer's view).
     asked_from_m: Option<Vec2>,
+    /// The partner's own verifier confirmed the lead (kept if it is put back).
+    vlm_confirmed: bool,
 }
 
 impl Investigation {
@@ -126,6 +128,7 @@ impl Investigation {
             stalls: 0,
             approach_turn_rad: 0.0,
             asked_from_m: None,
+            vlm_confirmed: lead.vlm_confirmed,
         }
     }
 
@@ -173,10 +176,13 @@ impl Investigation {
             self.arrived_s = Some(me.t_s);
         }
         // The verifier's answer about the frame the request was made on (one that showed
-        // the site: the robot asks only then).
-        let verdict = cx.verdict;
-        self.verdicts
-            .count(verdict, self.asked_from_m.or(Some(me.at_m)));
+        // the site: the robot asks only then), if it was about this site. A rejection asked
+        // from outside the arrival radius is not a view for giving the site up (an
+        // approach from 10 m would count a view a tick, all from one bearing).
+        let verdict = cx.verdict_about(self.site_m);
+        let asked_from = self.asked_from_m.unwrap_or(me.at_m);
+        let view = (asked_from.distance(self.site_m) <= radius).then_some(asked_from);
+        self.verdicts.count(verdict, view);
         let first_confirmation =
             verdict == Some(Verdict::Confirmed) && self.verdicts.confirmed == 1;
         if first_confirmation && me.is_uav() && self.source == Source::Own {
@@ -238,7 +244,7 @@ impl Investigation {
                 site_m: self.site_m,
                 source: self.source,
                 label: self.label,
-                vlm_confirmed: false,
+                vlm_confirmed: self.vlm_confirmed,
             });
         }
         cx.said.event(AgentEvent::LeadTaken {
@@ -246,7 +252,10 @@ impl Investigation {
             source: Source::Own.name().into(),
         });
         let lead = Candidate::plain(site, Source::Own);
-        Some(Investigation::new(lead, &cx.me).step(cx, law, help))
+        let mut step = Investigation::new(lead, &cx.me).step(cx, law, help);
+        // The pre-empted lead's [GUIDE] route is not the way to the sighting.
+        step.intent.gave_up = true;
+        Some(step)
     }
 
     /// The arrival gate ([`gate`]): a pass starts the hold; close evidence asks the verifier.

@@ -109,14 +109,25 @@ pub(crate) struct ReflexCtx<'a> {
     pub partner_m: Option<Vec2>,
     /// The UGV's last route ended short of its goal.
     pub parked_short: bool,
-    /// The verifier's answer to the last request.
-    pub verdict: Option<Verdict>,
+    /// The verifier's answer to the last request, and the point it was asked about.
+    pub answer: Option<(Verdict, Vec2)>,
     /// The robot's belief.
     pub belief: &'a mut Belief,
     /// Its lead queue.
     pub leads: &'a mut LeadQueue,
     /// The tick's messages and events.
     pub said: &'a mut Said,
+}
+
+impl ReflexCtx<'_> {
+    /// The verifier's answer to the last request if it was about `site_m` (asked within
+    /// [`INSPECTED_RADIUS_M`] of it): an answer about another lead's site, asked before
+    /// that lead ended, is not about this one.
+    pub fn verdict_about(&self, site_m: Vec2) -> Option<Verdict> {
+        self.answer
+            .filter(|(_, asked)| asked.distance(site_m) <= INSPECTED_RADIUS_M)
+            .map(|(v, _)| v)
+    }
 }
 
 /// What the idle sweep is handed besides the context.

@@ -23,10 +23,12 @@ use crate::scene::Scene;
 /// The `format` of a header.
 pub const EVENTS_FORMAT: &str = "heroic-events";
 
-/// The format version this build writes and reads: 2 logs the hold's gate (iv) (the
+/// The format version this build writes and reads: 3 answers a verifier request about the
+/// frame it was asked on (session 15), so a version-2 recording, whose verdicts came from
+/// the next frame, would not replay to its own events; 2 logged the hold's gate (iv) (the
 /// `on_station` agent event) and may carry a language model's goal estimate and cue prior
-/// in the header's config, so a version-1 recording would not replay to its own events.
-pub const EVENTS_FORMAT_VERSION: u32 = 2;
+/// in the header's config.
+pub const EVENTS_FORMAT_VERSION: u32 = 3;
 
 /// The writer flushes at least this often, wall seconds.
 pub const FLUSH_EVERY_S: f64 = 2.0;

@@ -86,11 +86,23 @@ impl ExploredMap {
         let origin_m = grid.cell_centre(0) - Vec2::splat(0.5 * CELL_M);
         let mut inside = vec![false; side * side];
         let mut observed = vec![false; side * side];
-        for (k, (is_in, seen)) in grid.inside().iter().zip(grid.observed()).enumerate() {
-            let b = (k / grid_side / cells) * side + (k % grid_side) / cells;
-            if let (true, Some(i), Some(o)) = (*is_in, inside.get_mut(b), observed.get_mut(b)) {
-                *i = true;
-                *o |= *seen;
+        let rows = grid
+            .inside()
+            .chunks(grid_side)
+            .zip(grid.observed().chunks(grid_side));
+        for (row, (in_row, seen_row)) in rows.enumerate() {
+            let first = (row / cells) * side;
+            let blocks = in_row.chunks(cells).zip(seen_row.chunks(cells));
+            for (b, (ins, seen)) in (first..).zip(blocks) {
+                let (mut any_in, mut any_seen) = (false, false);
+                for (is_in, s) in ins.iter().zip(seen) {
+                    any_in |= *is_in;
+                    any_seen |= *is_in && *s;
+                }
+                if let (true, Some(i), Some(o)) = (any_in, inside.get_mut(b), observed.get_mut(b)) {
+                    *i = true;
+                    *o |= any_seen;
+                }
             }
         }
         let mut map = Self {
@@ -102,40 +114,52 @@ impl ExploredMap {
             frontier: Vec::new(),
         };
         map.close_holes();
-        map.frontier = (0..side * side).map(|b| map.is_rim(b)).collect();
+        map.frontier = map.rims();
         map
     }
 
     /// Closes holes: an unexplored inside block with enough explored neighbours.
     fn close_holes(&mut self) {
-        let filled: Vec<bool> = (0..self.side * self.side)
+        let n = self.side;
+        let explored = &self.explored;
+        let at = |x: usize, y: usize| usize::from(explored[y * n + x]);
+        let mut filled = vec![false; n * n];
+        for y in 0..n {
+            let (y0, y1) = (y.saturating_sub(1), (y + 1).min(n - 1));
+            for x in 0..n {
+                let b = y * n + x;
+                if !self.inside[b] {
+                    continue;
+                }
+                if explored[b] {
+                    filled[b] = true;
+                    continue;
+                }
+                let (x0, x1) = (x.saturating_sub(1), (x + 1).min(n - 1));
+                let around: usize = (y0..=y1)
+                    .flat_map(|yy| (x0..=x1).map(move |xx| (xx, yy)))
+                    .map(|(xx, yy)| at(xx, yy))
+                    .sum();
+                filled[b] = around >= FRONTIER_HOLE_FILL_NEIGHBOURS;
+            }
+        }
+        self.explored = filled;
+    }
+
+    /// Per block, whether it is explored and borders an unexplored inside 4-neighbour.
+    fn rims(&self) -> Vec<bool> {
+        let n = self.side;
+        let open = |b: usize| self.inside[b] && !self.explored[b];
+        (0..n * n)
             .map(|b| {
-                let explored_around = self
-                    .neighbours8(b)
-                    .filter(|n| self.explored.get(*n).copied().unwrap_or(false))
-                    .count();
-                self.explored.get(b).copied().unwrap_or(false)
-                    || explored_around >= FRONTIER_HOLE_FILL_NEIGHBOURS
+                let (x, y) = (b % n, b / n);
+                self.explored[b]
+                    && ((x + 1 < n && open(b + 1))
+                        || (x > 0 && open(b - 1))
+                        || (y + 1 < n && open(b + n))
+                        || (y > 0 && open(b - n)))
             })
-            .collect();
-        self.explored = filled
-            .into_iter()
-            .zip(&self.inside)
-            .map(|(e, i)| e && *i)
-            .collect();
-    }
-
-    /// Whether block `b` is explored and borders an unexplored inside 4-neighbour.
-    fn is_rim(&self, b: usize) -> bool {
-        let flag = |v: &[bool], k: usize| v.get(k).copied().unwrap_or(false);
-        flag(&self.explored, b)
-            && self
-                .neighbours4(b)
-                .any(|n| flag(&self.inside, n) && !flag(&self.explored, n))
-    }
-
-    fn neighbours4(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
-        self.offsets(b, &[(1, 0), (-1, 0), (0, 1), (0, -1)])
+            .collect()
     }
 
     fn neighbours8(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
@@ -336,6 +360,65 @@ mod tests {
         claim_penalty: 0.5,
         claim_radius_m: 20.0,
     };
+
+    /// The plain per-cell reading [`ExploredMap::from_grid`] replaced: each cell's block
+    /// by division, the hole fill and the rim by neighbour lists.
+    fn plain_blocks(g: &LogOddsGrid, cells: usize) -> (Vec<bool>, Vec<bool>, Vec<bool>) {
+        let (gs, side) = (g.side(), g.side().div_ceil(cells));
+        let (mut inside, mut seen) = (vec![false; side * side], vec![false; side * side]);
+        for k in 0..gs * gs {
+            let b = (k / gs / cells) * side + (k % gs) / cells;
+            if g.inside()[k] {
+                inside[b] = true;
+                seen[b] |= g.observed()[k];
+            }
+        }
+        let around = |b: usize, d: &[(i64, i64)]| -> Vec<usize> {
+            let (i, j, n) = ((b % side) as i64, (b / side) as i64, side as i64);
+            (d.iter())
+                .map(|(di, dj)| (i + di, j + dj))
+                .filter(|(x, y)| (0..n).contains(x) && (0..n).contains(y))
+                .map(|(x, y)| (y * n + x) as usize)
+                .collect()
+        };
+        let explored: Vec<bool> = (0..side * side)
+            .map(|b| {
+                let near = around(b, &crate::agent::motion::route::NEIGHBOURS);
+                inside[b]
+                    && (seen[b]
+                        || near.iter().filter(|n| seen[**n]).count()
+                            >= FRONTIER_HOLE_FILL_NEIGHBOURS)
+            })
+            .collect();
+        let rim = (0..side * side)
+            .map(|b| {
+                let four = around(b, &[(1, 0), (-1, 0), (0, 1), (0, -1)]);
+                explored[b] && four.iter().any(|n| inside[*n] && !explored[*n])
+            })
+            .collect();
+        (inside, explored, rim)
+    }
+
+    #[test]
+    fn blocks_read_as_the_plain_per_cell_computation() {
+        // A pseudo-random speckle, dense in places and sparse in others, at every block
+        // width the frontier methods and the tests use (and one that does not divide the
+        // grid's side).
+        let speckle = |p: Vec2| {
+            let h = ((p.x * 7.3 + p.y * 13.1).sin() * 43758.5).fract().abs();
+            h < 0.02 + 0.9 * (p.x / 40.0).powi(2)
+        };
+        let g = grid_with(speckle);
+        for block_m in [1.0, 2.0, 3.0, 4.0] {
+            let cells = (block_m / CELL_M).round() as usize;
+            let map = ExploredMap::from_grid(&g, block_m);
+            let (inside, explored, rim) = plain_blocks(&g, cells);
+            assert_eq!(map.inside, inside, "{block_m}");
+            assert_eq!(map.explored, explored, "{block_m}");
+            assert_eq!(map.frontier, rim, "{block_m}");
+            assert!(rim.iter().any(|r| *r), "{block_m}");
+        }
+    }
 
     #[test]
     fn the_frontier_is_exactly_the_rim_of_the_observed_blob() {

@@ -50,7 +50,8 @@ fn recorded(events: &[Event], from: Sender, recorder: &mut Signer) -> Vec<Envelo
 
 #[test]
 fn a_captured_envelope_replayed_after_the_window_moved_on_is_refused() {
-    let mut m = lite(Tier::Standard, 2, ChannelConfig::default());
+    // A seed whose mission runs long enough for the window to move on.
+    let mut m = lite(Tier::Standard, 0, ChannelConfig::default());
     let mut recorder = m.leaked_signer(Sender::Uav);
     let mut events = Vec::new();
     let wanted = REPLAY_WINDOW as usize + 8;

@@ -22,7 +22,7 @@ tier = "forest"
 seed = 2
 method = "lawnmower"
 mode = "lite"
-budget_s = 300.0
+budget_s = 60.0
 
 [faults]
 drop = 0.2
@@ -44,7 +44,7 @@ fn run_reads_the_file_names_it_and_flags_override_it() {
     assert!(from_file.status.success(), "{}", stderr(&from_file));
     assert!(stdout(&from_file).contains(&format!("mission file: {p}")));
     // The same mission spelt out in flags gives the same event log.
-    let unbudgeted = write("forest-900.toml", &FILE.replace("budget_s = 300.0\n", ""));
+    let unbudgeted = write("forest-900.toml", &FILE.replace("budget_s = 60.0\n", ""));
     let same = heroic(&["run", "--mission", unbudgeted.to_str().unwrap(), "--quiet"]);
     let flags = heroic(&[
         "run",
@@ -63,7 +63,7 @@ fn run_reads_the_file_names_it_and_flags_override_it() {
     assert_ne!(
         hash_of(&flags),
         hash_of(&from_file),
-        "the budget differs: 300 s in the file"
+        "the budget differs: 60 s in the file"
     );
     let json = heroic(&["run", "--mission", p, "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
@@ -74,7 +74,7 @@ fn run_reads_the_file_names_it_and_flags_override_it() {
     );
     assert_eq!(v["method"], "lawnmower");
     assert_eq!(
-        v["outcome"]["ended_s"].as_f64().map(|t| t <= 300.0),
+        v["outcome"]["ended_s"].as_f64().map(|t| t <= 60.0),
         Some(true)
     );
     // A flag overrides the file.

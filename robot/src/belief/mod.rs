@@ -275,7 +275,7 @@ mod tests {
 
         /// Blacklisted sites never come back as leads.
         #[test]
-        fn blacklisted_sites_never_lead(tx in -20.0f32..20.0, ty in -20.0f32..20.0, off in 0.0f32..5.9) {
+        fn blacklisted_sites_never_lead(tx in -20.0f32..20.0, ty in -20.0f32..20.0, off in 0.0f32..(paper::BLACKLIST_RADIUS_M - 0.1)) {
             let mut belief = Belief::new(Vec2::ZERO, 40.0);
             let target = Vec3::new(tx, ty, 0.5);
             for (x, y) in [(-25.0, 0.0), (0.0, -25.0), (25.0, 5.0)] {
@@ -288,6 +288,32 @@ mod tests {
             belief.rays.add(ray_to(Vec3::new(-20.0, 20.0, 1.0), target, Vec3::ZERO));
             prop_assert!(belief.leads().is_empty());
         }
+    }
+
+    /// A rejected site shuts its own footprint, not a target tracked 5.2 m from it
+    /// (regression: with a 6 m radius the farmer of lite farm seed 124, tracked 5.2 m
+    /// from a rejected sighting and committable, never led;
+    /// tests/regression_blacklist_footprint.rs).
+    #[test]
+    fn a_track_beside_a_rejected_site_still_leads() {
+        let mut belief = Belief::new(Vec2::ZERO, 40.0);
+        let target = Vec3::new(0.0, 0.0, 0.5);
+        for (x, y) in [(-25.0, 0.0), (0.0, -25.0), (25.0, 5.0)] {
+            belief
+                .rays
+                .add(ray_to(Vec3::new(x, y, 1.0), target, Vec3::ZERO));
+        }
+        belief.reject_site(Vec2::new(5.2, 0.0));
+        let leads = belief.leads();
+        assert_eq!(leads.len(), 1, "the track 5.2 m away was dropped");
+        let p = leads[0]
+            .position_m()
+            .expect("a triangulated lead")
+            .truncate();
+        assert!(p.distance(target.truncate()) < 0.5, "{p}");
+        // At the rejected site itself, the same evidence is shut out.
+        belief.reject_site(Vec2::new(1.0, 0.0));
+        assert!(belief.leads().is_empty());
     }
 
     /// A flat-ground depth image seen from `pose` (z-depth of the plane z = 0).

@@ -49,6 +49,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    quiet_on_closed_pipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -94,6 +95,20 @@ fn main() -> ExitCode {
             eprintln!("error: {}", one_line(&e));
             ExitCode::from(2)
         }
+    }
+}
+
+/// A reader that closes the pipe early (`heroic run | head`) ends the process quietly, as
+/// it ends any Unix filter, instead of `println!` panicking on the broken pipe: SIGPIPE
+/// gets back its default action, which Rust's runtime sets to "ignore". Sockets are
+/// unaffected (the standard library sends with `MSG_NOSIGNAL`).
+fn quiet_on_closed_pipe() {
+    #[cfg(unix)]
+    #[allow(unsafe_code)]
+    // SAFETY: `signal` only changes this process's disposition of SIGPIPE; it is called
+    // first thing in `main`, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

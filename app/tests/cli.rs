@@ -374,3 +374,23 @@ fn the_lite_table_digest_does_not_depend_on_the_thread_count() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--threads"), "{}", stderr(&o));
 }
+
+/// A reader that stops early (`heroic run | head -2`) ends the run quietly: no panic on
+/// the broken pipe (regression: `println!` panicked with "failed printing to stdout").
+#[test]
+fn a_closed_pipe_ends_the_run_without_a_panic() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_heroic"))
+        .args(["run", "--tier", "standard", "--seed", "0", "--lite"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end is dropped here: every later write meets a closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+}

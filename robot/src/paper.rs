@@ -67,8 +67,9 @@ pub const RIDGE_ALONG_M: (f32, f32) = (3.0, 45.0);
 /// camera's half-width its "ground footprint", which favours a radius): with 6 m, a
 /// rejected site shut out every track within 6 m of it, true targets beside a phantom
 /// included (lite farm seed 124: the farmer, tracked 5.2 m from a rejected sighting and
-/// committable from 108 s on, never led; `tests/regression_blacklist_footprint.rs`). At 3 m the footprints
-/// of neighbouring sites of the 6 m triage grid touch and do not overlap.
+/// committable from 108 s on, never led; `tests/regression_blacklist_footprint.rs`). At
+/// 3 m the footprints of neighbouring sites of the 6 m triage grid touch and do not
+/// overlap.
 pub const BLACKLIST_RADIUS_M: f32 = 3.0;
 /// A site not approached within this distance is UNREACHED, metres.
 pub const UNREACHED_RADIUS_M: f32 = 4.0;

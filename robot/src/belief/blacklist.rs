@@ -1,6 +1,7 @@
 //! Sites the arrival gate rejected (paper, Sec. "Evidential Belief", Blacklist): a 6 m
-//! footprint (read as 6 m across: [`paper::BLACKLIST_RADIUS_M`]) both robots honour. A site a robot could not get within 4 m of is UNREACHED
-//! and is not blacklisted: it was never inspected.
+//! footprint (read as 6 m across: [`paper::BLACKLIST_RADIUS_M`]) both robots honour. A
+//! site a robot could not get within 4 m of is UNREACHED and is not blacklisted: it was
+//! never inspected.
 
 use glam::Vec2;
 
